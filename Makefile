@@ -1,0 +1,99 @@
+# GEO station-keeping flight software: the one entry point.
+#   make            bootstrap, then build the fsw library, the unit tests and gss-design
+#   make test       build and run every test suite; ends with "N passed, N failed"
+#   make design     print the paper's design (gss-design with defaults)
+#   make clean      remove build/ (keeps build/third_party and .venv)
+# UNITY_DIR=/path/to/Unity uses your own Unity checkout instead of the fetched one.
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+
+BUILD := build
+VENV := .venv
+PY := $(VENV)/bin/python
+UNITY_DEFAULT := $(BUILD)/third_party/cJSON-1.7.15/tests/unity
+UNITY_DIR ?= $(UNITY_DEFAULT)
+export UNITY_DIR
+
+CC ?= gcc
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+
+# The project's warning set (DEVELOPERS.md): fsw/, the tools and the tests all build with it.
+WARN := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion -Wdouble-promotion \
+        -Wshadow -Wcast-align -Wstrict-prototypes
+# fsw/ is freestanding (no libc, no libm: builtins for sqrt/fabs) so it cross-compiles
+# unchanged; -fno-math-errno lets sqrt become the FPU instruction.
+FSW_FLAGS := $(WARN) -O2 -g -ffreestanding -fno-math-errno -ffunction-sections -fdata-sections \
+             -Ifsw/include
+HOST_FLAGS := $(WARN) -O2 -g -Ifsw/include
+# Unity is third-party code: its own flags, not our -Werror set. Double support is on
+# (cJSON's copy also turns it on in examples/unity_config.h).
+UNITY_FLAGS := -std=c99 -O1 -g -DUNITY_INCLUDE_DOUBLE= -DUNITY_DOUBLE_PRECISION=1e-12 -w
+TEST_FLAGS := $(WARN) -O1 -g -Ifsw/include -Itests/unit -I$(UNITY_DIR)/src \
+              -DUNITY_INCLUDE_DOUBLE= -DUNITY_DOUBLE_PRECISION=1e-12
+
+BOOTSTRAP_STAMP := $(BUILD)/.bootstrap.stamp
+
+FSW_SRC := $(wildcard fsw/src/*.c)
+FSW_OBJ := $(patsubst fsw/src/%.c,$(BUILD)/obj/fsw/%.o,$(FSW_SRC))
+FSW_LIB := $(BUILD)/lib/libgssfsw.a
+FSW_HDR := $(wildcard fsw/include/*.h)
+
+TEST_SRC := $(wildcard tests/unit/test_*.c)
+TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+TEST_HDR := $(wildcard tests/unit/*.h)
+UNITY_OBJ := $(BUILD)/obj/unity/unity.o
+
+GSS_DESIGN := $(BUILD)/bin/gss-design
+
+.PHONY: all bootstrap lib tests tools test check-symbols design clean distclean
+
+all: $(BOOTSTRAP_STAMP) lib tests tools
+
+bootstrap: $(BOOTSTRAP_STAMP)
+$(BOOTSTRAP_STAMP): tools/bootstrap.sh requirements.txt
+	tools/bootstrap.sh
+	@mkdir -p $(@D) && touch $@
+
+lib: $(FSW_LIB)
+tests: $(TEST_BIN)
+tools: $(GSS_DESIGN)
+
+$(BUILD)/obj/fsw/%.o: fsw/src/%.c $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(FSW_FLAGS) -c $< -o $@
+
+$(FSW_LIB): $(FSW_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@
+	ar rcs $@ $^
+
+$(GSS_DESIGN): tools/gss_design/gss_design.c $(FSW_LIB) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_FLAGS) $< $(FSW_LIB) -o $@
+
+$(UNITY_OBJ): $(BOOTSTRAP_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(UNITY_FLAGS) -c $(UNITY_DIR)/src/unity.c -o $@
+
+$(BUILD)/tests/%: tests/unit/%.c $(UNITY_OBJ) $(FSW_LIB) $(TEST_HDR) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_FLAGS) $< $(UNITY_OBJ) $(FSW_LIB) -lm -o $@
+
+# Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
+check-symbols: $(FSW_OBJ)
+	tools/check_symbols.sh nm $(FSW_OBJ)
+
+test: all
+	tools/run_tests.sh $(TEST_BIN)
+
+design: $(GSS_DESIGN)
+	$(GSS_DESIGN)
+
+clean:
+	rm -rf $(BUILD)/obj $(BUILD)/lib $(BUILD)/bin $(BUILD)/tests $(BOOTSTRAP_STAMP)
+
+distclean:
+	rm -rf $(BUILD) $(VENV)

@@ -1,0 +1,659 @@
+/* Fixed-size linear algebra; see gss_linalg.h for the contract of each function. */
+#include "gss_linalg.h"
+
+#include <float.h>
+
+const char *gss_status_name(gss_status_t status)
+{
+    switch (status) {
+    case GSS_OK: return "ok";
+    case GSS_EBADARG: return "bad_argument";
+    case GSS_ENONFINITE: return "non_finite";
+    case GSS_ESINGULAR: return "singular";
+    case GSS_ENOTPD: return "not_positive_definite";
+    case GSS_ENOCONV: return "no_convergence";
+    case GSS_EUNSTABLE: return "unstable";
+    case GSS_ECFG_LAMBDA: return "bad_lambda";
+    case GSS_ECFG_S: return "bad_s";
+    case GSS_ECFG_TAU: return "bad_tau";
+    case GSS_ECFG_ALPHA: return "bad_alpha";
+    case GSS_ECFG_PERIOD: return "bad_period";
+    case GSS_ECFG_Q: return "bad_q";
+    case GSS_ECFG_UMAX: return "bad_umax";
+    default: return "unknown";
+    }
+}
+
+int gss_all_finite(const double *x, size_t n)
+{
+    size_t i;
+    if (x == NULL) {
+        return 0;
+    }
+    for (i = 0U; i < n; ++i) {
+        if (!gss_isfinite(x[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Taylor series of sin and cos on |x| <= pi/4. With 11 terms the first omitted term of
+ * sin is (pi/4)^23 / 23! < 2e-25 and of cos (pi/4)^22 / 22! < 1e-23, far below 1 ulp.
+ * Terms are summed smallest first. */
+#define GSS_TAYLOR_TERMS 11
+static void sincos_small(double x, double *s, double *c)
+{
+    double sin_terms[GSS_TAYLOR_TERMS];
+    double cos_terms[GSS_TAYLOR_TERMS];
+    const double x2 = x * x;
+    double sin_term = x;
+    double cos_term = 1.0;
+    double sin_sum = 0.0;
+    double cos_sum = 0.0;
+    int k;
+    for (k = 0; k < GSS_TAYLOR_TERMS; ++k) {
+        const double two_k = 2.0 * (double)k;
+        sin_terms[k] = sin_term;
+        cos_terms[k] = cos_term;
+        sin_term *= -x2 / ((two_k + 2.0) * (two_k + 3.0));
+        cos_term *= -x2 / ((two_k + 1.0) * (two_k + 2.0));
+    }
+    for (k = GSS_TAYLOR_TERMS - 1; k >= 0; --k) {
+        sin_sum += sin_terms[k];
+        cos_sum += cos_terms[k];
+    }
+    *s = sin_sum;
+    *c = cos_sum;
+}
+
+gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out)
+{
+    static const double pi = 3.14159265358979323846;
+    double s;
+    double c;
+    double quarter_turns;
+    double reduced_deg;
+    long q;
+    long quadrant;
+    if (sin_out == NULL || cos_out == NULL) {
+        return GSS_EBADARG;
+    }
+    *sin_out = 0.0;
+    *cos_out = 0.0;
+    if (!gss_isfinite(deg)) {
+        return GSS_ENONFINITE;
+    }
+    if (gss_fabs(deg) > 1.0e6) {
+        return GSS_EBADARG;
+    }
+    /* Nearest multiple of 90 deg. deg - 90 q is exact: both are multiples of ulp(deg)
+     * and the result is smaller in magnitude than deg. */
+    quarter_turns = deg / 90.0;
+    q = (long)(quarter_turns + ((quarter_turns >= 0.0) ? 0.5 : -0.5));
+    reduced_deg = deg - 90.0 * (double)q;
+    sincos_small(reduced_deg * (pi / 180.0), &s, &c);
+    quadrant = ((q % 4L) + 4L) % 4L;
+    switch (quadrant) {
+    case 0L: *sin_out = s; *cos_out = c; break;
+    case 1L: *sin_out = c; *cos_out = -s; break;
+    case 2L: *sin_out = -s; *cos_out = -c; break;
+    default: *sin_out = -c; *cos_out = s; break;
+    }
+    return GSS_OK;
+}
+
+/* ---- vectors ---- */
+
+static double scaled_norm(const double *x, size_t n)
+{
+    double scale = 0.0;
+    double sum = 0.0;
+    size_t i;
+    for (i = 0U; i < n; ++i) {
+        const double a = gss_fabs(x[i]);
+        if (a > scale) {
+            scale = a;
+        }
+    }
+    if (scale == 0.0 || !gss_isfinite(scale)) {
+        return scale;
+    }
+    for (i = 0U; i < n; ++i) {
+        const double r = x[i] / scale;
+        sum += r * r;
+    }
+    return scale * gss_sqrt(sum);
+}
+
+double gss_vec3_dot(const gss_vec3_t *a, const gss_vec3_t *b)
+{
+    return a->v[0] * b->v[0] + a->v[1] * b->v[1] + a->v[2] * b->v[2];
+}
+
+double gss_vec3_norm(const gss_vec3_t *a)
+{
+    return scaled_norm(a->v, 3U);
+}
+
+double gss_vec6_dot(const gss_vec6_t *a, const gss_vec6_t *b)
+{
+    double sum = 0.0;
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        sum += a->v[i] * b->v[i];
+    }
+    return sum;
+}
+
+double gss_vec6_norm(const gss_vec6_t *a)
+{
+    return scaled_norm(a->v, 6U);
+}
+
+/* ---- 3x3 ---- */
+
+void gss_mat3_zero(gss_mat3_t *out)
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 3U; ++i) {
+        for (j = 0U; j < 3U; ++j) {
+            out->m[i][j] = 0.0;
+        }
+    }
+}
+
+void gss_mat3_identity(gss_mat3_t *out)
+{
+    size_t i;
+    gss_mat3_zero(out);
+    for (i = 0U; i < 3U; ++i) {
+        out->m[i][i] = 1.0;
+    }
+}
+
+void gss_mat3_mul(const gss_mat3_t *a, const gss_mat3_t *b, gss_mat3_t *out)
+{
+    gss_mat3_t r;
+    size_t i;
+    size_t j;
+    size_t k;
+    for (i = 0U; i < 3U; ++i) {
+        for (j = 0U; j < 3U; ++j) {
+            double sum = 0.0;
+            for (k = 0U; k < 3U; ++k) {
+                sum += a->m[i][k] * b->m[k][j];
+            }
+            r.m[i][j] = sum;
+        }
+    }
+    *out = r;
+}
+
+void gss_mat3_mul_vec(const gss_mat3_t *a, const gss_vec3_t *x, gss_vec3_t *out)
+{
+    gss_vec3_t r;
+    size_t i;
+    for (i = 0U; i < 3U; ++i) {
+        r.v[i] = a->m[i][0] * x->v[0] + a->m[i][1] * x->v[1] + a->m[i][2] * x->v[2];
+    }
+    *out = r;
+}
+
+/* ---- 6x6 ---- */
+
+void gss_mat6_zero(gss_mat6_t *out)
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            out->m[i][j] = 0.0;
+        }
+    }
+}
+
+void gss_mat6_identity(gss_mat6_t *out)
+{
+    size_t i;
+    gss_mat6_zero(out);
+    for (i = 0U; i < 6U; ++i) {
+        out->m[i][i] = 1.0;
+    }
+}
+
+void gss_mat6_mul(const gss_mat6_t *a, const gss_mat6_t *b, gss_mat6_t *out)
+{
+    gss_mat6_t r;
+    size_t i;
+    size_t j;
+    size_t k;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            double sum = 0.0;
+            for (k = 0U; k < 6U; ++k) {
+                sum += a->m[i][k] * b->m[k][j];
+            }
+            r.m[i][j] = sum;
+        }
+    }
+    *out = r;
+}
+
+void gss_mat6_transpose(const gss_mat6_t *a, gss_mat6_t *out)
+{
+    gss_mat6_t r;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            r.m[j][i] = a->m[i][j];
+        }
+    }
+    *out = r;
+}
+
+void gss_mat6_mul_vec(const gss_mat6_t *a, const gss_vec6_t *x, gss_vec6_t *out)
+{
+    gss_vec6_t r;
+    size_t i;
+    size_t k;
+    for (i = 0U; i < 6U; ++i) {
+        double sum = 0.0;
+        for (k = 0U; k < 6U; ++k) {
+            sum += a->m[i][k] * x->v[k];
+        }
+        r.v[i] = sum;
+    }
+    *out = r;
+}
+
+void gss_mat6_add_scaled(const gss_mat6_t *a, double s, const gss_mat6_t *b, gss_mat6_t *out)
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            out->m[i][j] = a->m[i][j] + s * b->m[i][j];
+        }
+    }
+}
+
+double gss_mat6_norm_inf(const gss_mat6_t *a)
+{
+    double best = 0.0;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        double row = 0.0;
+        for (j = 0U; j < 6U; ++j) {
+            row += gss_fabs(a->m[i][j]);
+        }
+        if (row > best) {
+            best = row;
+        }
+    }
+    return best;
+}
+
+double gss_mat6_trace(const gss_mat6_t *a)
+{
+    double sum = 0.0;
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        sum += a->m[i][i];
+    }
+    return sum;
+}
+
+/* ---- symmetric helpers ---- */
+
+void gss_sym6_symmetrize(const gss_mat6_t *a, gss_mat6_t *out)
+{
+    gss_mat6_t r;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            r.m[i][j] = 0.5 * (a->m[i][j] + a->m[j][i]);
+        }
+    }
+    *out = r;
+}
+
+double gss_sym6_asymmetry(const gss_mat6_t *a)
+{
+    double biggest = 0.0;
+    double worst = 0.0;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            const double d = gss_fabs(a->m[i][j] - a->m[j][i]);
+            const double e = gss_fabs(a->m[i][j]);
+            if (d > worst) {
+                worst = d;
+            }
+            if (e > biggest) {
+                biggest = e;
+            }
+        }
+    }
+    return worst / ((biggest > 1e-300) ? biggest : 1e-300);
+}
+
+void gss_sym6_congruence(const gss_mat6_t *f, const gss_mat6_t *h, gss_mat6_t *out)
+{
+    gss_mat6_t fh;
+    gss_mat6_t r;
+    size_t i;
+    size_t j;
+    size_t k;
+    gss_mat6_mul(f, h, &fh);
+    for (i = 0U; i < 6U; ++i) {
+        for (j = i; j < 6U; ++j) {
+            double sum = 0.0;
+            for (k = 0U; k < 6U; ++k) {
+                sum += fh.m[i][k] * f->m[j][k];
+            }
+            r.m[i][j] = sum;
+            r.m[j][i] = sum;
+        }
+    }
+    *out = r;
+}
+
+double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l)
+{
+    gss_vec6_t hl;
+    gss_mat6_mul_vec(h, l, &hl);
+    return gss_vec6_dot(l, &hl);
+}
+
+gss_status_t gss_chol6(const gss_mat6_t *a, gss_mat6_t *l)
+{
+    gss_mat6_t r;
+    size_t i;
+    size_t j;
+    size_t k;
+    if (a == NULL || l == NULL) {
+        return GSS_EBADARG;
+    }
+    gss_mat6_zero(&r);
+    for (j = 0U; j < 6U; ++j) {
+        double pivot = a->m[j][j];
+        if (!gss_all_finite(a->m[j], j + 1U)) {
+            gss_mat6_zero(l);
+            return GSS_ENONFINITE;
+        }
+        for (k = 0U; k < j; ++k) {
+            pivot -= r.m[j][k] * r.m[j][k];
+        }
+        /* The computed pivot carries an error of about j * eps * a_jj: a pivot below
+         * that is indistinguishable from zero, i.e. a is not PD to working precision. */
+        if (!(pivot > 8.0 * DBL_EPSILON * gss_fabs(a->m[j][j])) || !(pivot > 0.0)) {
+            gss_mat6_zero(l);
+            return GSS_ENOTPD;
+        }
+        r.m[j][j] = gss_sqrt(pivot);
+        for (i = j + 1U; i < 6U; ++i) {
+            double sum = a->m[i][j];
+            for (k = 0U; k < j; ++k) {
+                sum -= r.m[i][k] * r.m[j][k];
+            }
+            r.m[i][j] = sum / r.m[j][j];
+        }
+    }
+    *l = r;
+    return GSS_OK;
+}
+
+gss_status_t gss_chol6_solve(const gss_mat6_t *l, const gss_vec6_t *b, gss_vec6_t *x)
+{
+    gss_vec6_t y;
+    size_t i;
+    size_t k;
+    if (l == NULL || b == NULL || x == NULL) {
+        return GSS_EBADARG;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        if (l->m[i][i] == 0.0) {
+            return GSS_EBADARG;
+        }
+    }
+    for (i = 0U; i < 6U; ++i) { /* forward: l y = b */
+        double sum = b->v[i];
+        for (k = 0U; k < i; ++k) {
+            sum -= l->m[i][k] * y.v[k];
+        }
+        y.v[i] = sum / l->m[i][i];
+    }
+    for (i = 6U; i-- > 0U;) { /* backward: l^T x = y */
+        double sum = y.v[i];
+        for (k = i + 1U; k < 6U; ++k) {
+            sum -= l->m[k][i] * y.v[k];
+        }
+        y.v[i] = sum / l->m[i][i];
+    }
+    *x = y;
+    return GSS_OK;
+}
+
+/* One Jacobi rotation in the (p, q) plane that zeroes a_pq (Golub & Van Loan, sym.schur2). */
+static void jacobi_rotate(gss_mat6_t *a, gss_mat6_t *v, size_t p, size_t q)
+{
+    const double apq = a->m[p][q];
+    const double theta = (a->m[q][q] - a->m[p][p]) / (2.0 * apq);
+    double t;
+    double c;
+    double s;
+    size_t r;
+    if (gss_fabs(theta) > 1.0e150) {
+        t = 0.5 / theta; /* theta^2 would overflow; t ~ 1/(2 theta) to full precision */
+    } else {
+        t = 1.0 / (gss_fabs(theta) + gss_sqrt(theta * theta + 1.0));
+        if (theta < 0.0) {
+            t = -t;
+        }
+    }
+    c = 1.0 / gss_sqrt(t * t + 1.0);
+    s = t * c;
+    a->m[p][p] -= t * apq;
+    a->m[q][q] += t * apq;
+    a->m[p][q] = 0.0;
+    a->m[q][p] = 0.0;
+    for (r = 0U; r < 6U; ++r) {
+        if (r != p && r != q) {
+            const double arp = a->m[r][p];
+            const double arq = a->m[r][q];
+            a->m[r][p] = c * arp - s * arq;
+            a->m[p][r] = a->m[r][p];
+            a->m[r][q] = s * arp + c * arq;
+            a->m[q][r] = a->m[r][q];
+        }
+        if (v != NULL) {
+            const double vrp = v->m[r][p];
+            const double vrq = v->m[r][q];
+            v->m[r][p] = c * vrp - s * vrq;
+            v->m[r][q] = s * vrp + c * vrq;
+        }
+    }
+}
+
+/* After this many sweeps the relative skip test is joined by an absolute one
+ * (|a_pq| <= eps ||a||_F), so rounding noise in an indefinite matrix cannot keep the
+ * iteration alive; positive definite inputs converge long before. */
+#define GSS_JACOBI_RELATIVE_SWEEPS 15
+
+gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *eigvecs)
+{
+    gss_mat6_t w;
+    double fro = 0.0;
+    int sweep;
+    size_t i;
+    size_t j;
+    if (a == NULL || eigvals == NULL) {
+        return GSS_EBADARG;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        eigvals[i] = 0.0;
+        if (!gss_all_finite(a->m[i], 6U)) {
+            return GSS_ENONFINITE;
+        }
+    }
+    w = *a;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            fro += w.m[i][j] * w.m[i][j];
+        }
+    }
+    fro = gss_sqrt(fro);
+    if (eigvecs != NULL) {
+        gss_mat6_identity(eigvecs);
+    }
+    for (sweep = 0; sweep < GSS_JACOBI_MAX_SWEEPS; ++sweep) {
+        int rotated = 0;
+        size_t p;
+        size_t q;
+        for (p = 0U; p < 5U; ++p) {
+            for (q = p + 1U; q < 6U; ++q) {
+                const double apq = gss_fabs(w.m[p][q]);
+                const double rel = DBL_EPSILON * gss_sqrt(gss_fabs(w.m[p][p])) *
+                                   gss_sqrt(gss_fabs(w.m[q][q]));
+                const double absolute = (sweep >= GSS_JACOBI_RELATIVE_SWEEPS)
+                                            ? DBL_EPSILON * fro
+                                            : 1e-300 * fro;
+                if (apq <= rel || apq <= absolute) {
+                    w.m[p][q] = 0.0;
+                    w.m[q][p] = 0.0;
+                } else {
+                    jacobi_rotate(&w, eigvecs, p, q);
+                    rotated = 1;
+                }
+            }
+        }
+        if (!rotated) {
+            break;
+        }
+    }
+    if (sweep == GSS_JACOBI_MAX_SWEEPS) {
+        return GSS_ENOCONV;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        eigvals[i] = w.m[i][i];
+    }
+    /* Selection sort, ascending, carrying the eigenvector columns along. */
+    for (i = 0U; i < 5U; ++i) {
+        size_t best = i;
+        for (j = i + 1U; j < 6U; ++j) {
+            if (eigvals[j] < eigvals[best]) {
+                best = j;
+            }
+        }
+        if (best != i) {
+            const double tmp = eigvals[i];
+            eigvals[i] = eigvals[best];
+            eigvals[best] = tmp;
+            if (eigvecs != NULL) {
+                size_t r;
+                for (r = 0U; r < 6U; ++r) {
+                    const double t = eigvecs->m[r][i];
+                    eigvecs->m[r][i] = eigvecs->m[r][best];
+                    eigvecs->m[r][best] = t;
+                }
+            }
+        }
+    }
+    return gss_all_finite(eigvals, 6U) ? GSS_OK : GSS_ENONFINITE;
+}
+
+gss_status_t gss_dense_solve(gss_dense_t *sys)
+{
+    size_t n;
+    size_t nrhs;
+    size_t i;
+    size_t j;
+    size_t k;
+    double threshold;
+    if (sys == NULL || sys->n == 0U || sys->n > GSS_DENSE_MAX_N || sys->nrhs == 0U ||
+        sys->nrhs > GSS_DENSE_MAX_NRHS) {
+        return GSS_EBADARG;
+    }
+    n = sys->n;
+    nrhs = sys->nrhs;
+    /* Row equilibration: scale each equation so its largest coefficient is 1. */
+    for (i = 0U; i < n; ++i) {
+        double row_max = 0.0;
+        if (!gss_all_finite(sys->a[i], n) || !gss_all_finite(sys->b[i], nrhs)) {
+            return GSS_ENONFINITE;
+        }
+        for (j = 0U; j < n; ++j) {
+            if (gss_fabs(sys->a[i][j]) > row_max) {
+                row_max = gss_fabs(sys->a[i][j]);
+            }
+        }
+        if (row_max == 0.0) {
+            return GSS_ESINGULAR;
+        }
+        for (j = 0U; j < n; ++j) {
+            sys->a[i][j] /= row_max;
+        }
+        for (j = 0U; j < nrhs; ++j) {
+            sys->b[i][j] /= row_max;
+        }
+    }
+    threshold = (double)n * DBL_EPSILON;
+    for (k = 0U; k < n; ++k) {
+        size_t pivot_row = k;
+        double pivot_abs = gss_fabs(sys->a[k][k]);
+        for (i = k + 1U; i < n; ++i) {
+            if (gss_fabs(sys->a[i][k]) > pivot_abs) {
+                pivot_abs = gss_fabs(sys->a[i][k]);
+                pivot_row = i;
+            }
+        }
+        if (!(pivot_abs > threshold)) {
+            return GSS_ESINGULAR;
+        }
+        if (pivot_row != k) {
+            for (j = 0U; j < n; ++j) {
+                const double t = sys->a[k][j];
+                sys->a[k][j] = sys->a[pivot_row][j];
+                sys->a[pivot_row][j] = t;
+            }
+            for (j = 0U; j < nrhs; ++j) {
+                const double t = sys->b[k][j];
+                sys->b[k][j] = sys->b[pivot_row][j];
+                sys->b[pivot_row][j] = t;
+            }
+        }
+        for (i = k + 1U; i < n; ++i) {
+            const double factor = sys->a[i][k] / sys->a[k][k];
+            if (factor != 0.0) {
+                for (j = k + 1U; j < n; ++j) {
+                    sys->a[i][j] -= factor * sys->a[k][j];
+                }
+                for (j = 0U; j < nrhs; ++j) {
+                    sys->b[i][j] -= factor * sys->b[k][j];
+                }
+            }
+            sys->a[i][k] = 0.0;
+        }
+    }
+    for (j = 0U; j < nrhs; ++j) {
+        for (i = n; i-- > 0U;) {
+            double sum = sys->b[i][j];
+            for (k = i + 1U; k < n; ++k) {
+                sum -= sys->a[i][k] * sys->b[k][j];
+            }
+            sys->b[i][j] = sum / sys->a[i][i];
+        }
+    }
+    for (i = 0U; i < n; ++i) {
+        if (!gss_all_finite(sys->b[i], nrhs)) {
+            return GSS_ENONFINITE;
+        }
+    }
+    return GSS_OK;
+}

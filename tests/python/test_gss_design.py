@@ -1,0 +1,123 @@
+"""gss-design against independent numpy/scipy computations of seed 000 eqs. (7), (17)-(23)
+and the zero-order-hold sampled loop."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+from conftest import design_json, gain_eq22, geo_model, run_design
+
+PAPER_POLES = np.array([-5e-4, -2e-4, -1.5e-4, -2e-4, -2e-4, -2e-4])
+
+
+def test_defaults_reproduce_paper_closed_loop():
+    d = design_json()
+    assert d["status"] == "ok"
+    cfg = d["config"]
+    assert cfg["lambda_deg"] == 45.0 and cfg["tau_s"] == 2500.0 and cfg["alpha"] == 1.0
+    assert cfg["s_per_s"] == [5e-4, 2e-4, 1.5e-4]
+    eig = np.array(d["closed_loop"]["eigenvalues"])
+    assert eig.shape == (6, 2)
+    # Real poles; the defective double pole of axis 2 is perturbed by ~sqrt(eps)*|lambda|
+    # ~ 3e-12, so 1e-10 absolute (5e-7 relative) is the tolerance.
+    assert np.all(np.abs(eig[:, 1]) < 1e-10)
+    np.testing.assert_allclose(np.sort(eig[:, 0]), np.sort(PAPER_POLES), rtol=0, atol=1e-10)
+
+
+def test_gain_and_closed_loop_match_equations():
+    d = design_json()
+    k = np.array(d["gains"]["K"])
+    k_ref = gain_eq22(45.0, [5e-4, 2e-4, 1.5e-4], 2500.0, 1.0)
+    # Same formula, different rounding order: entries agree to a few ulp of their size.
+    np.testing.assert_allclose(k, k_ref, rtol=1e-13, atol=1e-22)
+    _, _, a = geo_model(45.0)
+    a_c = np.array(d["closed_loop"]["A_C"])
+    b = np.vstack([np.zeros((3, 3)), np.eye(3)])
+    np.testing.assert_allclose(a_c, a + b @ k_ref, rtol=1e-12, atol=1e-21)
+    np.testing.assert_allclose(np.array(d["model"]["A"]), a, rtol=1e-13, atol=1e-24)
+
+
+@pytest.mark.parametrize("lam,alpha,period", [(-100.0, 0.8, 30.0), (170.0, 1.2, 300.0), (0.0, 0.95, 120.0)])
+def test_sampled_loop_matches_scipy(lam, alpha, period):
+    s = [3e-4, 4e-4, 2.5e-4]
+    tau = 2000.0
+    d = design_json(f"--lambda-deg={lam}", "--alpha", str(alpha), "--period-s", str(period),
+                    "--s", ",".join(map(str, s)), "--tau-s", str(tau))
+    _, _, a = geo_model(lam)
+    k = gain_eq22(lam, s, tau, alpha)
+    np.testing.assert_allclose(np.array(d["gains"]["K"]), k, rtol=1e-13, atol=1e-22)
+    eat = scipy.linalg.expm(a * period)
+    integral, _ = scipy.integrate.quad_vec(lambda t: scipy.linalg.expm(a * t), 0.0, period, epsrel=1e-13)
+    phi_ref = eat + integral[:, 3:] @ k
+    phi = np.array(d["discrete"]["Phi"])
+    # expm and quadrature agree to ~1e-14 relative to max|Phi|
+    assert np.max(np.abs(phi - phi_ref)) <= 1e-12 * np.max(np.abs(phi_ref))
+    rho_ref = np.max(np.abs(np.linalg.eigvals(phi_ref)))
+    assert d["discrete"]["spectral_radius"] == pytest.approx(rho_ref, rel=1e-9)
+    assert d["discrete"]["spectral_radius"] < 1.0
+    # Continuous loop is Hurwitz across alpha (eq. 23)
+    eig = np.array(d["closed_loop"]["eigenvalues"])
+    assert np.all(eig[:, 0] < 0.0)
+
+
+def test_paper_transient_stays_below_default_thrust_limit():
+    # The default umax is documented as leaving the paper's transient unsaturated.
+    d = design_json()
+    k = np.array(d["gains"]["K"])
+    a_c = np.array(d["closed_loop"]["A_C"])
+    z0 = np.array([100.0, 200.0, 300.0, 0.0, 0.0, 0.0])
+    peak = max(np.linalg.norm(k @ scipy.linalg.expm(a_c * t) @ z0) for t in np.linspace(0, 4e4, 801))
+    assert peak == pytest.approx(1.78e-5, rel=5e-3)
+    assert peak < d["config"]["umax_kmps2"]
+
+
+def test_unstable_period_is_rejected():
+    proc = run_design("--json", "--period-s", "6000", check=False)
+    assert proc.returncode == 1
+    assert json.loads(proc.stdout)["status"] == "unstable"
+    assert "shorten --period-s" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--tau-s", "-1"], "--tau-s"),
+        (["--tau-s", "nan"], "--tau-s"),
+        (["--s", "1e-4,2e-4"], "--s"),
+        (["--s", "1e-4,0,2e-4"], "--s"),
+        (["--alpha", "1.5"], "--alpha"),
+        (["--period-s", "abc"], "--period-s"),
+        (["--period-s", "0"], "--period-s"),
+        (["--lambda-deg", "200"], "--lambda-deg"),
+        (["--q-kmps2", "-1e-9"], "--q-kmps2"),
+        (["--umax-kmps2", "0"], "--umax-kmps2"),
+        (["--umax-kmps2"], "--umax-kmps2"),
+        (["--frobnicate"], "--frobnicate"),
+        (["--json=1"], "--json"),
+    ],
+)
+def test_bad_flags_exit_2_naming_the_flag(args, needle):
+    proc = run_design(*args, check=False)
+    assert proc.returncode == 2
+    assert needle in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_help_documents_every_flag_with_units():
+    out = run_design("--help").stdout
+    for flag, unit in [("--lambda-deg", "deg"), ("--s", "1/s"), ("--tau-s", "s"), ("--alpha", ""),
+                       ("--period-s", "s"), ("--q-kmps2", "km/s^2"), ("--umax-kmps2", "km/s^2"),
+                       ("--json", ""), ("--help", "")]:
+        line = next((ln for ln in out.splitlines() if ln.strip().startswith(flag + " ")), None)
+        assert line is not None, flag
+        assert unit in line
+
+
+def test_text_output_lists_poles():
+    out = run_design().stdout
+    assert "spectral radius" in out
+    assert out.count("e-04") >= 6

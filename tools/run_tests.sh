@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Usage: run_tests.sh UNITY_BINARY...
+# Runs every Unity suite, the flight-symbol check and pytest, then prints one summary line
+# "N passed, N failed" (the total over all of them). Exit status 0 only if nothing failed.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+passed=0
+failed=0
+
+for bin in "$@"; do
+    echo "== $bin"
+    out=$("$bin" 2>&1); rc=$?
+    printf '%s\n' "$out"
+    # Unity ends with "N Tests N Failures N Ignored".
+    line=$(printf '%s\n' "$out" | grep -E '^[0-9]+ Tests [0-9]+ Failures [0-9]+ Ignored' | tail -n 1)
+    if [ -z "$line" ]; then
+        echo "run_tests: $bin ended without a Unity summary (exit $rc): counted as 1 failure"
+        failed=$((failed + 1))
+        continue
+    fi
+    read -r n _ f _ _ _ <<< "$line"
+    passed=$((passed + n - f))
+    failed=$((failed + f))
+    if [ $rc -ne 0 ] && [ "$f" -eq 0 ]; then
+        failed=$((failed + 1))
+    fi
+done
+
+echo "== check-symbols"
+if make --no-print-directory check-symbols; then
+    passed=$((passed + 1))
+else
+    failed=$((failed + 1))
+fi
+
+echo "== pytest"
+out=$(.venv/bin/python -m pytest tests/python -q -p no:cacheprovider 2>&1); rc=$?
+printf '%s\n' "$out"
+last=$(printf '%s\n' "$out" | grep -E '(passed|failed|error|no tests ran)' | tail -n 1)
+p=$(grep -oE '[0-9]+ passed' <<< "$last" | grep -oE '[0-9]+' || echo 0)
+f=$(grep -oE '[0-9]+ failed' <<< "$last" | grep -oE '[0-9]+' || echo 0)
+e=$(grep -oE '[0-9]+ errors?' <<< "$last" | grep -oE '[0-9]+' || echo 0)
+passed=$((passed + p))
+failed=$((failed + f + e))
+if [ $rc -ne 0 ] && [ $((f + e)) -eq 0 ]; then
+    echo "run_tests: pytest exited $rc without reporting failures: counted as 1 failure"
+    failed=$((failed + 1))
+fi
+
+echo "$passed passed, $failed failed"
+[ $failed -eq 0 ]
