@@ -152,6 +152,45 @@ static void test_cholesky_closed_form(void)
     }
 }
 
+static void test_cholesky_graded_keeps_relative_accuracy(void)
+{
+    /* a = D (L L^T) D with D = diag(1e-4 .. 1e4): entries span 1e-8 .. 1e8 (km vs km/s
+     * shapes). The factor is exactly D L, and Cholesky is invariant under this scaling, so
+     * every entry must be accurate relative to its own scale d_i, not to max|a|. */
+    gss_mat6_t l_ref;
+    gss_mat6_t a;
+    gss_mat6_t l;
+    double d[6];
+    double worst = 0.0;
+    size_t i;
+    size_t j;
+    size_t k;
+    gss_mat6_zero(&l_ref);
+    for (i = 0U; i < 6U; ++i) {
+        d[i] = pow(10.0, -4.0 + 1.6 * (double)i);
+        for (j = 0U; j <= i; ++j) {
+            l_ref.m[i][j] = (i == j) ? 2.0 : 0.3 * sin((double)(i + 2U * j));
+        }
+    }
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            double sum = 0.0;
+            for (k = 0U; k < 6U; ++k) {
+                sum += l_ref.m[i][k] * l_ref.m[j][k];
+            }
+            a.m[i][j] = d[i] * sum * d[j];
+        }
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_chol6(&a, &l));
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j <= i; ++j) {
+            worst = fmax(worst, fabs(l.m[i][j] / d[i] - l_ref.m[i][j]));
+        }
+    }
+    REPORT("cholesky graded max |L/d_i - L_ref|", worst);
+    TEST_ASSERT_TRUE(worst < 1e-14); /* cond(L L^T) ~ 10: a few eps */
+}
+
 static void test_cholesky_rejects_not_pd(void)
 {
     gss_mat6_t a;
@@ -313,6 +352,7 @@ int main(void)
     RUN_TEST(test_vector_norms_do_not_overflow);
     RUN_TEST(test_mat6_products_and_aliasing);
     RUN_TEST(test_cholesky_closed_form);
+    RUN_TEST(test_cholesky_graded_keeps_relative_accuracy);
     RUN_TEST(test_cholesky_rejects_not_pd);
     RUN_TEST(test_jacobi_against_lapack);
     RUN_TEST(test_jacobi_closed_form_and_errors);
