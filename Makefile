@@ -70,9 +70,9 @@ $(FSW_LIB): $(FSW_OBJ)
 	rm -f $@
 	ar rcs $@ $^
 
-$(GSS_DESIGN): tools/gss_design/gss_design.c $(FSW_LIB) $(FSW_HDR)
+$(GSS_DESIGN): tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c tools/gss_design/reference_bounds.h $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_FLAGS) $< $(FSW_LIB) -o $@
+	$(CC) $(HOST_FLAGS) -Itools/gss_design tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c $(FSW_LIB) -lm -o $@
 
 $(UNITY_OBJ): $(BOOTSTRAP_STAMP)
 	@mkdir -p $(@D)

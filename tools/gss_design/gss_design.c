@@ -7,11 +7,13 @@
  *              2 bad command line (message on stderr names the flag).
  */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "gss_control.h"
+#include "gss_bounds.h"
+#include "reference_bounds.h"
 
 #define EXIT_REJECTED 1
 #define EXIT_USAGE 2
@@ -33,9 +35,14 @@ static void print_help(FILE *out)
             "  --period-s X      control period T (zero-order hold), s, > 0  [%g]\n"
             "  --q-kmps2 X       disturbance acceleration bound, km/s^2, >= 0 [%g]\n"
             "  --umax-kmps2 X    thrust acceleration limit, km/s^2, > 0     [%g]\n"
-            "  --json            print the design as JSON on stdout\n"
+            "  --method NAME     onboard bound rule: normalized, scaled_trace, paper [normalized]\n"
+            "  --json            print the design and its bounds as JSON on stdout\n"
             "  --help            print this help and exit\n"
             "Values may also be given as --flag=value.\n"
+            "\n"
+            "Bounds: steady-state half-widths of x, y, z (km), vx, vy, vz (km/s), longitude and\n"
+            "latitude (deg), radius (km) for each method, and the exact worst case of the\n"
+            "sampled loop (support function of its limit set, by quadrature).\n"
             "\n"
             "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n",
             d.lambda_deg, d.s_per_s[0], d.s_per_s[1], d.s_per_s[2], d.tau_s, GSS_ALPHA_MIN,
@@ -188,11 +195,178 @@ static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[
     return gss_eig(&an, re, im, work) == GSS_OK;
 }
 
+static const char *const RULE_NAMES[GSS_BOUND_RULES] = {"paper", "scaled_trace", "normalized"};
+
+static int parse_rule(const char *text, gss_bound_rule_t *rule)
+{
+    int r;
+    for (r = 0; r < (int)GSS_BOUND_RULES; ++r) {
+        if (strcmp(text, RULE_NAMES[r]) == 0) {
+            *rule = (gss_bound_rule_t)r;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Steady-state half-widths of every method along every output. */
+enum { M_PAPER, M_SCALED, M_NORMALIZED, M_TIGHT, M_EQ28, M_LYAP_PAPER, M_LYAP_IMPROVED, M_COUNT };
+static const char *const METHOD_NAMES[M_COUNT] = {
+    "discrete_paper", "discrete_scaled_trace", "discrete_normalized", "discrete_tight",
+    "continuous_eq28", "lyapunov_paper", "lyapunov_improved"};
+
+typedef struct {
+    gss_mat6_t shape[M_COUNT];                       /* (unused for M_TIGHT) */
+    double half[M_COUNT][GSS_BOUND_OUTPUTS];
+    double exact[GSS_BOUND_OUTPUTS];
+    double exact_rel_accuracy;
+    double lyap_rho;
+    double lyap_mu;
+    double lyap_rate_weight;
+} bound_set_t;
+
+static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_config_t *bcfg,
+                                   gss_bound_design_t *d, bound_set_t *b, gss_matfun_work_t *work)
+{
+    gss_mat6_t eye;
+    gss_status_t st = gss_bound_design(d, ctrl, bcfg, work);
+    size_t m;
+    size_t k;
+    if (st != GSS_OK) {
+        return st;
+    }
+    b->shape[M_PAPER] = d->limit[GSS_BOUND_PAPER];
+    b->shape[M_SCALED] = d->limit[GSS_BOUND_SCALED_TRACE];
+    b->shape[M_NORMALIZED] = d->limit[GSS_BOUND_NORMALIZED];
+    gss_mat6_zero(&b->shape[M_TIGHT]);
+    st = gss_eq28_limit(&ctrl->a_c, ctrl->cfg.q_kmps2, &b->shape[M_EQ28], work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    gss_mat6_identity(&eye);
+    st = gss_lyap_limit(&ctrl->a_c, &eye, ctrl->cfg.q_kmps2, 0, &b->shape[M_LYAP_PAPER],
+                        &b->lyap_rho, &b->lyap_mu, work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_lyap_limit_improved(&ctrl->a_c, ctrl->cfg.q_kmps2, &b->shape[M_LYAP_IMPROVED],
+                                 &b->lyap_rate_weight, work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (m = 0U; m < M_COUNT; ++m) {
+        for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+            b->half[m][k] = (m == M_TIGHT) ? d->tight_support[k]
+                                           : sqrt(gss_sym6_quad(&b->shape[m], &d->out_dir[k]));
+        }
+    }
+    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, ctrl->cfg.q_kmps2,
+                             d->out_dir, GSS_BOUND_OUTPUTS, b->exact, &b->exact_rel_accuracy, work);
+}
+
+static void json_fields(const double *h)
+{
+    printf("\"position_km\": [%.17g, %.17g, %.17g], \"velocity_kmps\": [%.17g, %.17g, %.17g], "
+           "\"longitude_deg\": %.17g, \"latitude_deg\": %.17g, \"radius_km\": %.17g",
+           h[GSS_OUT_X], h[GSS_OUT_Y], h[GSS_OUT_Z], h[GSS_OUT_VX], h[GSS_OUT_VY], h[GSS_OUT_VZ],
+           h[GSS_OUT_LON], h[GSS_OUT_LAT], h[GSS_OUT_RADIUS]);
+}
+
+static void json_bounds(const gss_bound_design_t *d, const bound_set_t *b)
+{
+    static const char *const out_names[GSS_BOUND_OUTPUTS] = {"x", "y", "z", "vx", "vy", "vz",
+                                                             "longitude", "latitude", "radius"};
+    const size_t onboard = (d->cfg.rule == GSS_BOUND_PAPER) ? M_PAPER
+                           : (d->cfg.rule == GSS_BOUND_SCALED_TRACE) ? M_SCALED
+                                                                     : M_NORMALIZED;
+    size_t m;
+    size_t k;
+    printf("\"bounds\": {\"q_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {",
+           d->q_kmps2, RULE_NAMES[d->cfg.rule]);
+    for (m = 0U; m < M_COUNT; ++m) {
+        printf("\"%s\": {", METHOD_NAMES[m]);
+        json_fields(b->half[m]);
+        if (m == M_TIGHT) {
+            printf(", \"shapes\": {");
+            for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+                printf("%s", (k == 0U) ? "" : ", ");
+                json_mat6(out_names[k], &d->tight_limit[k]);
+            }
+            printf("}");
+        } else {
+            printf(", ");
+            json_mat6("shape", &b->shape[m]);
+        }
+        if (m == M_LYAP_PAPER) {
+            printf(", \"rho\": %.17g, \"mu\": %.17g", b->lyap_rho, b->lyap_mu);
+        }
+        if (m == M_LYAP_IMPROVED) {
+            printf(", \"rate_weight_radps\": %.17g", b->lyap_rate_weight);
+        }
+        if (m == M_SCALED) {
+            printf(", \"rate_weight_radps\": %.17g", d->cfg.rate_weight_radps);
+        }
+        if (m == M_NORMALIZED) {
+            printf(", \"vel_weight\": %.17g", d->cfg.vel_weight);
+        }
+        printf("}, ");
+    }
+    printf("\"discrete_default\": {\"rule\": \"%s\", ", RULE_NAMES[d->cfg.rule]);
+    json_fields(b->half[onboard]);
+    printf(", ");
+    json_mat6("shape", &b->shape[onboard]);
+    printf("}}, \"exact\": {");
+    json_fields(b->exact);
+    printf("}, \"exact_rel_accuracy\": %.3g, \"limit_steps\": {\"paper\": %lu, \"scaled_trace\": %lu, "
+           "\"normalized\": %lu, \"tight\": %lu}, \"tail_eps_max\": %.3g, \"output_directions\": [",
+           b->exact_rel_accuracy, d->limit_steps[GSS_BOUND_PAPER],
+           d->limit_steps[GSS_BOUND_SCALED_TRACE], d->limit_steps[GSS_BOUND_NORMALIZED],
+           d->tight_steps, d->tail_eps_max);
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        printf("%s", (k == 0U) ? "" : ", ");
+        json_row(d->out_dir[k].v, 6U);
+    }
+    printf("]}");
+}
+
+static void text_bounds(const gss_bound_design_t *d, const bound_set_t *b)
+{
+    static const char *const heads[GSS_BOUND_OUTPUTS] = {"x km", "y km", "z km", "vx km/s",
+                                                         "vy km/s", "vz km/s", "lon deg",
+                                                         "lat deg", "r km"};
+    size_t m;
+    size_t k;
+    printf("  steady-state bounds (half-widths; ratio to the exact worst case below each),\n"
+           "  onboard rule '%s':\n  %-22s", RULE_NAMES[d->cfg.rule], "method");
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        printf(" %10s", heads[k]);
+    }
+    printf("\n  %-22s", "exact");
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        printf(" %10.4g", b->exact[k]);
+    }
+    for (m = 0U; m < M_COUNT; ++m) {
+        printf("\n  %-22s", METHOD_NAMES[m]);
+        for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+            printf(" %10.4g", b->half[m][k]);
+        }
+        printf("\n  %-22s", "   ratio");
+        for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+            printf(" %10.4g", b->half[m][k] / b->exact[k]);
+        }
+    }
+    printf("\n  exact: composite Gauss-Legendre (16 nodes per panel of <= %g s), est. rel. accuracy %.1e\n",
+           GSS_EXACT_PANEL_S, b->exact_rel_accuracy);
+}
+
 int main(int argc, char **argv)
 {
     static gss_matfun_work_t work;
     static gss_ctrl_t ctrl;
+    static gss_bound_design_t bounds;
+    static bound_set_t sets;
     gss_ctrl_config_t cfg;
+    gss_bound_config_t bcfg;
     double re_c[GSS_MATN_MAX];
     double im_c[GSS_MATN_MAX];
     double re_d[GSS_MATN_MAX];
@@ -202,6 +376,7 @@ int main(int argc, char **argv)
     gss_status_t st;
 
     gss_ctrl_config_default(&cfg);
+    gss_bound_config_default(&bcfg);
     for (i = 1; i < argc; ++i) {
         const char *arg = argv[i];
         const char *value = NULL;
@@ -224,6 +399,15 @@ int main(int argc, char **argv)
                 return EXIT_USAGE;
             }
             json = 1;
+            continue;
+        }
+        if (strcmp(name, "--method") == 0) {
+            const char *m = (eq != NULL) ? eq + 1 : ((i + 1 < argc) ? argv[++i] : NULL);
+            if (m == NULL || !parse_rule(m, &bcfg.rule)) {
+                fprintf(stderr, "gss-design: --method: expected normalized, scaled_trace or paper, got '%s'\n",
+                        (m != NULL) ? m : "");
+                return EXIT_USAGE;
+            }
             continue;
         }
         if (strcmp(name, "--lambda-deg") != 0 && strcmp(name, "--s") != 0 &&
@@ -285,6 +469,12 @@ int main(int argc, char **argv)
         fprintf(stderr, "gss-design: eigenvalue computation failed\n");
         return EXIT_REJECTED;
     }
+    st = compute_bounds(&ctrl, &bcfg, &bounds, &sets, &work);
+    if (st != GSS_OK) {
+        fprintf(stderr, "gss-design: bound design failed (status %s)%s\n", gss_status_name(st),
+                (st == GSS_ECFG_Q) ? ": --q-kmps2 must be > 0 for bounds" : "");
+        return (st == GSS_ECFG_Q) ? EXIT_USAGE : EXIT_REJECTED;
+    }
 
     if (json) {
         size_t r;
@@ -315,7 +505,9 @@ int main(int argc, char **argv)
         json_mat6("Phi", &ctrl.phi);
         printf(", ");
         json_eig("eigenvalues", re_d, im_d);
-        printf(", \"spectral_radius\": %.17g}, \"bounds\": {}}\n", ctrl.spectral_radius);
+        printf(", \"spectral_radius\": %.17g}, ", ctrl.spectral_radius);
+        json_bounds(&bounds, &sets);
+        printf("}\n");
     } else {
         size_t k;
         printf("GEO station-keeping design (seed 000, eqs. 17-23)\n");
@@ -330,6 +522,7 @@ int main(int argc, char **argv)
                ctrl.spectral_radius);
         printf("  thrust limit: %g km/s^2; disturbance bound q = %g km/s^2\n", cfg.umax_kmps2,
                cfg.q_kmps2);
+        text_bounds(&bounds, &sets);
     }
     return 0;
 }

@@ -1,0 +1,221 @@
+/**
+ * @file gss_bounds.h
+ * @brief Guaranteed bounds on the station-keeping error: a discrete-time ellipsoid updater
+ *        for the sampled-data loop, its steady-state (limit) ellipsoids, the direction-tight
+ *        family, the Lyapunov limit-set estimate of seed 000 (eqs. 29-41), and projections
+ *        to intervals and to longitude / latitude / radius errors.
+ *
+ * Model (DESIGN.md 2.1). The loop runs at period T with a zero-order hold; the unmodelled
+ * disturbance is an acceleration f(t), |f| <= q, entering through B:
+ *   Z_{k+1} = Phi Z_k + w_k,  w_k = int_0^T e^{A(T-s)} B f(s) ds.
+ * By Cauchy-Schwarz every w_k lies in the ellipsoid E(0, Q_d), Q_d = q^2 T G_T,
+ * G_T = int_0^T e^{As} B B^T e^{A^T s} ds (exact as T -> 0). So the state set after k steps
+ * from E(Z^_0, H_0) is contained in  Phi^k E(Z^_0, H_0)  (+)  S_k,  S_k = sum_{j<k} Phi^j W,
+ * and S_k grows to the limit set S_inf (the steady-state error set, "the guaranteed box").
+ *
+ * Minkowski sums of ellipsoids are outer-bounded with a parameter p > 0 (any p is sound):
+ *   E(H1) (+) E(H2)  subset  E((1 + p) H1 + (1 + 1/p) H2),
+ * and for a sequence, sum_j E(D_j) subset E((sum_j s_j)(sum_j D_j / s_j)) for any s_j > 0,
+ * exact along l when s_j = sqrt(l^T D_j l) (Kurzhanski & Valyi, Ellipsoidal Calculus, 1997).
+ *
+ * Rules (gss_bound_rule_t):
+ *  - GSS_BOUND_PAPER: forward predict H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d with the plain
+ *    trace rule p = sqrt(tr Q_d / tr Phi H Phi^T): the discrete analogue of eq. (28). Kept for
+ *    comparison: km and km/s in one trace make it ~35x the exact worst case.
+ *  - GSS_BOUND_SCALED_TRACE: the same forward predict with a weighted trace, W = diag(1, 1, 1,
+ *    w^-2, w^-2, w^-2) (velocities in km per characteristic time 1/w); default
+ *    w = max_i sqrt(s_ii / (2 tau)), the fastest per-axis natural frequency of the loop.
+ *    Any forward rule converges to a constant p, so its limit is the best of a one-parameter
+ *    family; measured ~1.10x on positions for the paper's gains.
+ *  - GSS_BOUND_NORMALIZED (default): the accumulation form. The limit S_inf is built once at
+ *    init as (sum_j s_j)(sum_j D_j / s_j), D_j = Phi^j Q_d Phi^jT, with
+ *    s_j = sqrt(sum_i w_i (D_j)_ii) and w_i = 1 / h_i^2 for positions, beta / h_i^2 for
+ *    velocities, h_i being the exact-along-e_i (direction-tight) bound of coordinate i: every
+ *    coordinate counts in its own units. Per step only the transient M = Phi^k H_0 Phi^kT is
+ *    propagated and H = (1+p) M + (1+1/p) S_inf with the same weighted-trace p. Sound because
+ *    S_k is contained in S_inf for every k (0 is in W). Measured 1.06-1.08x on positions and
+ *    geographic outputs, 1.2-1.5x on velocities (beta = 0.1), for T = 10..600 s.
+ *  - Direction-tight family (always available): for each output direction l of
+ *    GSS_BOUND_OUTPUTS, the ellipsoid M (+) S_l with S_l's s_j = sqrt(l^T D_j l) and p chosen
+ *    tight along l; its support along l is sqrt(l^T M l) + sqrt(l^T S_l l), within ~1e-4 of
+ *    the exact worst case. The bound is the intersection of these ellipsoids.
+ *
+ * Limits and their tail: a sum stopped after N terms bounds S_N, not S_inf. With
+ * eps^2 = lambda_max(H^-1/2 Phi^N H Phi^NT H^-1/2), Phi^N E(H) is inside eps E(H), so
+ * S_inf is inside E(H) / (1 - eps): the stored limit is H / (1 - eps)^2 (eps ~ 1e-16 here).
+ * Convergence test: the newest term's weight s_j (forward rules: the relative change of H)
+ * below 1e-17 of the total for 64 consecutive steps; bound GSS_BOUND_MAX_STEPS steps.
+ *
+ * Rounding: Q_d is inflated by 1e-12 relative at init, and each predicted shape by 1e-14,
+ * so the floating-point error of the updater itself cannot make a bound unsound.
+ *
+ * Outputs (GSS_BOUND_OUTPUTS, in this order): x, y, z (km), vx, vy, vz (km/s), longitude
+ * (deg), latitude (deg), radius (km), the geographic ones linearized at the station
+ * (DESIGN.md 2): dlon = (-sin L dx + cos L dy) / r_S, dlat = dz / r_S, dr = cos L dx + sin L dy.
+ *
+ * Memory: all caller-owned. gss_bound_design_t ~4.5 KiB (init-time), gss_ellipsoid_t
+ * ~0.6 KiB (per-step state). gss_ellipsoid_predict touches no workspace.
+ */
+#ifndef GSS_BOUNDS_H
+#define GSS_BOUNDS_H
+
+#include "gss_control.h"
+
+/** Output directions of the bounds, in this order. */
+enum {
+    GSS_OUT_X = 0, GSS_OUT_Y, GSS_OUT_Z, GSS_OUT_VX, GSS_OUT_VY, GSS_OUT_VZ,
+    GSS_OUT_LON, GSS_OUT_LAT, GSS_OUT_RADIUS,
+    GSS_BOUND_OUTPUTS
+};
+
+/** Rule that defines the single onboard ellipsoid. */
+typedef enum {
+    GSS_BOUND_PAPER = 0,
+    GSS_BOUND_SCALED_TRACE = 1,
+    GSS_BOUND_NORMALIZED = 2,
+    GSS_BOUND_RULES = 3
+} gss_bound_rule_t;
+
+/** Bound on the steps of any limit iteration (T = 1 s needs ~3e5 for these loops). */
+#define GSS_BOUND_MAX_STEPS 2000000UL
+/** Default beta: weight of velocities relative to positions in GSS_BOUND_NORMALIZED. */
+#define GSS_BOUND_DEFAULT_VEL_WEIGHT 0.1
+
+/** Bound configuration. */
+typedef struct {
+    gss_bound_rule_t rule;    /**< rule of the single onboard ellipsoid (default NORMALIZED) */
+    double rate_weight_radps; /**< w of SCALED_TRACE, rad/s; <= 0 selects the default */
+    double vel_weight;        /**< beta of NORMALIZED, > 0 (default 0.1) */
+} gss_bound_config_t;
+
+/** Fill the defaults above. */
+void gss_bound_config_default(gss_bound_config_t *cfg);
+
+/** Everything computed at init from the designed controller (read-only afterwards). */
+typedef struct {
+    gss_bound_config_t cfg;
+    double q_kmps2;                          /**< disturbance bound q, km/s^2 */
+    double period_s;                         /**< T, s */
+    gss_mat6_t phi;                          /**< sampled closed loop */
+    gss_mat6_t q_d;                          /**< one-step disturbance shape q^2 T G_T (inflated) */
+    gss_vec6_t out_dir[GSS_BOUND_OUTPUTS];   /**< output directions (per km, per km/s) */
+    double weight[GSS_BOUND_RULES][6];       /**< diagonal trace weights of each rule */
+    gss_mat6_t limit[GSS_BOUND_RULES];       /**< sound steady-state shape of each rule */
+    gss_mat6_t tight_limit[GSS_BOUND_OUTPUTS];   /**< direction-tight limit S_l per output */
+    double tight_support[GSS_BOUND_OUTPUTS];     /**< sqrt(l^T S_l l): its bound along l */
+    unsigned long limit_steps[GSS_BOUND_RULES];  /**< steps each limit took */
+    unsigned long tight_steps;                   /**< steps of the direction-tight pass */
+    double tail_eps_max;                     /**< largest tail factor eps applied */
+    int ready;                               /**< 1 after a successful design */
+} gss_bound_design_t;
+
+/**
+ * Design the bounds for a ready controller (uses its Phi, A, T, q and gains).
+ * @return GSS_OK; GSS_EBADARG (NULL, ctrl not ready, rule out of range); GSS_ECFG_Q (q <= 0:
+ *         a zero bound has no ellipsoid); GSS_ENONFINITE (bad vel_weight/rate weight);
+ *         GSS_ENOCONV (a limit did not converge within GSS_BOUND_MAX_STEPS, or its tail
+ *         factor eps >= 0.5); GSS_ENOTPD (a limit lost definiteness); matfun statuses.
+ */
+gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
+                              const gss_bound_config_t *cfg, gss_matfun_work_t *work);
+
+/**
+ * Switch the rule of the single ellipsoid (the design holds the limits of every rule).
+ * Ellipsoids already running keep their state; re-init them for a clean start.
+ * @return GSS_OK; GSS_EBADARG (NULL, not ready, rule out of range).
+ */
+gss_status_t gss_bound_select_rule(gss_bound_design_t *d, gss_bound_rule_t rule);
+
+/** Per-step state of the onboard bound: Z is in E(center, h) and in every E(center, H_l). */
+typedef struct {
+    gss_vec6_t center;       /**< Z^, km and km/s */
+    gss_mat6_t h;            /**< shape of the single ellipsoid of d->cfg.rule */
+    gss_mat6_t transient;    /**< M = Phi^k H_0 Phi^kT (accumulation-form rules, tight family) */
+    unsigned long steps;     /**< predict steps since init */
+    int ready;               /**< 1 while the bound is valid */
+} gss_ellipsoid_t;
+
+/**
+ * Start from a known set: Z in E(center, shape), shape symmetric positive definite.
+ * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE; GSS_ENOTPD (shape fails Cholesky).
+ */
+gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                const gss_vec6_t *center, const gss_mat6_t *shape);
+
+/**
+ * Start from a measured state with a bounded navigation error |dr| <= pos_err_km,
+ * |dv| <= vel_err_kmps (both > 0): shape diag(2 pos^2 I, 2 vel^2 I), the p = 1 outer
+ * ellipsoid of the product of the two balls.
+ * @return as gss_ellipsoid_init; GSS_EBADARG for errors not > 0.
+ */
+gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                    const gss_vec6_t *z_meas, double pos_err_km,
+                                    double vel_err_kmps);
+
+/**
+ * One control period: center <- Phi center; shapes per the rule (see the file comment);
+ * then a Cholesky check of h. Cost: two 6x6 congruences for the forward rules, one for
+ * NORMALIZED (measured by `make bench`).
+ * @return GSS_OK; GSS_EBADARG (not ready); GSS_ENONFINITE; GSS_ENOTPD (e->ready = 0).
+ */
+gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d);
+
+/** Bounds of every output, centre +- half-width. */
+typedef struct {
+    double center[GSS_BOUND_OUTPUTS];        /**< l^T Z^ */
+    double half_width[GSS_BOUND_OUTPUTS];    /**< single ellipsoid: sqrt(l^T h l) */
+    double tight_half_width[GSS_BOUND_OUTPUTS]; /**< tight family: sqrt(l^T M l) + sqrt(l^T S_l l) */
+} gss_bound_outputs_t;
+
+/** Fill every output (units: km, km/s, deg, deg, km). @return GSS_OK; GSS_EBADARG. */
+gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                   gss_bound_outputs_t *out);
+
+/**
+ * Half-width of the single ellipsoid along any direction l: sqrt(l^T h l); the interval is
+ * l^T center +- that. @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE.
+ */
+gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l,
+                                   double *center_proj, double *half_width);
+
+/**
+ * Materialize the direction-tight ellipsoid of output k: H_l = (1+p) M + (1+1/p) S_l with
+ * p tight along l. @return GSS_OK; GSS_EBADARG.
+ */
+gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                       size_t k, gss_mat6_t *shape);
+
+/**
+ * Containment: level = (z - c)^T H^-1 (z - c), inside iff level <= 1. shape NULL tests the
+ * single ellipsoid; otherwise the given shape (e.g. from gss_ellipsoid_tight_shape).
+ * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE; GSS_ENOTPD.
+ */
+gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape,
+                                 const gss_vec6_t *z, double *level);
+
+/**
+ * Lyapunov limit-set estimate of seed 000, eqs. (29)-(41), continuous time:
+ * A_C^T P + P A_C = -C; rho = 2 q ||P G|| / lambda_min(C) with G = I (the paper's 6-D
+ * disturbance, input_b = 0) or G = B (acceleration only, input_b = 1); mu* = rho^2 lambda_max(P)
+ * (the smallest level set containing the ball |Z| <= rho, whatever the criterion (40)/(41));
+ * h_m = mu* P^-1.
+ * @return GSS_OK; GSS_EBADARG; GSS_ECFG_Q (q <= 0); GSS_ENOTPD (C or P not PD: A_C not
+ *         Hurwitz); GSS_ENOCONV; matfun statuses.
+ */
+gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2,
+                            int input_b, gss_mat6_t *h_m, double *rho, double *mu,
+                            gss_matfun_work_t *work);
+
+/**
+ * Improved Lyapunov estimate: the paper's construction in scaled coordinates Z~ = S Z,
+ * S = diag(1, 1, 1, 1/w, 1/w, 1/w) (equivalently C = S^2 and the norm of Z~ in the original
+ * coordinates), with the disturbance entering through B, and w chosen on a geometric grid of
+ * 8 points per decade over [1e-7, 1e-1] rad/s, refined to 1/64 decade around the best,
+ * minimizing the trace of the position block of h_m (65 evaluations).
+ * @param rate_weight_out the chosen w (may be NULL).
+ * @return as gss_lyap_limit.
+ */
+gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m,
+                                     double *rate_weight_out, gss_matfun_work_t *work);
+
+#endif /* GSS_BOUNDS_H */

@@ -1,0 +1,824 @@
+/* Guaranteed error bounds; see gss_bounds.h for the mathematics and each contract. */
+#include "gss_bounds.h"
+
+#include <float.h>
+
+/* Relative inflation of Q_d at init (covers the Van Loan computation's rounding) and of
+ * each predicted shape (covers the update's own rounding, ~20 flops per entry). */
+#define GSS_QD_INFLATE (1.0 + 1e-12)
+#define GSS_STEP_INFLATE (1.0 + 1e-14)
+/* A limit term is negligible below this fraction of the running total ... */
+#define GSS_LIMIT_TERM_TOL 1e-17
+/* ... and a forward iteration has converged below this relative change ... */
+#define GSS_LIMIT_CHANGE_TOL 1e-14
+/* ... for this many consecutive steps (guards against a transient dip). */
+#define GSS_LIMIT_CONSECUTIVE 64U
+/* Largest tail factor accepted: the limit is inflated by 1 / (1 - eps)^2. */
+#define GSS_TAIL_EPS_MAX 0.5
+/* A transient whose weighted trace is below 1e-300 of the limit's adds < 1e-150
+ * relative to any support: treated as zero (avoids overflow of p). */
+#define GSS_TRANSIENT_NEGLIGIBLE 1e-300
+
+void gss_bound_config_default(gss_bound_config_t *cfg)
+{
+    if (cfg == NULL) {
+        return;
+    }
+    cfg->rule = GSS_BOUND_NORMALIZED;
+    cfg->rate_weight_radps = 0.0;
+    cfg->vel_weight = GSS_BOUND_DEFAULT_VEL_WEIGHT;
+}
+
+static double weighted_trace(const double w[6], const gss_mat6_t *h)
+{
+    double sum = 0.0;
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        sum += w[i] * h->m[i][i];
+    }
+    return sum;
+}
+
+static int mat6_finite(const gss_mat6_t *a)
+{
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        if (!gss_all_finite(a->m[i], 6U)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* out = a * h + b * g (entrywise, symmetric inputs). */
+static void combine(double a, const gss_mat6_t *h, double b, const gss_mat6_t *g, gss_mat6_t *out)
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = i; j < 6U; ++j) {
+            const double v = a * h->m[i][j] + b * g->m[i][j];
+            out->m[i][j] = v;
+            out->m[j][i] = v;
+        }
+    }
+}
+
+/* Phi^n by binary powering (n <= GSS_BOUND_MAX_STEPS: at most 21 squarings). */
+static void mat6_power(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *out)
+{
+    gss_mat6_t base = *phi;
+    gss_mat6_t acc;
+    gss_mat6_identity(&acc);
+    while (n > 0UL) {
+        if ((n & 1UL) != 0UL) {
+            gss_mat6_mul(&acc, &base, &acc);
+        }
+        n >>= 1U;
+        if (n > 0UL) {
+            gss_mat6_mul(&base, &base, &base);
+        }
+    }
+    *out = acc;
+}
+
+/* x = l^-1 g l^-T for lower-triangular l (whitening of g in the metric of l l^T). */
+static void whiten(const gss_mat6_t *l, const gss_mat6_t *g, gss_mat6_t *x)
+{
+    gss_mat6_t y;
+    size_t i;
+    size_t j;
+    size_t k;
+    for (j = 0U; j < 6U; ++j) { /* y = l^-1 g, column by column */
+        for (i = 0U; i < 6U; ++i) {
+            double sum = g->m[i][j];
+            for (k = 0U; k < i; ++k) {
+                sum -= l->m[i][k] * y.m[k][j];
+            }
+            y.m[i][j] = sum / l->m[i][i];
+        }
+    }
+    for (i = 0U; i < 6U; ++i) { /* x = y l^-T, i.e. solve l x_row^T = y_row^T */
+        for (j = 0U; j < 6U; ++j) {
+            double sum = y.m[i][j];
+            for (k = 0U; k < j; ++k) {
+                sum -= l->m[j][k] * x->m[i][k];
+            }
+            x->m[i][j] = sum / l->m[j][j];
+        }
+    }
+    gss_sym6_symmetrize(x, x);
+}
+
+/* Make the bound of S_n (shape h) a bound of S_inf: h <- h / (1 - eps)^2 with
+ * eps^2 = lambda_max(h^-1/2 Phi^n h Phi^nT h^-1/2) (see gss_bounds.h). */
+static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *h,
+                               double *eps_out)
+{
+    gss_mat6_t phi_n;
+    gss_mat6_t g;
+    gss_mat6_t l;
+    gss_mat6_t x;
+    double w[6];
+    double eps;
+    double scale;
+    size_t i;
+    size_t j;
+    gss_status_t st = gss_chol6(h, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    mat6_power(phi, n, &phi_n);
+    gss_sym6_congruence(&phi_n, h, &g);
+    whiten(&l, &g, &x);
+    st = gss_sym6_eig(&x, w, NULL);
+    if (st != GSS_OK) {
+        return st;
+    }
+    eps = gss_sqrt((w[5] > 0.0) ? w[5] : 0.0);
+    if (!gss_isfinite(eps) || eps >= GSS_TAIL_EPS_MAX) {
+        return GSS_ENOCONV;
+    }
+    scale = 1.0 / ((1.0 - eps) * (1.0 - eps));
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            h->m[i][j] *= scale;
+        }
+    }
+    *eps_out = eps;
+    return GSS_OK;
+}
+
+/* Direction-tight pass: for each output l_k, S_k = (sum_j s_kj)(sum_j D_j / s_kj),
+ * s_kj = sqrt(l_k^T D_j l_k), D_j = Phi^j Q_d Phi^jT, accumulated in d->tight_limit. */
+static gss_status_t tight_pass(gss_bound_design_t *d)
+{
+    double sigma[GSS_BOUND_OUTPUTS];
+    gss_mat6_t dj = d->q_d;
+    unsigned long j;
+    unsigned int quiet = 0U;
+    size_t k;
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        sigma[k] = 0.0;
+        gss_mat6_zero(&d->tight_limit[k]);
+    }
+    for (j = 0UL; j < GSS_BOUND_MAX_STEPS; ++j) {
+        int negligible = 1;
+        for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+            const double quad = gss_sym6_quad(&dj, &d->out_dir[k]);
+            const double s = gss_sqrt((quad > 0.0) ? quad : 0.0);
+            if (s > 0.0) {
+                sigma[k] += s;
+                combine(1.0, &d->tight_limit[k], 1.0 / s, &dj, &d->tight_limit[k]);
+            }
+            if (s > GSS_LIMIT_TERM_TOL * sigma[k]) {
+                negligible = 0;
+            }
+        }
+        quiet = negligible ? quiet + 1U : 0U;
+        if (quiet >= GSS_LIMIT_CONSECUTIVE) {
+            break;
+        }
+        gss_sym6_congruence(&d->phi, &dj, &dj);
+        if (!mat6_finite(&dj)) {
+            return GSS_ENONFINITE;
+        }
+    }
+    if (j == GSS_BOUND_MAX_STEPS) {
+        return GSS_ENOCONV;
+    }
+    d->tight_steps = j + 1UL;
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        double eps;
+        gss_status_t st;
+        size_t r;
+        size_t c;
+        for (r = 0U; r < 6U; ++r) {
+            for (c = 0U; c < 6U; ++c) {
+                d->tight_limit[k].m[r][c] *= sigma[k];
+            }
+        }
+        st = close_tail(&d->phi, d->tight_steps, &d->tight_limit[k], &eps);
+        if (st != GSS_OK) {
+            return st;
+        }
+        d->tight_support[k] = sigma[k] / (1.0 - eps);
+        if (eps > d->tail_eps_max) {
+            d->tail_eps_max = eps;
+        }
+    }
+    return GSS_OK;
+}
+
+/* Accumulation-form limit with s_j = sqrt(sum_i w_i (D_j)_ii). */
+static gss_status_t accumulate_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit,
+                                     unsigned long *steps)
+{
+    gss_mat6_t dj = d->q_d;
+    double sigma = 0.0;
+    double eps;
+    unsigned long j;
+    unsigned int quiet = 0U;
+    size_t r;
+    size_t c;
+    gss_status_t st;
+    gss_mat6_zero(limit);
+    for (j = 0UL; j < GSS_BOUND_MAX_STEPS; ++j) {
+        const double t = weighted_trace(w, &dj);
+        const double s = gss_sqrt((t > 0.0) ? t : 0.0);
+        if (s > 0.0) {
+            sigma += s;
+            combine(1.0, limit, 1.0 / s, &dj, limit);
+        }
+        quiet = (s <= GSS_LIMIT_TERM_TOL * sigma) ? quiet + 1U : 0U;
+        if (quiet >= GSS_LIMIT_CONSECUTIVE) {
+            break;
+        }
+        gss_sym6_congruence(&d->phi, &dj, &dj);
+        if (!mat6_finite(&dj)) {
+            return GSS_ENONFINITE;
+        }
+    }
+    if (j == GSS_BOUND_MAX_STEPS) {
+        return GSS_ENOCONV;
+    }
+    *steps = j + 1UL;
+    for (r = 0U; r < 6U; ++r) {
+        for (c = 0U; c < 6U; ++c) {
+            limit->m[r][c] *= sigma;
+        }
+    }
+    st = close_tail(&d->phi, *steps, limit, &eps);
+    if (st == GSS_OK && eps > d->tail_eps_max) {
+        d->tail_eps_max = eps;
+    }
+    return st;
+}
+
+/* Forward-rule limit: iterate H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d from H = Q_d (which
+ * bounds S_1; after K steps H bounds S_{K+1}) with p = sqrt(tr_w Q_d / tr_w Phi H Phi^T). */
+static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit,
+                                  unsigned long *steps)
+{
+    gss_mat6_t h = d->q_d;
+    gss_mat6_t f;
+    const double tq = weighted_trace(w, &d->q_d);
+    double eps;
+    unsigned long k;
+    unsigned int quiet = 0U;
+    gss_status_t st;
+    for (k = 0UL; k < GSS_BOUND_MAX_STEPS; ++k) {
+        double change = 0.0;
+        double p;
+        size_t i;
+        size_t j;
+        gss_sym6_congruence(&d->phi, &h, &f);
+        p = gss_sqrt(tq / weighted_trace(w, &f));
+        if (!gss_isfinite(p) || !(p > 0.0)) {
+            return GSS_ENONFINITE;
+        }
+        combine(1.0 + p, &f, 1.0 + 1.0 / p, &d->q_d, &f);
+        for (i = 0U; i < 6U; ++i) {
+            for (j = 0U; j < 6U; ++j) {
+                const double rel = gss_fabs(f.m[i][j] - h.m[i][j]) /
+                                   gss_sqrt(f.m[i][i] * f.m[j][j]);
+                if (rel > change) {
+                    change = rel;
+                }
+            }
+        }
+        h = f;
+        quiet = (change <= GSS_LIMIT_CHANGE_TOL) ? quiet + 1U : 0U;
+        if (quiet >= GSS_LIMIT_CONSECUTIVE) {
+            break;
+        }
+    }
+    if (k == GSS_BOUND_MAX_STEPS) {
+        return GSS_ENOCONV;
+    }
+    *steps = k + 1UL;
+    *limit = h;
+    st = close_tail(&d->phi, *steps + 1UL, limit, &eps);
+    if (st == GSS_OK && eps > d->tail_eps_max) {
+        d->tail_eps_max = eps;
+    }
+    return st;
+}
+
+gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
+                              const gss_bound_config_t *cfg, gss_matfun_work_t *work)
+{
+    gss_mat6_t bbt;
+    gss_mat6_t g;
+    gss_mat6_t l;
+    double s_lam;
+    double c_lam;
+    double w;
+    double q;
+    size_t i;
+    size_t k;
+    gss_status_t st;
+    if (d == NULL || ctrl == NULL || cfg == NULL || work == NULL || ctrl->ready != 1 ||
+        (int)cfg->rule < 0 || cfg->rule >= GSS_BOUND_RULES) {
+        return GSS_EBADARG;
+    }
+    {
+        const gss_bound_design_t zero = {0};
+        *d = zero;
+    }
+    q = ctrl->cfg.q_kmps2;
+    if (!gss_isfinite(q) || !(q > 0.0)) {
+        return GSS_ECFG_Q;
+    }
+    if (!gss_isfinite(cfg->vel_weight) || !(cfg->vel_weight > 0.0) ||
+        !gss_isfinite(cfg->rate_weight_radps)) {
+        return GSS_ENONFINITE;
+    }
+    d->cfg = *cfg;
+    d->q_kmps2 = q;
+    d->period_s = ctrl->cfg.period_s;
+    d->phi = ctrl->phi;
+
+    /* Q_d = q^2 T G_T, G_T = int_0^T e^{As} B B^T e^{A^T s} ds (DESIGN.md 2.1). */
+    gss_mat6_zero(&bbt);
+    for (i = 3U; i < 6U; ++i) {
+        bbt.m[i][i] = 1.0;
+    }
+    st = gss_gramian(&ctrl->model.a, &bbt, d->period_s, &g, work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    combine(q * q * d->period_s * GSS_QD_INFLATE, &g, 0.0, &g, &d->q_d);
+    st = gss_chol6(&d->q_d, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+
+    /* Output directions: coordinates, then the linearized geographic errors. */
+    st = gss_sincos_deg(ctrl->model.lambda_deg, &s_lam, &c_lam);
+    if (st != GSS_OK) {
+        return st;
+    }
+    {
+        const double deg_per_rad = 57.295779513082320877;
+        const double k_ang = deg_per_rad / ctrl->model.r_s_km;
+        for (k = 0U; k < 6U; ++k) {
+            d->out_dir[k].v[k] = 1.0;
+        }
+        d->out_dir[GSS_OUT_LON].v[0] = -s_lam * k_ang;
+        d->out_dir[GSS_OUT_LON].v[1] = c_lam * k_ang;
+        d->out_dir[GSS_OUT_LAT].v[2] = k_ang;
+        d->out_dir[GSS_OUT_RADIUS].v[0] = c_lam;
+        d->out_dir[GSS_OUT_RADIUS].v[1] = s_lam;
+    }
+
+    /* Trace weights of the forward rules. */
+    w = cfg->rate_weight_radps;
+    if (!(w > 0.0)) {
+        w = 0.0;
+        for (i = 0U; i < 3U; ++i) {
+            const double wi = gss_sqrt(ctrl->cfg.s_per_s[i] / (2.0 * ctrl->cfg.tau_s));
+            if (wi > w) {
+                w = wi;
+            }
+        }
+    }
+    d->cfg.rate_weight_radps = w;
+    for (i = 0U; i < 6U; ++i) {
+        d->weight[GSS_BOUND_PAPER][i] = 1.0;
+        d->weight[GSS_BOUND_SCALED_TRACE][i] = (i < 3U) ? 1.0 : 1.0 / (w * w);
+    }
+
+    st = tight_pass(d);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        const double h = d->tight_support[i];
+        d->weight[GSS_BOUND_NORMALIZED][i] = ((i < 3U) ? 1.0 : cfg->vel_weight) / (h * h);
+    }
+    st = accumulate_limit(d, d->weight[GSS_BOUND_NORMALIZED], &d->limit[GSS_BOUND_NORMALIZED],
+                          &d->limit_steps[GSS_BOUND_NORMALIZED]);
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = forward_limit(d, d->weight[GSS_BOUND_PAPER], &d->limit[GSS_BOUND_PAPER],
+                       &d->limit_steps[GSS_BOUND_PAPER]);
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = forward_limit(d, d->weight[GSS_BOUND_SCALED_TRACE], &d->limit[GSS_BOUND_SCALED_TRACE],
+                       &d->limit_steps[GSS_BOUND_SCALED_TRACE]);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (k = 0U; k < (size_t)GSS_BOUND_RULES; ++k) {
+        st = gss_chol6(&d->limit[k], &l);
+        if (st != GSS_OK) {
+            return st;
+        }
+    }
+    d->ready = 1;
+    return GSS_OK;
+}
+
+gss_status_t gss_bound_select_rule(gss_bound_design_t *d, gss_bound_rule_t rule)
+{
+    if (d == NULL || d->ready != 1 || (int)rule < 0 || rule >= GSS_BOUND_RULES) {
+        return GSS_EBADARG;
+    }
+    d->cfg.rule = rule;
+    return GSS_OK;
+}
+
+/* ---- per-step ellipsoid ---- */
+
+static gss_status_t check_shape(const gss_mat6_t *h)
+{
+    gss_mat6_t l;
+    if (!mat6_finite(h)) {
+        return GSS_ENONFINITE;
+    }
+    return gss_chol6(h, &l);
+}
+
+gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                const gss_vec6_t *center, const gss_mat6_t *shape)
+{
+    gss_mat6_t sym;
+    gss_status_t st;
+    if (e == NULL || d == NULL || center == NULL || shape == NULL || d->ready != 1) {
+        return GSS_EBADARG;
+    }
+    e->ready = 0;
+    if (!gss_all_finite(center->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    gss_sym6_symmetrize(shape, &sym);
+    st = check_shape(&sym);
+    if (st != GSS_OK) {
+        return st;
+    }
+    e->center = *center;
+    e->h = sym;
+    e->transient = sym;
+    e->steps = 0UL;
+    e->ready = 1;
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                    const gss_vec6_t *z_meas, double pos_err_km,
+                                    double vel_err_kmps)
+{
+    gss_mat6_t shape;
+    size_t i;
+    if (!gss_isfinite(pos_err_km) || !gss_isfinite(vel_err_kmps) || !(pos_err_km > 0.0) ||
+        !(vel_err_kmps > 0.0)) {
+        if (e != NULL) {
+            e->ready = 0;
+        }
+        return GSS_EBADARG;
+    }
+    gss_mat6_zero(&shape);
+    for (i = 0U; i < 3U; ++i) {
+        shape.m[i][i] = 2.0 * pos_err_km * pos_err_km;
+        shape.m[i + 3U][i + 3U] = 2.0 * vel_err_kmps * vel_err_kmps;
+    }
+    return gss_ellipsoid_init(e, d, z_meas, &shape);
+}
+
+/* E(m) (+) E(s) with the weighted-trace p (a negligible transient gives s itself).
+ * A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD. */
+static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
+                                         const gss_mat6_t *s, gss_mat6_t *out)
+{
+    const double tm = weighted_trace(w, m);
+    const double ts = weighted_trace(w, s);
+    if (!gss_isfinite(tm) || tm < 0.0) {
+        return GSS_ENOTPD;
+    }
+    if (!(tm > GSS_TRANSIENT_NEGLIGIBLE * ts)) {
+        combine(GSS_STEP_INFLATE, s, 0.0, s, out);
+    } else {
+        const double p = gss_sqrt(ts / tm);
+        combine((1.0 + p) * GSS_STEP_INFLATE, m, (1.0 + 1.0 / p) * GSS_STEP_INFLATE, s, out);
+    }
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
+{
+    gss_status_t st;
+    if (e == NULL || d == NULL || e->ready != 1 || d->ready != 1) {
+        return GSS_EBADARG;
+    }
+    gss_mat6_mul_vec(&d->phi, &e->center, &e->center);
+    gss_sym6_congruence(&d->phi, &e->transient, &e->transient);
+    if (d->cfg.rule == GSS_BOUND_NORMALIZED) {
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient,
+                                  &d->limit[GSS_BOUND_NORMALIZED], &e->h);
+        if (st != GSS_OK) {
+            e->ready = 0;
+            return st;
+        }
+    } else {
+        const double *w = d->weight[d->cfg.rule];
+        gss_mat6_t f;
+        double p;
+        gss_sym6_congruence(&d->phi, &e->h, &f);
+        p = gss_sqrt(weighted_trace(w, &d->q_d) / weighted_trace(w, &f));
+        if (!gss_isfinite(p) || !(p > 0.0)) {
+            e->ready = 0;
+            return GSS_ENONFINITE;
+        }
+        combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + 1.0 / p) * GSS_STEP_INFLATE, &d->q_d,
+                &e->h);
+    }
+    st = gss_all_finite(e->center.v, 6U) ? check_shape(&e->h) : GSS_ENONFINITE;
+    if (st != GSS_OK) {
+        e->ready = 0;
+        return st;
+    }
+    ++e->steps;
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l,
+                                   double *center_proj, double *half_width)
+{
+    double quad;
+    if (e == NULL || l == NULL || center_proj == NULL || half_width == NULL || e->ready != 1) {
+        return GSS_EBADARG;
+    }
+    if (!gss_all_finite(l->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    quad = gss_sym6_quad(&e->h, l);
+    *center_proj = gss_vec6_dot(l, &e->center);
+    *half_width = gss_sqrt((quad > 0.0) ? quad : 0.0);
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                   gss_bound_outputs_t *out)
+{
+    size_t k;
+    if (e == NULL || d == NULL || out == NULL || e->ready != 1 || d->ready != 1) {
+        return GSS_EBADARG;
+    }
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        const double qh = gss_sym6_quad(&e->h, &d->out_dir[k]);
+        const double qm = gss_sym6_quad(&e->transient, &d->out_dir[k]);
+        const double sm = gss_sqrt((qm > 0.0) ? qm : 0.0);
+        out->center[k] = gss_vec6_dot(&d->out_dir[k], &e->center);
+        out->half_width[k] = gss_sqrt((qh > 0.0) ? qh : 0.0);
+        /* Exact support of E(M) (+) E(S_l) along l; no disturbance before the first step. */
+        out->tight_half_width[k] =
+            (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
+    }
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                       size_t k, gss_mat6_t *shape)
+{
+    double qm;
+    double qs;
+    if (e == NULL || d == NULL || shape == NULL || k >= (size_t)GSS_BOUND_OUTPUTS ||
+        e->ready != 1 || d->ready != 1) {
+        return GSS_EBADARG;
+    }
+    if (e->steps == 0UL) {
+        *shape = e->transient;
+        return GSS_OK;
+    }
+    qm = gss_sym6_quad(&e->transient, &d->out_dir[k]);
+    qs = gss_sym6_quad(&d->tight_limit[k], &d->out_dir[k]);
+    if (!(qm > GSS_TRANSIENT_NEGLIGIBLE * qs)) {
+        combine(GSS_STEP_INFLATE, &d->tight_limit[k], 0.0, &d->tight_limit[k], shape);
+    } else {
+        const double p = gss_sqrt(qs / qm); /* tight along l: support adds exactly */
+        combine((1.0 + p) * GSS_STEP_INFLATE, &e->transient, (1.0 + 1.0 / p) * GSS_STEP_INFLATE,
+                &d->tight_limit[k], shape);
+    }
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape,
+                                 const gss_vec6_t *z, double *level)
+{
+    gss_mat6_t l;
+    gss_vec6_t dz;
+    gss_vec6_t x;
+    size_t i;
+    gss_status_t st;
+    if (e == NULL || z == NULL || level == NULL || e->ready != 1) {
+        return GSS_EBADARG;
+    }
+    if (!gss_all_finite(z->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    st = gss_chol6((shape != NULL) ? shape : &e->h, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        dz.v[i] = z->v[i] - e->center.v[i];
+    }
+    st = gss_chol6_solve(&l, &dz, &x);
+    if (st != GSS_OK) {
+        return st;
+    }
+    *level = gss_vec6_dot(&dz, &x);
+    return gss_isfinite(*level) ? GSS_OK : GSS_ENONFINITE;
+}
+
+/* ---- Lyapunov limit set (seed 000, eqs. 29-41) ---- */
+
+static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
+{
+    gss_mat6_t l;
+    gss_mat6_t r;
+    size_t j;
+    size_t i;
+    gss_status_t st = gss_chol6(a, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (j = 0U; j < 6U; ++j) {
+        gss_vec6_t e = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        gss_vec6_t x;
+        e.v[j] = 1.0;
+        st = gss_chol6_solve(&l, &e, &x);
+        if (st != GSS_OK) {
+            return st;
+        }
+        for (i = 0U; i < 6U; ++i) {
+            r.m[i][j] = x.v[i];
+        }
+    }
+    gss_sym6_symmetrize(&r, inv);
+    return GSS_OK;
+}
+
+gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2,
+                            int input_b, gss_mat6_t *h_m, double *rho, double *mu,
+                            gss_matfun_work_t *work)
+{
+    gss_mat6_t p;
+    gss_mat6_t l;
+    gss_mat6_t pinv;
+    double wc[6];
+    double wp[6];
+    double norm_pg;
+    double r;
+    double m;
+    gss_status_t st;
+    if (a_c == NULL || c == NULL || h_m == NULL || rho == NULL || mu == NULL || work == NULL) {
+        return GSS_EBADARG;
+    }
+    if (!gss_isfinite(q_kmps2) || !(q_kmps2 > 0.0)) {
+        return GSS_ECFG_Q;
+    }
+    st = gss_chol6(c, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_lyap6(a_c, c, &p, work); /* eq. (31) */
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_chol6(&p, &l); /* P > 0 iff A_C Hurwitz (C > 0) */
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_sym6_eig(c, wc, NULL);
+    if (st == GSS_OK) {
+        st = gss_sym6_eig(&p, wp, NULL);
+    }
+    if (st != GSS_OK) {
+        return st;
+    }
+    if (input_b) {
+        /* ||P B|| = sqrt(lambda_max(B^T P^2 B)); P B = the last three columns of P. */
+        gss_mat6_t n;
+        double wn[6];
+        size_t i;
+        size_t j;
+        size_t k;
+        gss_mat6_zero(&n);
+        for (i = 0U; i < 3U; ++i) {
+            for (j = 0U; j < 3U; ++j) {
+                double sum = 0.0;
+                for (k = 0U; k < 6U; ++k) {
+                    sum += p.m[k][i + 3U] * p.m[k][j + 3U];
+                }
+                n.m[i][j] = sum;
+            }
+        }
+        st = gss_sym6_eig(&n, wn, NULL);
+        if (st != GSS_OK) {
+            return st;
+        }
+        norm_pg = gss_sqrt((wn[5] > 0.0) ? wn[5] : 0.0);
+    } else {
+        norm_pg = wp[5]; /* ||P|| = lambda_max(P) for P > 0 */
+    }
+    r = 2.0 * q_kmps2 * norm_pg / wc[0]; /* eq. (35) */
+    m = r * r * wp[5];                   /* smallest mu with E_N inside E_M, eqs. (39)-(41) */
+    st = sym6_inverse(&p, &pinv);
+    if (st != GSS_OK) {
+        return st;
+    }
+    combine(m, &pinv, 0.0, &pinv, h_m); /* eq. (38) */
+    *rho = r;
+    *mu = m;
+    return mat6_finite(h_m) ? GSS_OK : GSS_ENONFINITE;
+}
+
+/* h_m of the scaled construction for one rate weight w; returns the position trace. */
+static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_mat6_t *h_m,
+                                double *pos_trace, gss_matfun_work_t *work)
+{
+    gss_mat6_t as;
+    gss_mat6_t eye;
+    gss_mat6_t hs;
+    double sc[6];
+    double rho;
+    double mu;
+    size_t i;
+    size_t j;
+    gss_status_t st;
+    for (i = 0U; i < 6U; ++i) {
+        sc[i] = (i < 3U) ? 1.0 : 1.0 / w; /* S = diag(1, 1, 1, 1/w, 1/w, 1/w) */
+    }
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            as.m[i][j] = sc[i] * a_c->m[i][j] / sc[j]; /* S A_C S^-1 */
+        }
+    }
+    gss_mat6_identity(&eye);
+    /* In scaled coordinates the disturbance is S B f = B f / w: ||P~ S B|| = ||P~ B|| / w. */
+    st = gss_lyap_limit(&as, &eye, q / w, 1, &hs, &rho, &mu, work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            h_m->m[i][j] = hs.m[i][j] / (sc[i] * sc[j]); /* S^-1 H~ S^-T */
+        }
+    }
+    *pos_trace = h_m->m[0][0] + h_m->m[1][1] + h_m->m[2][2];
+    return GSS_OK;
+}
+
+gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m,
+                                     double *rate_weight_out, gss_matfun_work_t *work)
+{
+    static const double coarse_ratio = 1.333521432163324; /* 10^(1/8) */
+    static const double fine_ratio = 1.036632928437698;   /* 10^(1/64) */
+    gss_mat6_t h;
+    double best_w = 0.0;
+    double best = 0.0;
+    double w = 1e-7;
+    double w_fine;
+    int k;
+    gss_status_t st;
+    int found = 0;
+    if (a_c == NULL || h_m == NULL || work == NULL) {
+        return GSS_EBADARG;
+    }
+    for (k = 0; k <= 48; ++k) { /* 1e-7 .. 1e-1 */
+        double tr;
+        st = lyap_scaled(a_c, q_kmps2, w, &h, &tr, work);
+        if (st == GSS_ECFG_Q || st == GSS_EBADARG) {
+            return st;
+        }
+        if (st == GSS_OK && (!found || tr < best)) {
+            best = tr;
+            best_w = w;
+            *h_m = h;
+            found = 1;
+        }
+        w *= coarse_ratio;
+    }
+    if (!found) {
+        return GSS_ENOTPD;
+    }
+    w_fine = best_w / coarse_ratio;
+    for (k = 0; k <= 16; ++k) { /* +- one coarse step around the best, 1/64 decade */
+        double tr;
+        st = lyap_scaled(a_c, q_kmps2, w_fine, &h, &tr, work);
+        if (st == GSS_OK && tr < best) {
+            best = tr;
+            best_w = w_fine;
+            *h_m = h;
+        }
+        w_fine *= fine_ratio;
+    }
+    if (rate_weight_out != NULL) {
+        *rate_weight_out = best_w;
+    }
+    return GSS_OK;
+}
