@@ -1,7 +1,9 @@
 # GEO station-keeping flight software: the one entry point.
 #   make            bootstrap, then build the fsw library, the unit tests and gss-design
 #   make test       build and run every test suite; ends with "N passed, N failed"
-#   make design     print the paper's design (gss-design with defaults)
+#   make design     print the paper's design and bounds (gss-design with defaults)
+#   make report-bounds  bounds table and projection plots in build/report/bounds/
+#   make bench      instructions per flight-path call (callgrind) and bound tightness
 #   make clean      remove build/ (keeps build/third_party and .venv)
 # UNITY_DIR=/path/to/Unity uses your own Unity checkout instead of the fetched one.
 
@@ -48,7 +50,7 @@ UNITY_OBJ := $(BUILD)/obj/unity/unity.o
 
 GSS_DESIGN := $(BUILD)/bin/gss-design
 
-.PHONY: all bootstrap lib tests tools test check-symbols design clean distclean
+.PHONY: all bootstrap lib tests tools test check-symbols design bench report-bounds clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools
 
@@ -91,6 +93,19 @@ test: all
 
 design: $(GSS_DESIGN)
 	$(GSS_DESIGN)
+
+# Instruction counts per flight-path call (callgrind) and the bounds' figures of merit.
+$(BUILD)/bench/bench_step: tools/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_FLAGS) $< $(FSW_LIB) -o $@
+
+bench: all $(BUILD)/bench/bench_step
+	tools/bench.sh
+
+# The bounds report for the paper's scenario (or pass gss-design flags in REPORT_FLAGS).
+REPORT_FLAGS ?=
+report-bounds: all
+	$(PY) -m tools.bounds_report --out $(BUILD)/report/bounds $(REPORT_FLAGS)
 
 clean:
 	rm -rf $(BUILD)/obj $(BUILD)/lib $(BUILD)/bin $(BUILD)/tests $(BOOTSTRAP_STAMP)

@@ -80,9 +80,10 @@ double gss_mat6_trace(const gss_mat6_t *a);
 void gss_sym6_symmetrize(const gss_mat6_t *a, gss_mat6_t *out);
 /** max_ij |a_ij - a_ji| / max(1e-300, max_ij |a_ij|): relative asymmetry, 0 if symmetric. */
 double gss_sym6_asymmetry(const gss_mat6_t *a);
-/** out = f * h * f^T, symmetrized exactly (for propagating covariance-like shapes). */
+/** out = f * h * f^T for symmetric h, symmetrized exactly (propagating ellipsoid shapes).
+ *  out may alias h (not f). */
 void gss_sym6_congruence(const gss_mat6_t *f, const gss_mat6_t *h, gss_mat6_t *out);
-/** l^T h l. */
+/** l^T h l for symmetric h (upper triangle read); zero components of l cost nothing. */
 double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l);
 
 /**
@@ -93,6 +94,12 @@ double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l);
  *         l is zeroed on failure.
  */
 gss_status_t gss_chol6(const gss_mat6_t *a, gss_mat6_t *l);
+
+/**
+ * Positive-definiteness check by Cholesky without keeping the factor (the per-step check
+ * of the bound updater). Same criterion and statuses as gss_chol6.
+ */
+gss_status_t gss_sym6_check_pd(const gss_mat6_t *a);
 
 /**
  * Solve (l l^T) x = b with l from gss_chol6. x may alias b.

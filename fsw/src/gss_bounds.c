@@ -435,11 +435,7 @@ gss_status_t gss_bound_select_rule(gss_bound_design_t *d, gss_bound_rule_t rule)
 
 static gss_status_t check_shape(const gss_mat6_t *h)
 {
-    gss_mat6_t l;
-    if (!mat6_finite(h)) {
-        return GSS_ENONFINITE;
-    }
-    return gss_chol6(h, &l);
+    return gss_sym6_check_pd(h);
 }
 
 gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,

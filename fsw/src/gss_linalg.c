@@ -345,68 +345,127 @@ double gss_sym6_asymmetry(const gss_mat6_t *a)
 
 void gss_sym6_congruence(const gss_mat6_t *f, const gss_mat6_t *h, gss_mat6_t *out)
 {
-    gss_mat6_t fh;
-    gss_mat6_t r;
+    double fh[6][6];
     size_t i;
     size_t j;
-    size_t k;
-    gss_mat6_mul(f, h, &fh);
-    for (i = 0U; i < 6U; ++i) {
-        for (j = i; j < 6U; ++j) {
-            double sum = 0.0;
-            for (k = 0U; k < 6U; ++k) {
-                sum += fh.m[i][k] * f->m[j][k];
-            }
-            r.m[i][j] = sum;
-            r.m[j][i] = sum;
+    /* The 6-term inner products are written out: this is the flight step's hot loop
+     * (342 multiply-adds), and the unrolled form halves its instruction count. */
+    for (i = 0U; i < 6U; ++i) { /* f h, fully read before out (which may alias h) is written */
+        const double *fi = f->m[i];
+        for (j = 0U; j < 6U; ++j) {
+            fh[i][j] = fi[0] * h->m[0][j] + fi[1] * h->m[1][j] + fi[2] * h->m[2][j] +
+                       fi[3] * h->m[3][j] + fi[4] * h->m[4][j] + fi[5] * h->m[5][j];
         }
     }
-    *out = r;
+    for (i = 0U; i < 6U; ++i) { /* (f h) f^T, upper triangle mirrored */
+        const double *gi = fh[i];
+        for (j = i; j < 6U; ++j) {
+            const double *fj = f->m[j];
+            const double sum = gi[0] * fj[0] + gi[1] * fj[1] + gi[2] * fj[2] + gi[3] * fj[3] +
+                               gi[4] * fj[4] + gi[5] * fj[5];
+            out->m[i][j] = sum;
+            out->m[j][i] = sum;
+        }
+    }
 }
 
 double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l)
 {
-    gss_vec6_t hl;
-    gss_mat6_mul_vec(h, l, &hl);
-    return gss_vec6_dot(l, &hl);
+    /* Only the non-zero components of l take part (output directions are sparse: a unit
+     * vector costs one term); symmetric: l^T h l = sum_i h_ii l_i^2 + 2 sum_{i<j} h_ij l_i l_j. */
+    size_t idx[6];
+    size_t nnz = 0U;
+    double sum = 0.0;
+    size_t a;
+    size_t b;
+    for (a = 0U; a < 6U; ++a) {
+        if (l->v[a] != 0.0) {
+            idx[nnz++] = a;
+        }
+    }
+    for (a = 0U; a < nnz; ++a) {
+        const double la = l->v[idx[a]];
+        double cross = 0.0;
+        for (b = a + 1U; b < nnz; ++b) {
+            cross += h->m[idx[a]][idx[b]] * l->v[idx[b]];
+        }
+        sum += la * (h->m[idx[a]][idx[a]] * la + 2.0 * cross);
+    }
+    return sum;
+}
+
+/* Cholesky core: the factor of a's lower triangle into the lower triangle of l (the upper
+ * part of l is not touched). The computed pivot carries an error of about j eps a_jj: a
+ * pivot below 8 eps a_jj is indistinguishable from zero, i.e. a is not PD to working
+ * precision. */
+static gss_status_t chol6_core(const gss_mat6_t *a, double l[6][6])
+{
+    size_t i;
+    size_t j;
+    size_t k;
+    for (j = 0U; j < 6U; ++j) {
+        double pivot = a->m[j][j];
+        double inv;
+        for (k = 0U; k < j; ++k) {
+            pivot -= l[j][k] * l[j][k];
+        }
+        if (!(pivot > 8.0 * DBL_EPSILON * gss_fabs(a->m[j][j])) || !(pivot > 0.0)) {
+            return gss_isfinite(pivot) ? GSS_ENOTPD : GSS_ENONFINITE;
+        }
+        l[j][j] = gss_sqrt(pivot);
+        inv = 1.0 / l[j][j];
+        for (i = j + 1U; i < 6U; ++i) {
+            double sum = a->m[i][j];
+            for (k = 0U; k < j; ++k) {
+                sum -= l[i][k] * l[j][k];
+            }
+            l[i][j] = sum * inv;
+        }
+    }
+    return GSS_OK;
+}
+
+/* 1 when every entry of the lower triangle is finite: x * 0 is 0 for finite x, NaN else. */
+static int lower_finite(const gss_mat6_t *a)
+{
+    double zero = 0.0;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j <= i; ++j) {
+            zero += a->m[i][j] * 0.0;
+        }
+    }
+    return zero == 0.0;
 }
 
 gss_status_t gss_chol6(const gss_mat6_t *a, gss_mat6_t *l)
 {
-    gss_mat6_t r;
-    size_t i;
-    size_t j;
-    size_t k;
+    gss_status_t st;
     if (a == NULL || l == NULL) {
         return GSS_EBADARG;
     }
-    gss_mat6_zero(&r);
-    for (j = 0U; j < 6U; ++j) {
-        double pivot = a->m[j][j];
-        if (!gss_all_finite(a->m[j], j + 1U)) {
-            gss_mat6_zero(l);
-            return GSS_ENONFINITE;
-        }
-        for (k = 0U; k < j; ++k) {
-            pivot -= r.m[j][k] * r.m[j][k];
-        }
-        /* The computed pivot carries an error of about j * eps * a_jj: a pivot below
-         * that is indistinguishable from zero, i.e. a is not PD to working precision. */
-        if (!(pivot > 8.0 * DBL_EPSILON * gss_fabs(a->m[j][j])) || !(pivot > 0.0)) {
-            gss_mat6_zero(l);
-            return GSS_ENOTPD;
-        }
-        r.m[j][j] = gss_sqrt(pivot);
-        for (i = j + 1U; i < 6U; ++i) {
-            double sum = a->m[i][j];
-            for (k = 0U; k < j; ++k) {
-                sum -= r.m[i][k] * r.m[j][k];
-            }
-            r.m[i][j] = sum / r.m[j][j];
-        }
+    gss_mat6_zero(l);
+    if (!lower_finite(a)) {
+        return GSS_ENONFINITE;
     }
-    *l = r;
-    return GSS_OK;
+    st = chol6_core(a, l->m);
+    if (st != GSS_OK) {
+        gss_mat6_zero(l);
+    }
+    return st;
+}
+
+gss_status_t gss_sym6_check_pd(const gss_mat6_t *a)
+{
+    double l[6][6];
+    if (a == NULL) {
+        return GSS_EBADARG;
+    }
+    if (!lower_finite(a)) {
+        return GSS_ENONFINITE;
+    }
+    return chol6_core(a, l);
 }
 
 gss_status_t gss_chol6_solve(const gss_mat6_t *l, const gss_vec6_t *b, gss_vec6_t *x)

@@ -2,14 +2,11 @@
 of the sampled-data loop (support function of its limit set), and their tightness."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
-import scipy.integrate
-import scipy.linalg
 
-from conftest import design_json, gain_eq22, geo_model, run_design
+from conftest import design_json, run_design
+from tools.gss_model import exact_support, output_directions, sampled_loop
 
 REQUIRED = ["discrete_paper", "discrete_default", "discrete_tight", "continuous_eq28",
             "lyapunov_paper", "lyapunov_improved"]
@@ -23,42 +20,9 @@ def outputs(block: dict) -> np.ndarray:
                     [block["longitude_deg"], block["latitude_deg"], block["radius_km"]])
 
 
-def directions(lambda_deg: float) -> np.ndarray:
-    r_s = (398600.4418 / 7.292115e-5**2) ** (1.0 / 3.0)
-    lam = math.radians(lambda_deg)
-    l = np.zeros((9, 6))
-    l[:6, :6] = np.eye(6)
-    l[6, :2] = np.array([-math.sin(lam), math.cos(lam)]) * math.degrees(1.0) / r_s
-    l[7, 2] = math.degrees(1.0) / r_s
-    l[8, :2] = [math.cos(lam), math.sin(lam)]
-    return l
-
-
 def exact_support_scipy(alpha: float, period: float, q: float, lambda_deg: float = 45.0) -> np.ndarray:
-    """h(l) = sum_k q int_0^T |B^T e^{A^T s} (Phi^T)^k l| ds, written from DESIGN.md 2.1 with
-    scipy's expm and adaptive quad_vec (independent of the C code and of its quadrature)."""
-    _, _, a = geo_model(lambda_deg)
-    k = gain_eq22(lambda_deg, S_PAPER, TAU, alpha)
-    gamma, _ = scipy.integrate.quad_vec(lambda s: scipy.linalg.expm(a * s), 0.0, period, epsrel=1e-14)
-    phi = scipy.linalg.expm(a * period) + gamma[:, 3:] @ k
-    rho = max(abs(np.linalg.eigvals(phi)))
-    # Terms decay like k rho^k (the defective pair). After 36 / -ln(rho) terms the next one is
-    # below k e^-36 ~ 5e-12 of the first, i.e. < 1e-14 of the sum (~1/(1 - rho) first terms).
-    n_terms = int(math.ceil(36.0 / -math.log(rho)))
-    ls = directions(lambda_deg)
-    m = np.empty((n_terms, 9, 6))
-    m[0] = ls
-    for i in range(1, n_terms):
-        m[i] = m[i - 1] @ phi  # rows: (Phi^T m)^T = m^T Phi
-    flat = m.reshape(-1, 6).T  # 6 x (n_terms * 9)
-
-    def integrand(s):
-        u = scipy.linalg.expm(a * s)[:, 3:].T @ flat  # B^T e^{A^T s} m = (e^{As} B)^T m
-        return np.sqrt(np.sum(u * u, axis=0))
-
-    val, _err = scipy.integrate.quad_vec(integrand, 0.0, period, epsrel=1e-12, epsabs=0.0,
-                                         norm="max", limit=2000)
-    return q * val.reshape(n_terms, 9).sum(axis=0)
+    a, phi = sampled_loop(lambda_deg, S_PAPER, TAU, alpha, period)
+    return exact_support(a, phi, period, q, output_directions(lambda_deg))
 
 
 CASES = [(a, t) for a in (0.8, 1.0, 1.2) for t in (10.0, 60.0, 600.0)]

@@ -1,0 +1,1 @@
+"""Ground tools of the GEO station-keeping project (run with the project's .venv)."""
