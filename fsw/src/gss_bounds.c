@@ -149,27 +149,45 @@ static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_
     return GSS_OK;
 }
 
-/* Direction-tight pass: for each output l_k, S_k = (sum_j s_kj)(sum_j D_j / s_kj),
- * s_kj = sqrt(l_k^T D_j l_k), D_j = Phi^j Q_d Phi^jT, accumulated in d->tight_limit. */
-static gss_status_t tight_pass(gss_bound_design_t *d)
+/* Turn sum_j D_j / s_j (in shape) into the sound limit: scale by sigma = sum_j s_j, then
+ * close the tail after n terms. Returns the tail factor eps. */
+static gss_status_t finish_sum(gss_bound_design_t *d, unsigned long n, double sigma,
+                               gss_mat6_t *shape, double *eps)
 {
-    double sigma[GSS_BOUND_OUTPUTS];
+    gss_status_t st;
+    combine(sigma, shape, 0.0, shape, shape);
+    st = close_tail(&d->phi, n, shape, eps);
+    if (st == GSS_OK && *eps > d->tail_eps_max) {
+        d->tail_eps_max = *eps;
+    }
+    return st;
+}
+
+/* Accumulation-form sums: for each k < count, shapes[k] = sum_j D_j / s_kj and
+ * sigma[k] = sum_j s_kj, D_j = Phi^j Q_d Phi^jT, with s_kj = sqrt(dirs[k]^T D_j dirs[k])
+ * (direction-tight) or, when dirs is NULL, s_kj = sqrt(sum_i w_i (D_j)_ii). Stops when every
+ * newest s_kj is below GSS_LIMIT_TERM_TOL of its sigma for GSS_LIMIT_CONSECUTIVE steps;
+ * *steps = terms used. */
+static gss_status_t accumulate(const gss_bound_design_t *d, size_t count, const gss_vec6_t *dirs,
+                               const double *w, gss_mat6_t *shapes, double *sigma,
+                               unsigned long *steps)
+{
     gss_mat6_t dj = d->q_d;
     unsigned long j;
     unsigned int quiet = 0U;
     size_t k;
-    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+    for (k = 0U; k < count; ++k) {
         sigma[k] = 0.0;
-        gss_mat6_zero(&d->tight_limit[k]);
+        gss_mat6_zero(&shapes[k]);
     }
     for (j = 0UL; j < GSS_BOUND_MAX_STEPS; ++j) {
         int negligible = 1;
-        for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
-            const double quad = gss_sym6_quad(&dj, &d->out_dir[k]);
-            const double s = gss_sqrt((quad > 0.0) ? quad : 0.0);
+        for (k = 0U; k < count; ++k) {
+            const double t = (dirs != NULL) ? gss_sym6_quad(&dj, &dirs[k]) : weighted_trace(w, &dj);
+            const double s = gss_sqrt((t > 0.0) ? t : 0.0);
             if (s > 0.0) {
                 sigma[k] += s;
-                combine(1.0, &d->tight_limit[k], 1.0 / s, &dj, &d->tight_limit[k]);
+                combine(1.0, &shapes[k], 1.0 / s, &dj, &shapes[k]);
             }
             if (s > GSS_LIMIT_TERM_TOL * sigma[k]) {
                 negligible = 0;
@@ -177,82 +195,40 @@ static gss_status_t tight_pass(gss_bound_design_t *d)
         }
         quiet = negligible ? quiet + 1U : 0U;
         if (quiet >= GSS_LIMIT_CONSECUTIVE) {
-            break;
+            *steps = j + 1UL;
+            return GSS_OK;
         }
         gss_sym6_congruence(&d->phi, &dj, &dj);
         if (!mat6_finite(&dj)) {
             return GSS_ENONFINITE;
         }
     }
-    if (j == GSS_BOUND_MAX_STEPS) {
-        return GSS_ENOCONV;
-    }
-    d->tight_steps = j + 1UL;
-    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+    return GSS_ENOCONV;
+}
+
+/* Direction-tight family: one limit S_l per output (exact along l up to Cauchy-Schwarz). */
+static gss_status_t tight_pass(gss_bound_design_t *d)
+{
+    double sigma[GSS_BOUND_OUTPUTS];
+    size_t k;
+    gss_status_t st = accumulate(d, GSS_BOUND_OUTPUTS, d->out_dir, NULL, d->tight_limit, sigma,
+                                 &d->tight_steps);
+    for (k = 0U; k < GSS_BOUND_OUTPUTS && st == GSS_OK; ++k) {
         double eps;
-        gss_status_t st;
-        size_t r;
-        size_t c;
-        for (r = 0U; r < 6U; ++r) {
-            for (c = 0U; c < 6U; ++c) {
-                d->tight_limit[k].m[r][c] *= sigma[k];
-            }
-        }
-        st = close_tail(&d->phi, d->tight_steps, &d->tight_limit[k], &eps);
-        if (st != GSS_OK) {
-            return st;
-        }
+        st = finish_sum(d, d->tight_steps, sigma[k], &d->tight_limit[k], &eps);
         d->tight_support[k] = sigma[k] / (1.0 - eps);
-        if (eps > d->tail_eps_max) {
-            d->tail_eps_max = eps;
-        }
     }
-    return GSS_OK;
+    return st;
 }
 
 /* Accumulation-form limit with s_j = sqrt(sum_i w_i (D_j)_ii). */
 static gss_status_t accumulate_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit,
                                      unsigned long *steps)
 {
-    gss_mat6_t dj = d->q_d;
-    double sigma = 0.0;
+    double sigma;
     double eps;
-    unsigned long j;
-    unsigned int quiet = 0U;
-    size_t r;
-    size_t c;
-    gss_status_t st;
-    gss_mat6_zero(limit);
-    for (j = 0UL; j < GSS_BOUND_MAX_STEPS; ++j) {
-        const double t = weighted_trace(w, &dj);
-        const double s = gss_sqrt((t > 0.0) ? t : 0.0);
-        if (s > 0.0) {
-            sigma += s;
-            combine(1.0, limit, 1.0 / s, &dj, limit);
-        }
-        quiet = (s <= GSS_LIMIT_TERM_TOL * sigma) ? quiet + 1U : 0U;
-        if (quiet >= GSS_LIMIT_CONSECUTIVE) {
-            break;
-        }
-        gss_sym6_congruence(&d->phi, &dj, &dj);
-        if (!mat6_finite(&dj)) {
-            return GSS_ENONFINITE;
-        }
-    }
-    if (j == GSS_BOUND_MAX_STEPS) {
-        return GSS_ENOCONV;
-    }
-    *steps = j + 1UL;
-    for (r = 0U; r < 6U; ++r) {
-        for (c = 0U; c < 6U; ++c) {
-            limit->m[r][c] *= sigma;
-        }
-    }
-    st = close_tail(&d->phi, *steps, limit, &eps);
-    if (st == GSS_OK && eps > d->tail_eps_max) {
-        d->tail_eps_max = eps;
-    }
-    return st;
+    gss_status_t st = accumulate(d, 1U, NULL, w, limit, &sigma, steps);
+    return (st == GSS_OK) ? finish_sum(d, *steps, sigma, limit, &eps) : st;
 }
 
 /* Forward-rule limit: iterate H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d from H = Q_d (which

@@ -19,22 +19,12 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-MU = 398600.4418  # km^3/s^2, EGM96 / IERS 2010
-RATE = 7.292115e-5  # rad/s, IERS 2010
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+from tools.gss_model import geo_model  # noqa: E402  (the model written from eq. 7 in numpy)
 
 
 def geo_a(lambda_deg: float) -> np.ndarray:
-    """A of seed 000 eq. (7), built from the formula (independent of fsw/)."""
-    r_s = (MU / RATE**2) ** (1.0 / 3.0)
-    lam = np.radians(lambda_deg)
-    rs = r_s * np.array([np.cos(lam), np.sin(lam), 0.0])
-    a_tilde = 3.0 * MU / r_s**5 * (np.outer(rs, rs) - r_s**2 / 3.0 * np.diag([0.0, 0.0, 1.0]))
-    a_under = 2.0 * RATE * np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-    a = np.zeros((6, 6))
-    a[:3, 3:] = np.eye(3)
-    a[3:, :3] = a_tilde
-    a[3:, 3:] = a_under
-    return a
+    return geo_model(lambda_deg)[2]
 
 
 def paper_closed_loop(alpha: float, lambda_deg: float = 45.0) -> np.ndarray:
