@@ -49,10 +49,19 @@ TEST_HDR := $(wildcard tests/unit/*.h)
 UNITY_OBJ := $(BUILD)/obj/unity/unity.o
 
 GSS_DESIGN := $(BUILD)/bin/gss-design
+GSS_NODE := $(BUILD)/bin/gss-node
 
-.PHONY: all bootstrap lib tests tools test check-symbols design bench report-bounds clean distclean
+# LCM from the pinned PyPI package: lcm-gen, liblcm and headers live in site-packages.
+LCM_SP := $(VENV)/lib/python3.11/site-packages
+LCM_GEN := $(LCM_SP)/bin/lcm-gen
+LCM_TYPES := $(wildcard sil/lcm/*.lcm)
+LCMGEN_DIR := $(BUILD)/lcmgen
+LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
+LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-all: $(BOOTSTRAP_STAMP) lib tests tools
+.PHONY: all bootstrap lib tests tools sil-build sil test check-symbols design bench report-bounds clean distclean
+
+all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
 bootstrap: $(BOOTSTRAP_STAMP)
 $(BOOTSTRAP_STAMP): tools/bootstrap.sh requirements.txt
@@ -72,9 +81,12 @@ $(FSW_LIB): $(FSW_OBJ)
 	rm -f $@
 	ar rcs $@ $^
 
-$(GSS_DESIGN): tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c tools/gss_design/reference_bounds.h $(FSW_LIB) $(FSW_HDR)
+CLI_SRC := tools/cli/gss_cli.c
+CLI_HDR := tools/cli/gss_cli.h
+
+$(GSS_DESIGN): tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c tools/gss_design/reference_bounds.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_FLAGS) -Itools/gss_design tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c $(FSW_LIB) -lm -o $@
+	$(CC) $(HOST_FLAGS) -Itools/gss_design -Itools/cli tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c $(CLI_SRC) $(FSW_LIB) -lm -o $@
 
 $(UNITY_OBJ): $(BOOTSTRAP_STAMP)
 	@mkdir -p $(@D)
@@ -83,6 +95,29 @@ $(UNITY_OBJ): $(BOOTSTRAP_STAMP)
 $(BUILD)/tests/%: tests/unit/%.c $(UNITY_OBJ) $(FSW_LIB) $(TEST_HDR) $(FSW_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(TEST_FLAGS) $< $(UNITY_OBJ) $(FSW_LIB) -lm -o $@
+
+# LCM bindings (C for the node, Python for the plant), generated at build time.
+$(LCMGEN_STAMP): $(LCM_TYPES) $(BOOTSTRAP_STAMP)
+	rm -rf $(LCMGEN_DIR) && mkdir -p $(LCMGEN_DIR)/c/gss $(LCMGEN_DIR)/python
+	$(LCM_GEN) -c --c-cpath $(LCMGEN_DIR)/c/gss --c-hpath $(LCMGEN_DIR)/c/gss --cinclude gss $(LCM_TYPES)
+	$(LCM_GEN) -p --ppath $(LCMGEN_DIR)/python $(LCM_TYPES)
+	touch $@
+
+# The flight node: the only program that links liblcm. LCM's headers and the generated code
+# are third-party / generated: -isystem and their own flags, not our -Werror set.
+LCMGEN_OBJ := $(BUILD)/obj/lcmgen/lcmgen.o
+$(LCMGEN_OBJ): $(LCMGEN_STAMP)
+	@mkdir -p $(@D)
+	cat $(LCMGEN_DIR)/c/gss/*.c > $(BUILD)/obj/lcmgen/all_types.c
+	$(CC) -std=c99 -O2 -g -w -I$(LCMGEN_DIR)/c -isystem $(LCM_SP)/include -c $(BUILD)/obj/lcmgen/all_types.c -o $@
+
+$(GSS_NODE): sil/node/gss_node.c $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_FLAGS) -D_POSIX_C_SOURCE=200809L -Itools/cli -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include \
+	    sil/node/gss_node.c $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) \
+	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
+
+sil-build: $(GSS_NODE) $(LCMGEN_STAMP)
 
 # Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
 check-symbols: $(FSW_OBJ)

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
+from tools.progress import progress
 from tools.gss_model import OUTPUT_NAMES, OUTPUT_UNITS, exact_support, output_directions, run_design
 
 METHODS = ["discrete_default", "discrete_tight", "discrete_normalized", "discrete_scaled_trace",
@@ -33,20 +34,6 @@ PLOTTED = {  # method -> (colour, label); the paper's methods are far off-scale 
     "lyapunov_improved": ("tab:purple", "Lyapunov (improved)"),
 }
 DESIGN_FLAGS = ["lambda-deg", "s", "tau-s", "alpha", "period-s", "q-kmps2", "umax-kmps2", "method"]
-
-
-def progress(label: str, done: int, total: int) -> None:
-    """A progress bar on a terminal; a line per 10 % when stderr is a log file."""
-    width = 30
-    total = max(total, 1)
-    if sys.stderr.isatty():
-        filled = int(width * done / total)
-        sys.stderr.write(f"\r{label:<28s} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
-        if done >= total:
-            sys.stderr.write("\n")
-    elif done == total or (10 * done) // total != (10 * (done - 1)) // total:
-        sys.stderr.write(f"{label}: {100 * done // total}%\n")
-    sys.stderr.flush()
 
 
 def values(block: dict) -> np.ndarray:

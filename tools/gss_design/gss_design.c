@@ -6,36 +6,31 @@
  * Exit status: 0 design ok; 1 design rejected (e.g. unstable for this period);
  *              2 bad command line (message on stderr names the flag).
  */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gss_bounds.h"
+#include "gss_cli.h"
 #include "reference_bounds.h"
 
-#define EXIT_REJECTED 1
-#define EXIT_USAGE 2
 
 static void print_help(FILE *out)
 {
     gss_ctrl_config_t d;
+    gss_bound_config_t b;
     gss_ctrl_config_default(&d);
+    gss_bound_config_default(&b);
     fprintf(out,
             "Usage: gss-design [options]\n"
-            "Design the GEO station-keeping law of seed 000 (decomposition, eqs. 17-23)\n"
-            "and its sampled-data loop, with the same code the flight software runs.\n"
+            "Design the GEO station-keeping law of seed 000 (decomposition, eqs. 17-23),\n"
+            "its sampled-data loop and its guaranteed bounds, with the same code the flight\n"
+            "software runs.\n"
             "\n"
-            "Options (defaults are the paper's scenario):\n"
-            "  --lambda-deg X    station longitude, deg east, |X| <= 180      [%g]\n"
-            "  --s A,B,C         kinematic gains s_11,s_22,s_33, 1/s, > 0     [%g,%g,%g]\n"
-            "  --tau-s X         dynamic-loop time constant tau, s, > 0      [%g]\n"
-            "  --alpha X         model-knowledge factor, %.1f..%.1f             [%g]\n"
-            "  --period-s X      control period T (zero-order hold), s, > 0  [%g]\n"
-            "  --q-kmps2 X       disturbance acceleration bound, km/s^2, >= 0 [%g]\n"
-            "  --umax-kmps2 X    thrust acceleration limit, km/s^2, > 0     [%g]\n"
-            "  --method NAME     onboard bound rule: normalized, scaled_trace, paper [normalized]\n"
+            "Options (defaults are the paper's scenario):\n");
+    gss_cli_print_common_help(out, &d, &b);
+    fprintf(out,
             "  --json            print the design and its bounds as JSON on stdout\n"
             "  --help            print this help and exit\n"
             "Values may also be given as --flag=value.\n"
@@ -44,92 +39,7 @@ static void print_help(FILE *out)
             "latitude (deg), radius (km) for each method, and the exact worst case of the\n"
             "sampled loop (support function of its limit set, by quadrature).\n"
             "\n"
-            "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n",
-            d.lambda_deg, d.s_per_s[0], d.s_per_s[1], d.s_per_s[2], d.tau_s, GSS_ALPHA_MIN,
-            GSS_ALPHA_MAX, d.alpha, d.period_s, d.q_kmps2, d.umax_kmps2);
-}
-
-static int parse_number(const char *flag, const char *text, double *out)
-{
-    char *end = NULL;
-    double value;
-    errno = 0;
-    value = strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE) {
-        fprintf(stderr, "gss-design: %s: '%s' is not a number\n", flag, text);
-        return 0;
-    }
-    if (value != value || value > 1.7976931348623157e308 || value < -1.7976931348623157e308) {
-        fprintf(stderr, "gss-design: %s: '%s' is not finite\n", flag, text);
-        return 0;
-    }
-    *out = value;
-    return 1;
-}
-
-static int parse_triple(const char *flag, const char *text, double out[3])
-{
-    char buf[256];
-    char *parts[3];
-    size_t count = 0U;
-    char *p;
-    size_t i;
-    if (strlen(text) >= sizeof buf) {
-        fprintf(stderr, "gss-design: %s: value too long\n", flag);
-        return 0;
-    }
-    strcpy(buf, text);
-    p = buf;
-    parts[count++] = p;
-    for (; *p != '\0'; ++p) {
-        if (*p == ',') {
-            *p = '\0';
-            if (count == 3U) {
-                count = 4U;
-                break;
-            }
-            parts[count++] = p + 1;
-        }
-    }
-    if (count != 3U) {
-        fprintf(stderr, "gss-design: %s: expected three comma-separated values, got '%s'\n",
-                flag, text);
-        return 0;
-    }
-    for (i = 0U; i < 3U; ++i) {
-        if (!parse_number(flag, parts[i], &out[i])) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static const char *flag_of_status(gss_status_t st)
-{
-    switch (st) {
-    case GSS_ECFG_LAMBDA: return "--lambda-deg";
-    case GSS_ECFG_S: return "--s";
-    case GSS_ECFG_TAU: return "--tau-s";
-    case GSS_ECFG_ALPHA: return "--alpha";
-    case GSS_ECFG_PERIOD: return "--period-s";
-    case GSS_ECFG_Q: return "--q-kmps2";
-    case GSS_ECFG_UMAX: return "--umax-kmps2";
-    default: return NULL;
-    }
-}
-
-static const char *rule_of_status(gss_status_t st)
-{
-    switch (st) {
-    case GSS_ECFG_LAMBDA: return "must be within [-180, 180] deg";
-    case GSS_ECFG_S: return "each s_ii must be > 0";
-    case GSS_ECFG_TAU: return "must be > 0";
-    case GSS_ECFG_ALPHA: return "must be within [0.8, 1.2]";
-    case GSS_ECFG_PERIOD: return "must be > 0";
-    case GSS_ECFG_Q: return "must be >= 0";
-    case GSS_ECFG_UMAX: return "must be > 0";
-    default: return "invalid";
-    }
+            "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n");
 }
 
 static void json_row(const double *row, size_t n)
@@ -193,20 +103,6 @@ static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[
     gss_matn_t an;
     gss_matn_from_mat6(a, &an);
     return gss_eig(&an, re, im, work) == GSS_OK;
-}
-
-static const char *const RULE_NAMES[GSS_BOUND_RULES] = {"paper", "scaled_trace", "normalized"};
-
-static int parse_rule(const char *text, gss_bound_rule_t *rule)
-{
-    int r;
-    for (r = 0; r < (int)GSS_BOUND_RULES; ++r) {
-        if (strcmp(text, RULE_NAMES[r]) == 0) {
-            *rule = (gss_bound_rule_t)r;
-            return 1;
-        }
-    }
-    return 0;
 }
 
 /* Steady-state half-widths of every method along every output. */
@@ -282,7 +178,7 @@ static void json_bounds(const gss_bound_design_t *d, const bound_set_t *b)
     size_t m;
     size_t k;
     printf("\"bounds\": {\"q_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {",
-           d->q_kmps2, RULE_NAMES[d->cfg.rule]);
+           d->q_kmps2, gss_cli_rule_name(d->cfg.rule));
     for (m = 0U; m < M_COUNT; ++m) {
         printf("\"%s\": {", METHOD_NAMES[m]);
         json_fields(b->half[m]);
@@ -311,7 +207,7 @@ static void json_bounds(const gss_bound_design_t *d, const bound_set_t *b)
         }
         printf("}, ");
     }
-    printf("\"discrete_default\": {\"rule\": \"%s\", ", RULE_NAMES[d->cfg.rule]);
+    printf("\"discrete_default\": {\"rule\": \"%s\", ", gss_cli_rule_name(d->cfg.rule));
     json_fields(b->half[onboard]);
     printf(", ");
     json_mat6("shape", &b->shape[onboard]);
@@ -337,7 +233,7 @@ static void text_bounds(const gss_bound_design_t *d, const bound_set_t *b)
     size_t m;
     size_t k;
     printf("  steady-state bounds (half-widths; ratio to the exact worst case below each),\n"
-           "  onboard rule '%s':\n  %-22s", RULE_NAMES[d->cfg.rule], "method");
+           "  onboard rule '%s':\n  %-22s", gss_cli_rule_name(d->cfg.rule), "method");
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         printf(" %10s", heads[k]);
     }
@@ -372,81 +268,24 @@ int main(int argc, char **argv)
     double re_d[GSS_MATN_MAX];
     double im_d[GSS_MATN_MAX];
     int json = 0;
-    int i;
     gss_status_t st;
 
     gss_ctrl_config_default(&cfg);
     gss_bound_config_default(&bcfg);
-    for (i = 1; i < argc; ++i) {
-        const char *arg = argv[i];
-        const char *value = NULL;
-        char name[64];
-        const char *eq = strchr(arg, '=');
-        size_t name_len = (eq != NULL) ? (size_t)(eq - arg) : strlen(arg);
-        if (name_len >= sizeof name) {
-            fprintf(stderr, "gss-design: unknown option '%s' (see --help)\n", arg);
-            return EXIT_USAGE;
+    {
+        const gss_cli_option_t extra[] = {{"--json", 1, NULL, &json}};
+        int help = 0;
+        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, &bcfg, extra, 1U, &help);
+        if (rc != 0) {
+            return rc;
         }
-        memcpy(name, arg, name_len);
-        name[name_len] = '\0';
-        if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0) {
+        if (help) {
             print_help(stdout);
             return 0;
         }
-        if (strcmp(name, "--json") == 0) {
-            if (eq != NULL) {
-                fprintf(stderr, "gss-design: --json takes no value\n");
-                return EXIT_USAGE;
-            }
-            json = 1;
-            continue;
-        }
-        if (strcmp(name, "--method") == 0) {
-            const char *m = (eq != NULL) ? eq + 1 : ((i + 1 < argc) ? argv[++i] : NULL);
-            if (m == NULL || !parse_rule(m, &bcfg.rule)) {
-                fprintf(stderr, "gss-design: --method: expected normalized, scaled_trace or paper, got '%s'\n",
-                        (m != NULL) ? m : "");
-                return EXIT_USAGE;
-            }
-            continue;
-        }
-        if (strcmp(name, "--lambda-deg") != 0 && strcmp(name, "--s") != 0 &&
-            strcmp(name, "--tau-s") != 0 && strcmp(name, "--alpha") != 0 &&
-            strcmp(name, "--period-s") != 0 && strcmp(name, "--q-kmps2") != 0 &&
-            strcmp(name, "--umax-kmps2") != 0) {
-            fprintf(stderr, "gss-design: unknown option '%s' (see --help)\n", arg);
-            return EXIT_USAGE;
-        }
-        if (eq != NULL) {
-            value = eq + 1;
-        } else if (i + 1 < argc) {
-            value = argv[++i];
-        } else {
-            fprintf(stderr, "gss-design: %s needs a value (see --help)\n", name);
-            return EXIT_USAGE;
-        }
-        if (strcmp(name, "--s") == 0) {
-            if (!parse_triple(name, value, cfg.s_per_s)) {
-                return EXIT_USAGE;
-            }
-        } else {
-            double *target = (strcmp(name, "--lambda-deg") == 0) ? &cfg.lambda_deg
-                             : (strcmp(name, "--tau-s") == 0)    ? &cfg.tau_s
-                             : (strcmp(name, "--alpha") == 0)    ? &cfg.alpha
-                             : (strcmp(name, "--period-s") == 0) ? &cfg.period_s
-                             : (strcmp(name, "--q-kmps2") == 0)  ? &cfg.q_kmps2
-                                                                 : &cfg.umax_kmps2;
-            if (!parse_number(name, value, target)) {
-                return EXIT_USAGE;
-            }
-        }
     }
-
-    st = gss_ctrl_config_validate(&cfg);
-    if (st != GSS_OK) {
-        fprintf(stderr, "gss-design: %s: %s (status %s)\n", flag_of_status(st), rule_of_status(st),
-                gss_status_name(st));
-        return EXIT_USAGE;
+    if (gss_cli_validate("gss-design", &cfg) != 0) {
+        return GSS_EXIT_USAGE;
     }
     st = gss_ctrl_init(&ctrl, &cfg, &work);
     if (st != GSS_OK) {
@@ -463,17 +302,17 @@ int main(int argc, char **argv)
             json_config(&cfg);
             printf("}\n");
         }
-        return EXIT_REJECTED;
+        return GSS_EXIT_REJECTED;
     }
     if (!eigenvalues6(&ctrl.a_c, re_c, im_c, &work) || !eigenvalues6(&ctrl.phi, re_d, im_d, &work)) {
         fprintf(stderr, "gss-design: eigenvalue computation failed\n");
-        return EXIT_REJECTED;
+        return GSS_EXIT_REJECTED;
     }
     st = compute_bounds(&ctrl, &bcfg, &bounds, &sets, &work);
     if (st != GSS_OK) {
         fprintf(stderr, "gss-design: bound design failed (status %s)%s\n", gss_status_name(st),
                 (st == GSS_ECFG_Q) ? ": --q-kmps2 must be > 0 for bounds" : "");
-        return (st == GSS_ECFG_Q) ? EXIT_USAGE : EXIT_REJECTED;
+        return (st == GSS_ECFG_Q) ? GSS_EXIT_USAGE : GSS_EXIT_REJECTED;
     }
 
     if (json) {

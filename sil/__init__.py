@@ -1,0 +1,1 @@
+"""Software in the loop: the plant, the runner and the reports (see sil/README.md)."""

@@ -1,0 +1,323 @@
+"""SIL outputs: trajectory.csv, summary.json, plots and a short report."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg
+
+from tools.gss_model import sampled_loop
+
+OUT_NAMES = ["x", "y", "z", "vx", "vy", "vz", "longitude", "latitude", "radius"]
+
+
+class Recorder:
+    """Per-step records of a run (preallocated; a fault may end it early)."""
+
+    def __init__(self, n: int):
+        self.n = 0
+        self.t = np.zeros(n)
+        self.r = np.zeros((n, 3))
+        self.v = np.zeros((n, 3))
+        self.u = np.zeros((n, 3))
+        self.f = np.zeros((n, 3))
+        self.z = np.zeros((n, 6))
+        self.level = np.full(n, np.nan)
+        self.center = np.zeros((n, 9))
+        self.half = np.zeros((n, 9))
+        self.tight = np.zeros((n, 9))
+        self.box = np.zeros(9)
+        self.box_tight = np.zeros(9)
+        self.saturated = np.zeros(n, dtype=bool)
+        self.status = np.zeros(n, dtype=int)
+        self.lyap = np.zeros(n)
+        self.q_eff = 0.0
+        self.counters = {}
+
+    def add(self, k, t, r, v, u, f, cmd, tel, r_station):
+        self.t[k] = t
+        self.r[k] = r
+        self.v[k] = v
+        self.u[k] = u
+        self.f[k] = f
+        z = np.concatenate([r - r_station, v])
+        self.z[k] = z
+        self.center[k] = tel.center
+        self.half[k] = tel.half_width
+        self.tight[k] = tel.tight_half_width
+        self.box = np.array(tel.box_half_width)
+        self.box_tight = np.array(tel.box_tight_half_width)
+        self.saturated[k] = bool(cmd.saturated)
+        self.status[k] = cmd.status
+        self.lyap[k] = tel.lyapunov_value
+        self.q_eff = tel.q_effective_kmps2
+        if tel.half_width[0] > 0:
+            h = np.array(tel.shape).reshape(6, 6)
+            d = z - np.array(tel.center_z)
+            try:
+                c = scipy.linalg.cho_factor(h)
+                self.level[k] = float(d @ scipy.linalg.cho_solve(c, d))
+            except np.linalg.LinAlgError:
+                self.level[k] = np.inf
+        self.counters = {"malformed": tel.malformed, "duplicates": tel.duplicates, "stale": tel.stale,
+                         "gaps": tel.gaps, "invalid_fixes": tel.invalid_fixes, "saturated_steps": tel.saturated_steps}
+        self.n = k + 1
+
+    def trimmed(self, name):
+        return getattr(self, name)[: self.n]
+
+
+def geographic_errors(r: np.ndarray, lambda_deg: float):
+    """Exact (not linearized) longitude and latitude errors in degrees, radius error in km."""
+    lon = np.degrees(np.arctan2(r[:, 1], r[:, 0])) - lambda_deg
+    lon = (lon + 180.0) % 360.0 - 180.0
+    rad = np.linalg.norm(r, axis=1)
+    lat = np.degrees(np.arcsin(r[:, 2] / rad))
+    return lon, lat, rad
+
+
+def linear_prediction(sc, alpha, rec):
+    """Linear sampled-loop prediction Z_k = Phi^k Z_0, and the same loop driven by the recorded
+    disturbance f (held over each period), which explains the residual."""
+    c = sc.control
+    a, phi = sampled_loop(c.lambda_deg, c.s_per_s, c.tau_s, alpha, c.period_s)
+    big = np.zeros((12, 12))
+    big[:6, :6] = a * c.period_s
+    big[:6, 6:] = np.eye(6) * c.period_s
+    gamma_b = scipy.linalg.expm(big)[:6, 9:]
+    n = rec.n
+    z_lin = np.zeros((n, 6))
+    z_drv = np.zeros((n, 6))
+    z_lin[0] = z_drv[0] = rec.z[0]
+    for k in range(1, n):
+        z_lin[k] = phi @ z_lin[k - 1]
+        z_drv[k] = phi @ z_drv[k - 1] + gamma_b @ rec.f[k - 1]
+    return z_lin, z_drv
+
+
+def write_outputs(out: Path, sc, alpha, rec: Recorder, faults, wall_s, plant, node_status) -> dict:
+    n = rec.n
+    t, r, v, u, f, z = (rec.trimmed(x) for x in ("t", "r", "v", "u", "f", "z"))
+    period = sc.control.period_s
+    header = ("t_s,x_km,y_km,z_km,vx_kmps,vy_kmps,vz_kmps,ux_kmps2,uy_kmps2,uz_kmps2,"
+              "f_norm_kmps2,lon_err_deg,lat_err_deg,lon_bound_deg,lat_bound_deg,ellipsoid_level")
+    lon, lat, rad = geographic_errors(r, sc.control.lambda_deg) if n else (np.zeros(0),) * 3
+    fnorm = np.linalg.norm(f, axis=1)
+    level = rec.trimmed("level")
+    data = np.column_stack([t, r, v, u, fnorm, lon, lat, rec.trimmed("half")[:, 6], rec.trimmed("half")[:, 7], level])
+    np.savetxt(out / "trajectory.csv", data, delimiter=",", header=header, comments="", fmt="%.12g")
+    q = sc.control.q_kmps2
+    valid = np.isfinite(level)
+    f_ok_so_far = np.cumprod(fnorm <= rec.q_eff) > 0 if n else np.zeros(0, dtype=bool)
+    outside = int(np.sum(level[valid] > 1.0))
+    outside_while_ok = int(np.sum((level > 1.0) & valid & f_ok_so_far))
+    dv = np.cumsum(np.linalg.norm(u, axis=1) * period) * 1000.0
+    xnorm = np.linalg.norm(z[:, :3], axis=1)
+    summary = {
+        "scenario": sc.name,
+        "description": sc.description,
+        "alpha": alpha,
+        "out": str(out),
+        "steps": n,
+        "simulated_s": float(n * period),
+        "wall_s": wall_s,
+        "throughput_sim_s_per_wall_s": float(n * period / wall_s) if wall_s > 0 else None,
+        "period_s": period,
+        "max_position_error_km": float(xnorm.max()) if n else None,
+        "final_position_error_km": float(xnorm[-1]) if n else None,
+        "max_longitude_error_deg": float(np.max(np.abs(lon))) if n else None,
+        "max_latitude_error_deg": float(np.max(np.abs(lat))) if n else None,
+        "delta_v_mps": float(dv[-1]) if n else 0.0,
+        "delta_v_mps_per_year": float(dv[-1] / (n * period) * 365.25 * 86400.0) if n else 0.0,
+        "saturated_steps": int(np.sum(rec.trimmed("saturated"))),
+        "guaranteed_box": {name: float(x) for name, x in zip(OUT_NAMES, rec.box)},
+        "guaranteed_box_tight": {name: float(x) for name, x in zip(OUT_NAMES, rec.box_tight)},
+        "q_kmps2": q,
+        "q_effective_kmps2": rec.q_eff,
+        "max_f_kmps2": float(fnorm.max()) if n else None,
+        "steps_with_f_above_q": int(np.sum(fnorm > rec.q_eff)),
+        "first_step_f_above_q": int(np.argmax(fnorm > rec.q_eff)) if np.any(fnorm > rec.q_eff) else None,
+        "max_ellipsoid_level": float(np.max(level[valid])) if np.any(valid) else None,
+        "outside_onboard_ellipsoid": outside,
+        "outside_onboard_ellipsoid_while_f_le_q": outside_while_ok,
+        "node_counters": rec.counters,
+        "node_exit_status": node_status,
+        "plant_rhs_evaluations": plant.evaluations,
+        "faults": faults,
+    }
+    if sc.control.zero_thrust:
+        summary["note"] = "free drift: the node commanded zero thrust; its bounds do not apply"
+    if n > 1 and sc.forces.gravity_degree == 0 and not (sc.forces.sun or sc.forces.moon or sc.forces.srp):
+        z_lin, z_drv = linear_prediction(sc, alpha, rec)
+        res = np.linalg.norm(z[:, :3] - z_lin[:, :3], axis=1)
+        unexplained = np.linalg.norm(z[:, :3] - z_drv[:, :3], axis=1)
+        summary["linear_prediction"] = {
+            "max_residual_km": float(res.max()),
+            "max_residual_after_linearization_error_km": float(unexplained.max()),
+            "explanation": "residual = nonlinear SIL - linear sampled loop; the second figure is the "
+                           "residual left after driving the linear loop with the recorded linearization "
+                           "error f (held over each period)",
+        }
+        plot_linear(out, t, z, z_lin, z_drv)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    if n > 1:
+        plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
+    write_report(out, summary)
+    return summary
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level):
+    plt = _plt()
+    th = t / 3600.0
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    for i, lab in enumerate(["z1 = x - x_S", "z2 = y - y_S", "z3 = z - z_S"]):
+        axes[0, 0].plot(th, z[:, i], label=lab)
+    axes[0, 0].set_ylabel("km")
+    axes[0, 0].set_title("Fig. 1 analogue: position deviations")
+    for i, lab in enumerate(["z4", "z5", "z6"]):
+        axes[0, 1].plot(th, z[:, 3 + i] * 1000.0, label=lab)
+    axes[0, 1].set_ylabel("m/s")
+    axes[0, 1].set_title("Fig. 2 analogue: velocity deviations")
+    axes[1, 0].semilogy(th, np.maximum(np.sum(z * z, axis=1), 1e-30))
+    axes[1, 0].set_ylabel("|Z|^2 (km^2 + (km/s)^2)")
+    axes[1, 0].set_title("Fig. 3 analogue: ||Z||^2")
+    axes[1, 1].semilogy(th, np.maximum(np.sum(u * u, axis=1), 1e-40))
+    axes[1, 1].set_ylabel("|U|^2 (km/s^2)^2")
+    axes[1, 1].set_title("Fig. 4 analogue: ||U||^2")
+    for ax in axes.flat:
+        ax.set_xlabel("time (h)")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[0, 1].legend(fontsize=8)
+    fig.suptitle(f"{sc.name}: closed-loop transient")
+    fig.tight_layout()
+    fig.savefig(out / "transient.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    half = rec.trimmed("half")
+    tight = rec.trimmed("tight")
+    center = rec.trimmed("center")
+    for ax, err, k, lab in ((axes[0], lon, 6, "longitude error (deg)"), (axes[1], lat, 7, "latitude error (deg)")):
+        ax.plot(th, err, color="black", lw=1.0, label="true (SIL)")
+        ax.plot(th, center[:, k] + half[:, k], color="tab:blue", lw=0.8, label="onboard bound")
+        ax.plot(th, center[:, k] - half[:, k], color="tab:blue", lw=0.8)
+        ax.plot(th, center[:, k] + tight[:, k], color="tab:green", lw=0.8, ls="--", label="onboard tight bound")
+        ax.plot(th, center[:, k] - tight[:, k], color="tab:green", lw=0.8, ls="--")
+        ax.axhline(rec.box[k], color="tab:red", lw=0.8, ls=":", label="steady-state guaranteed box")
+        ax.axhline(-rec.box[k], color="tab:red", lw=0.8, ls=":")
+        ax.set_ylabel(lab)
+        ax.grid(True, alpha=0.3)
+        lim = max(3.0 * rec.box[k], 1.2 * float(np.max(np.abs(err[len(err) // 4:]))) if len(err) > 4 else 1.0)
+        ax.set_ylim(-lim, lim)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[2].semilogy(th, np.maximum(fnorm, 1e-16), color="tab:purple", label="|f| (unmodelled acceleration)")
+    axes[2].axhline(rec.q_eff, color="tab:red", ls=":", label="q (onboard bound)")
+    axes[2].set_ylabel("km/s^2")
+    axes[2].set_xlabel("time (h)")
+    axes[2].grid(True, alpha=0.3)
+    axes[2].legend(fontsize=7)
+    fig.suptitle(f"{sc.name}: longitude / latitude against the guaranteed bounds")
+    fig.tight_layout()
+    fig.savefig(out / "geographic_bounds.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(th, dv, color="tab:orange")
+    ax.set_xlabel("time (h)")
+    ax.set_ylabel("cumulative dV (m/s)")
+    ax.set_title(f"{sc.name}: dV used")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "delta_v.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_linear(out, t, z, z_lin, z_drv):
+    plt = _plt()
+    th = t / 3600.0
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    ax.semilogy(th, np.maximum(np.linalg.norm(z[:, :3] - z_lin[:, :3], axis=1), 1e-12),
+                label="|X_SIL - X_linear|")
+    ax.semilogy(th, np.maximum(np.linalg.norm(z[:, :3] - z_drv[:, :3], axis=1), 1e-12),
+                label="after driving the linear loop with the recorded linearization error")
+    ax.set_xlabel("time (h)")
+    ax.set_ylabel("km")
+    ax.set_title("Nonlinear SIL vs the linear sampled-loop prediction")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "linear_residual.png", dpi=110)
+    plt.close(fig)
+
+
+def write_report(out: Path, s: dict) -> None:
+    box = s["guaranteed_box"]
+    lines = [
+        f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})",
+        "",
+        s["description"],
+        "",
+        f"* {s['steps']} steps of {s['period_s']:g} s ({s['simulated_s'] / 86400:.3g} days) in {s['wall_s']:.1f} s wall "
+        f"({s['throughput_sim_s_per_wall_s'] or 0:.0f}x real time).",
+        f"* Max position deviation {s['max_position_error_km']:.4g} km, final {s['final_position_error_km']:.4g} km; "
+        f"max longitude error {s['max_longitude_error_deg']:.3g} deg, latitude {s['max_latitude_error_deg']:.3g} deg.",
+        f"* dV used {s['delta_v_mps']:.4g} m/s ({s['delta_v_mps_per_year']:.4g} m/s per year at this rate); "
+        f"{s['saturated_steps']} saturated steps.",
+        f"* Guaranteed steady-state box (onboard): x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
+        f"longitude {box['longitude']:.3g} deg, latitude {box['latitude']:.3g} deg, radius {box['radius']:.4g} km.",
+        f"* Unmodelled acceleration: max |f| = {s['max_f_kmps2']:.3g} km/s^2 against q = {s['q_effective_kmps2']:.3g} "
+        f"({s['steps_with_f_above_q']} steps above q).",
+        f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} steps "
+        f"({s['outside_onboard_ellipsoid_while_f_le_q']} while |f| <= q had held), max level {s['max_ellipsoid_level']}.",
+        f"* Node counters: {s['node_counters']}. Faults: {s['faults'] or 'none'}.",
+    ]
+    if "linear_prediction" in s:
+        lp = s["linear_prediction"]
+        lines.append(f"* Linear prediction: max residual {lp['max_residual_km']:.4g} km, "
+                     f"{lp['max_residual_after_linearization_error_km']:.3g} km after accounting for the "
+                     f"recorded linearization error (linear_residual.png).")
+    if "note" in s:
+        lines.append(f"* Note: {s['note']}.")
+    lines += ["", "Plots: transient.png (Figs. 1-4 analogues), geographic_bounds.png, delta_v.png."]
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+
+
+def write_sweep(out: Path, sc, summaries) -> None:
+    lines = [f"# SIL sweep: {sc.name}", "", "| alpha | max |X| km | final |X| km | dV m/s | faults |", "|---|---|---|---|---|"]
+    for s in summaries:
+        lines.append(f"| {s['alpha']:g} | {s['max_position_error_km']:.4g} | {s['final_position_error_km']:.4g} | "
+                     f"{s['delta_v_mps']:.4g} | {len(s['faults'])} |")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    (out / "summary.json").write_text(json.dumps({"scenario": sc.name, "runs": summaries}, indent=1))
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for s in summaries:
+        data = np.loadtxt(Path(s["out"]) / "trajectory.csv", delimiter=",", skiprows=1, ndmin=2)
+        ax.plot(data[:, 0] / 3600.0, np.linalg.norm(data[:, 1:4] - _station(sc), axis=1), label=f"alpha = {s['alpha']:g}")
+    ax.set_xlabel("time (h)")
+    ax.set_ylabel("|X| (km)")
+    ax.set_title(f"{sc.name}: position deviation for each alpha")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "alpha_sweep.png", dpi=110)
+    plt.close(fig)
+
+
+def _station(sc):
+    from tools.gss_model import R_S_KM
+
+    lam = math.radians(sc.control.lambda_deg)
+    return R_S_KM * np.array([math.cos(lam), math.sin(lam), 0.0])
