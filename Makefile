@@ -3,7 +3,8 @@
 #   make test       build and run every test suite; ends with "N passed, N failed"
 #   make design     print the paper's design and bounds (gss-design with defaults)
 #   make report-bounds  bounds table and projection plots in build/report/bounds/
-#   make bench      instructions per flight-path call (callgrind) and bound tightness
+#   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
+#   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
 #   make clean      remove build/ (keeps build/third_party and .venv)
 # UNITY_DIR=/path/to/Unity uses your own Unity checkout instead of the fetched one.
 
@@ -136,6 +137,13 @@ $(BUILD)/bench/bench_step: tools/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
 
 bench: all $(BUILD)/bench/bench_step
 	tools/bench.sh
+
+# SIL: make sil [SCENARIO=name] [DAYS=n] [OUT=dir]  (scenarios in sil/scenarios/)
+SCENARIO ?= paper
+DAYS ?=
+OUT ?= out/$(SCENARIO)
+sil: all
+	$(PY) -m sil.run --scenario sil/scenarios/$(SCENARIO).toml --out $(OUT) $(if $(DAYS),--duration-days $(DAYS))
 
 # The bounds report for the paper's scenario (or pass gss-design flags in REPORT_FLAGS).
 REPORT_FLAGS ?=

@@ -5,9 +5,11 @@
   Geopotential Model EGM96", NASA/TP-1998-206861), evaluated with the Cunningham V/W recursion
   (Montenbruck & Gill, Satellite Orbits, 2000, sec. 3.2.4-3.2.5).
 * Sun and Moon: the low-precision analytic series of Montenbruck & Gill (sec. 3.3.2; Sun
-  ~0.1 deg, Moon ~several arcmin), mean equator and equinox of J2000, rotated into the
-  Greenwich frame by the Greenwich angle theta(t) = GMST(epoch) + eps t, eps being the frame's
-  rotation rate (7.292115e-5 rad/s, as in fsw/). They are third bodies:
+  ~0.1 deg, Moon ~several arcmin), brought from the J2000 ecliptic to the mean ecliptic and
+  equinox of date by the general precession in longitude (1.3972 deg per century; nutation,
+  < 20", is neglected), then rotated into the Greenwich frame by the Greenwich angle
+  theta(t) = GMST(epoch) + eps t, eps being the frame's rotation rate (7.292115e-5 rad/s, as in
+  fsw/). They are third bodies:
   a = mu_b ((r_b - r)/|r_b - r|^3 - r_b/|r_b|^3).
 * Solar radiation pressure: cannonball, a = -P C_R (A/m) (AU/d)^2 u, u the unit vector from the
   satellite to the Sun, P = 4.56e-6 N/m^2 at 1 AU, zero in the Earth's cylindrical shadow.
@@ -137,20 +139,26 @@ def _ecliptic_to_equatorial(lon, lat, dist):
     return np.array([xe, ye * math.cos(eps) - ze * math.sin(eps), ye * math.sin(eps) + ze * math.cos(eps)])
 
 
+PRECESSION_DEG_PER_CENTURY = 1.3972  # general precession in longitude
+
+
 def sun_eci_km(jd_tt: float) -> np.ndarray:
-    """Sun, mean equator and equinox of J2000, km (Montenbruck & Gill eq. 3.38-3.40)."""
+    """Sun, mean equator and equinox of date, km (Montenbruck & Gill eq. 3.38-3.40, plus the
+    precession from J2000 to date)."""
     tc = (jd_tt - 2451545.0) / 36525.0
     m = math.radians(357.5256 + 35999.049 * tc)
-    lon = math.radians(282.9400) + m + math.radians((6892.0 * math.sin(m) + 72.0 * math.sin(2 * m)) / 3600.0)
+    lon = (math.radians(282.9400 + PRECESSION_DEG_PER_CENTURY * tc) + m
+           + math.radians((6892.0 * math.sin(m) + 72.0 * math.sin(2 * m)) / 3600.0))
     dist = (149.619 - 2.499 * math.cos(m) - 0.021 * math.cos(2 * m)) * 1e6
     return _ecliptic_to_equatorial(lon, 0.0, dist)
 
 
 def moon_eci_km(jd_tt: float) -> np.ndarray:
-    """Moon, mean equator and equinox of J2000, km (Montenbruck & Gill eq. 3.45-3.47)."""
+    """Moon, mean equator and equinox of date, km (Montenbruck & Gill eq. 3.45-3.47 without
+    their -1.3972 T term, which refers the longitude to J2000)."""
     tc = (jd_tt - 2451545.0) / 36525.0
     d2r = math.radians
-    l0 = 218.31617 + 481267.88088 * tc - 1.3972 * tc
+    l0 = 218.31617 + 481267.88088 * tc
     l = d2r(134.96292 + 477198.86753 * tc)
     lp = d2r(357.52543 + 35999.04944 * tc)
     f = d2r(93.27283 + 483202.01873 * tc)

@@ -1,0 +1,105 @@
+"""End-to-end SIL runs, each in its own private network namespace made by the runner
+(bounded: a fraction of a simulated day each; the reply timeout bounds every wait)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "build" / "lcmgen" / "python"))
+
+
+def run_sil(tmp_path, name, *args, timeout=600):
+    out = tmp_path / name
+    proc = subprocess.run([sys.executable, "-m", "sil.run", "--quiet", "--out", str(out), *args],
+                          cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
+    return proc, out, summary
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("sil")
+    return run_sil(tmp, "paper", "--scenario", "sil/scenarios/paper.toml")
+
+
+def test_paper_end_to_end(paper_run):
+    proc, out, s = paper_run
+    assert proc.returncode == 0, proc.stderr
+    assert s["steps"] == 1440 and s["faults"] == []
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    for col in "t_s,x_km,y_km,z_km,vx_kmps,vy_kmps,vz_kmps,ux_kmps2,uy_kmps2,uz_kmps2".split(","):
+        assert col in header
+    for f in ("transient.png", "geographic_bounds.png", "delta_v.png", "linear_residual.png", "report.md",
+              "sil.lcmlog"):
+        assert (out / f).exists(), f
+    # The transient decays to the paper's closed loop: from 374 km to metres in a day.
+    assert s["max_position_error_km"] == pytest.approx(np.linalg.norm([100, 200, 300]), rel=1e-9)
+    assert s["final_position_error_km"] < 0.01
+    assert s["outside_onboard_ellipsoid"] == 0
+    assert s["node_counters"]["malformed"] == 0 and s["node_counters"]["duplicates"] == 0
+
+
+def test_paper_matches_linear_prediction(paper_run):
+    _, _, s = paper_run
+    lp = s["linear_prediction"]
+    # The linearization error of a 374 km deviation is ~3 mu |X|^2 / r^4 ~ 5e-8 km/s^2 at the
+    # start; over the ~2 h transient it displaces the trajectory by a few hundred metres.
+    assert lp["max_residual_km"] < 0.5
+    # Driving the linear loop with the recorded linearization error explains it to < 1 %:
+    # what is left is the error of holding f constant over each 60 s period.
+    assert lp["max_residual_after_linearization_error_km"] < 0.01 * lp["max_residual_km"]
+
+
+def test_lcm_log_is_readable(paper_run):
+    import lcm
+    from gss import command_t, state_t
+
+    _, out, s = paper_run
+    counts = {}
+    steps = []
+    for ev in lcm.EventLog(str(out / "sil.lcmlog"), "r"):
+        counts[ev.channel] = counts.get(ev.channel, 0) + 1
+        if ev.channel == "GSS_STATE":
+            steps.append(state_t.decode(ev.data).step)
+        elif ev.channel == "GSS_COMMAND":
+            assert np.all(np.isfinite(command_t.decode(ev.data).accel_kmps2))
+    assert counts["GSS_STATE"] == s["steps"] and counts["GSS_COMMAND"] == s["steps"]
+    assert counts["GSS_TELEMETRY"] == s["steps"]
+    assert steps == list(range(s["steps"]))
+
+
+def test_same_scenario_same_trajectory(tmp_path):
+    a = run_sil(tmp_path, "a", "--scenario", "sil/scenarios/perturbed_30d.toml", "--duration-days", "0.05")
+    b = run_sil(tmp_path, "b", "--scenario", "sil/scenarios/perturbed_30d.toml", "--duration-days", "0.05")
+    assert a[0].returncode == 0 and b[0].returncode == 0, a[0].stderr + b[0].stderr
+    assert (a[1] / "trajectory.csv").read_bytes() == (b[1] / "trajectory.csv").read_bytes()
+
+
+def test_killed_node_is_a_clean_timeout_fault(tmp_path):
+    proc, out, s = run_sil(tmp_path, "kill", "--scenario", "sil/scenarios/paper.toml", "--duration-days", "0.05",
+                           "--kill-node-at-step", "30", "--reply-timeout-s", "1", timeout=120)
+    assert proc.returncode == 1
+    assert s["steps"] == 30
+    assert len(s["faults"]) == 1 and "timeout" in s["faults"][0]
+    assert (out / "trajectory.csv").exists()
+
+
+def test_malformed_packets_are_counted_and_survived(tmp_path):
+    proc, _, s = run_sil(tmp_path, "malformed", "--scenario", "sil/scenarios/paper.toml", "--duration-days", "0.02",
+                         "--inject-malformed", "7")
+    assert proc.returncode == 0, proc.stderr
+    assert s["node_counters"]["malformed"] == 7
+    assert s["steps"] == 29 and s["faults"] == []
+
+
+def test_bad_scenario_is_rejected_naming_the_field(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "bad"\n[control]\ntau_s = -3\n')
+    proc, _, _ = run_sil(tmp_path, "bad", "--scenario", str(bad))
+    assert proc.returncode == 2 and "control.tau_s" in proc.stderr
