@@ -74,47 +74,47 @@ class Gravity:
         self.gm = gm
         self.radius = radius
         self.c, self.s = unnormalized(degree, order, zonal_only)
-        # (n - m + 2)! / (n - m)! factors of the x/y terms
-        self.fac = {(n, m): math.factorial(n - m + 2) / math.factorial(n - m)
-                    for n in range(degree + 1) for m in range(n + 1)}
+        # Non-zero terms (n, m, C, S, (n - m + 2)! / (n - m)!) of the acceleration sums.
+        self.terms = [(n, m, float(self.c[n, m]), float(self.s[n, m]),
+                       math.factorial(n - m + 2) / math.factorial(n - m))
+                      for n in range(degree + 1) for m in range(n + 1)
+                      if self.c[n, m] != 0.0 or self.s[n, m] != 0.0]
 
-    def accel(self, r: np.ndarray) -> np.ndarray:
-        x, y, z = r
+    def accel(self, r) -> np.ndarray:
+        # Plain floats and lists: for n <= 5 the recursion is ~200 flops, and numpy's
+        # per-element indexing would cost more than the arithmetic.
+        x, y, z = float(r[0]), float(r[1]), float(r[2])
+        radius = self.radius
         r2 = x * x + y * y + z * z
-        rr = self.radius / r2
+        rr = radius / r2
         x0, y0, z0 = x * rr, y * rr, z * rr
-        r0 = self.radius * rr
+        r0 = radius * rr
         nmax = self.n_max + 1
-        v = np.zeros((nmax + 1, nmax + 1))
-        w = np.zeros((nmax + 1, nmax + 1))
-        v[0, 0] = self.radius / math.sqrt(r2)
+        v = [[0.0] * (nmax + 2) for _ in range(nmax + 2)]
+        w = [[0.0] * (nmax + 2) for _ in range(nmax + 2)]
+        v[0][0] = radius / math.sqrt(r2)
         for m in range(nmax + 1):
             if m > 0:
-                v[m, m] = (2 * m - 1) * (x0 * v[m - 1, m - 1] - y0 * w[m - 1, m - 1])
-                w[m, m] = (2 * m - 1) * (x0 * w[m - 1, m - 1] + y0 * v[m - 1, m - 1])
+                vp, wp = v[m - 1][m - 1], w[m - 1][m - 1]
+                v[m][m] = (2 * m - 1) * (x0 * vp - y0 * wp)
+                w[m][m] = (2 * m - 1) * (x0 * wp + y0 * vp)
             if m + 1 <= nmax:
-                v[m + 1, m] = (2 * m + 1) * z0 * v[m, m]
-                w[m + 1, m] = (2 * m + 1) * z0 * w[m, m]
+                v[m + 1][m] = (2 * m + 1) * z0 * v[m][m]
+                w[m + 1][m] = (2 * m + 1) * z0 * w[m][m]
             for n in range(m + 2, nmax + 1):
-                v[n, m] = ((2 * n - 1) * z0 * v[n - 1, m] - (n + m - 1) * r0 * v[n - 2, m]) / (n - m)
-                w[n, m] = ((2 * n - 1) * z0 * w[n - 1, m] - (n + m - 1) * r0 * w[n - 2, m]) / (n - m)
+                v[n][m] = ((2 * n - 1) * z0 * v[n - 1][m] - (n + m - 1) * r0 * v[n - 2][m]) / (n - m)
+                w[n][m] = ((2 * n - 1) * z0 * w[n - 1][m] - (n + m - 1) * r0 * w[n - 2][m]) / (n - m)
         ax = ay = az = 0.0
-        for n in range(self.n_max + 1):
-            for m in range(n + 1):
-                cnm, snm = self.c[n, m], self.s[n, m]
-                if cnm == 0.0 and snm == 0.0:
-                    continue
-                if m == 0:
-                    ax -= cnm * v[n + 1, 1]
-                    ay -= cnm * w[n + 1, 1]
-                else:
-                    f = self.fac[(n, m)]
-                    ax += 0.5 * (-cnm * v[n + 1, m + 1] - snm * w[n + 1, m + 1]
-                                 + f * (cnm * v[n + 1, m - 1] + snm * w[n + 1, m - 1]))
-                    ay += 0.5 * (-cnm * w[n + 1, m + 1] + snm * v[n + 1, m + 1]
-                                 + f * (-cnm * w[n + 1, m - 1] + snm * v[n + 1, m - 1]))
-                az += (n - m + 1) * (-cnm * v[n + 1, m] - snm * w[n + 1, m])
-        k = self.gm / self.radius**2
+        for n, m, cnm, snm, fac in self.terms:
+            vn, wn = v[n + 1], w[n + 1]
+            if m == 0:
+                ax -= cnm * vn[1]
+                ay -= cnm * wn[1]
+            else:
+                ax += 0.5 * (-cnm * vn[m + 1] - snm * wn[m + 1] + fac * (cnm * vn[m - 1] + snm * wn[m - 1]))
+                ay += 0.5 * (-cnm * wn[m + 1] + snm * vn[m + 1] + fac * (-cnm * wn[m - 1] + snm * vn[m - 1]))
+            az += (n - m + 1) * (-cnm * vn[m] - snm * wn[m])
+        k = self.gm / radius**2
         return np.array([k * ax, k * ay, k * az])
 
 

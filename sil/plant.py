@@ -3,8 +3,12 @@
   r'' = g(r) - 2 [w x] r' - [w x]^2 r + a_sun + a_moon + a_srp + u,   w = (0, 0, eps)
 
 integrated with scipy's DOP853 over each control period with the command held (zero-order
-hold). Sun and Moon positions are taken at the start of each period and held over it (the
-Moon moves < 1e-4 rad in 600 s: a relative change < 1e-4 of a 7e-9 km/s^2 acceleration).
+hold). The central field and the frame terms are evaluated exactly at every integrator stage;
+the small accelerations — the non-central geopotential, Sun, Moon, SRP, together < 2e-8
+km/s^2 — are evaluated at the start of each period and held over it. The satellite moves
+|v| T <= 1.2 km in a period (19 m/s x 60 s in the paper's transient, metres in station
+keeping) and the Moon < 1e-4 rad in 600 s, so the held value is off by < 1e-4 relative, below
+2e-12 km/s^2: four orders under q. This keeps the stage evaluation at a few microseconds.
 
 Each period also records the disturbance the linear model does not know,
   f = r''_true - (A~ X + A_ V + U)   (an acceleration, km/s^2)
@@ -16,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853
 
 from sil import forces
 from tools.gss_model import R_S_KM, RATE_RADPS, geo_model
@@ -39,6 +43,8 @@ class Plant:
         self.gravity = forces.Gravity(forces_cfg.gravity_degree, forces_cfg.gravity_order)
         self.ephemeris = forces.Ephemeris(epoch)
         self.rtol = rtol
+        # absolute tolerances: 1 um in position, 1 nm/s in velocity (bounds are ~0.1 km)
+        self.atol = np.array([1e-9, 1e-9, 1e-9, 1e-12, 1e-12, 1e-12])
         lam = math.radians(lambda_deg)
         self.r_station = R_S_KM * np.array([math.cos(lam), math.sin(lam), 0.0])
         self.a_tilde, self.a_under, _ = geo_model(lambda_deg)
@@ -63,21 +69,46 @@ class Plant:
         w = self.omega
         return (self.gravity.accel(r) - 2.0 * np.cross(w, v) - np.cross(w, np.cross(w, r)) + ext + u)
 
-    def disturbance(self, t, r, v, u) -> np.ndarray:
-        """f = true acceleration - linear-model acceleration (A~ X + A_ V + U)."""
+    def period_start(self, t, r, v, u):
+        """At the start of a period: the disturbance f the linear model does not know,
+        f = true acceleration - (A~ X + A_ V + U), and the small accelerations to hold."""
+        w = self.omega
+        gravity = self.gravity.accel(r)
+        ext = self.external(t, r)
+        total = gravity - 2.0 * np.cross(w, v) - np.cross(w, np.cross(w, r)) + ext + u
         x = r - self.r_station
-        return self.accel(r, v, u, self.external(t, r)) - (self.a_tilde @ x + self.a_under @ v + u)
+        f = total - (self.a_tilde @ x + self.a_under @ v + u)
+        central = -self.gravity.gm * r / np.linalg.norm(r) ** 3
+        return f, gravity - central + ext
 
-    def step(self, t: float, r: np.ndarray, v: np.ndarray, u: np.ndarray, period: float):
-        ext = self.external(t, r)  # held over the period (see the module docstring)
+    def disturbance(self, t, r, v, u) -> np.ndarray:
+        return self.period_start(t, r, v, u)[0]
+
+    def step(self, t: float, r: np.ndarray, v: np.ndarray, u: np.ndarray, period: float, held=None):
+        # Small accelerations held over the period (see the module docstring).
+        gm = self.gravity.gm
+        if held is None:
+            held = self.period_start(t, r, v, u)[1]
+        held = held + u
+        hx, hy, hz = (float(x) for x in held)
+        eps = float(self.omega[2])
+        eps2 = eps * eps
 
         def rhs(_t, y):
             self.evaluations += 1
-            return np.concatenate([y[3:], self.accel(y[:3], y[3:], u, ext)])
+            x, yy, z, vx, vy, vz = y
+            k = -gm / (x * x + yy * yy + z * z) ** 1.5
+            return np.array([vx, vy, vz, k * x + 2.0 * eps * vy + eps2 * x + hx,
+                             k * yy - 2.0 * eps * vx + eps2 * yy + hy, k * z + hz])
 
-        sol = solve_ivp(rhs, (t, t + period), np.concatenate([r, v]), method="DOP853",
-                        rtol=self.rtol, atol=[1e-9, 1e-9, 1e-9, 1e-12, 1e-12, 1e-12], first_step=period)
-        if not sol.success:
-            raise RuntimeError(f"integration failed at t = {t}: {sol.message}")
-        y = sol.y[:, -1]
-        return y[:3].copy(), y[3:].copy()
+        # scipy's DOP853 stepper directly (solve_ivp's per-call set-up costs as much as the
+        # step itself here); it ends exactly at t + T.
+        solver = DOP853(rhs, t, np.concatenate([r, v]), t + period, rtol=self.rtol,
+                        atol=self.atol, first_step=period)
+        for _ in range(100000):
+            if solver.status != "running":
+                break
+            solver.step()
+        if solver.status != "finished":
+            raise RuntimeError(f"integration failed at t = {t}: {solver.status}")
+        return solver.y[:3].copy(), solver.y[3:].copy()

@@ -159,9 +159,9 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             u = np.array(replies["command"].accel_kmps2)
             if not np.all(np.isfinite(u)):
                 raise Fault(f"non-finite command at step {k}")
-            f = plant.disturbance(t, r, v, u)
+            f, held = plant.period_start(t, r, v, u)
             rec.add(k, t, r, v, u, f, replies["command"], replies["telemetry"], plant.r_station)
-            r, v = plant.step(t, r, v, u, period)
+            r, v = plant.step(t, r, v, u, period, held)
             t += period
             if not quiet:
                 progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)

@@ -43,7 +43,14 @@ for period in (10, 60):
 print(json.dumps(rows))
 PY
 )
-json+="\"tightness\": $fom}"
+# SIL throughput: perturbed_30d (every force on) at T = 10 s, for half a day of simulation.
+sil_out=$(mktemp -d)
+.venv/bin/python -m sil.run --scenario sil/scenarios/perturbed_30d.toml --period-s 10 --duration-days 0.5 \
+    --out "$sil_out" --quiet >/dev/null 2>"$out/sil_bench.log" || { cat "$out/sil_bench.log" >&2; exit 1; }
+thr=$(.venv/bin/python -c "import json; print('%.0f' % json.load(open('$sil_out/summary.json'))['throughput_sim_s_per_wall_s'])")
+rm -rf "$sil_out"
+echo "bench: SIL perturbed_30d at T = 10 s: $thr simulated s per wall s"
+json+="\"sil_throughput_perturbed_30d_T10\": $thr, \"tightness\": $fom}"
 echo "$json" > "$out/report.json"
 {
     echo "# Benchmarks"
@@ -54,6 +61,9 @@ echo "$json" > "$out/report.json"
     printf '%b' "$md"
     echo
     echo "step = control command + normalized predict + outputs (the bound work of one cycle)."
+    echo
+    echo "SIL throughput, perturbed_30d (EGM96 4x4, Sun, Moon, SRP) at T = 10 s over half a day,"
+    echo "lockstep over LCM in a private network namespace: $thr simulated seconds per wall second."
     echo
     echo "## Tightness (bound / exact worst case, paper's gains, alpha = 1)"
     echo
