@@ -83,10 +83,11 @@ def test_same_scenario_same_trajectory(tmp_path):
 
 def test_killed_node_is_a_clean_timeout_fault(tmp_path):
     proc, out, s = run_sil(tmp_path, "kill", "--scenario", "sil/scenarios/paper.toml", "--duration-days", "0.05",
-                           "--kill-node-at-step", "30", "--reply-timeout-s", "1", timeout=120)
+                           "--kill-node-at-step", "30", "--reply-timeout-s", "3", timeout=120)
+    # 3 s: far above a normal reply (~1 ms) even on a loaded machine, so only the kill times out
     assert proc.returncode == 1
     assert s["steps"] == 30
-    assert len(s["faults"]) == 1 and "timeout" in s["faults"][0]
+    assert len(s["faults"]) == 1 and "timeout" in s["faults"][0] and "step 30" in s["faults"][0]
     assert (out / "trajectory.csv").exists()
 
 
