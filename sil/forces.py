@@ -203,7 +203,7 @@ class Ephemeris:
 
 def third_body(r: np.ndarray, r_body: np.ndarray, gm: float) -> np.ndarray:
     d = r_body - r
-    return gm * (d / np.linalg.norm(d) ** 3 - r_body / np.linalg.norm(r_body) ** 3)
+    return gm * (d / float(d @ d) ** 1.5 - r_body / float(r_body @ r_body) ** 1.5)
 
 
 def srp(r: np.ndarray, r_sun: np.ndarray, cr: float, area_to_mass_m2pkg: float) -> np.ndarray:

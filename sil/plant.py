@@ -64,18 +64,21 @@ class Plant:
                 a += forces.srp(r, r_sun, self.cfg.cr, self.cfg.area_to_mass_m2pkg)
         return a
 
+    def frame_terms(self, r, v) -> np.ndarray:
+        """-2 w x v - w x (w x r) for w = (0, 0, eps), written out (np.cross is slow here)."""
+        eps = self.omega[2]
+        return np.array([2.0 * eps * v[1] + eps * eps * r[0], -2.0 * eps * v[0] + eps * eps * r[1], 0.0])
+
     def accel(self, r, v, u, ext) -> np.ndarray:
         """Total acceleration in the rotating frame (eq. 5 with the real forces)."""
-        w = self.omega
-        return (self.gravity.accel(r) - 2.0 * np.cross(w, v) - np.cross(w, np.cross(w, r)) + ext + u)
+        return self.gravity.accel(r) + self.frame_terms(r, v) + ext + u
 
     def period_start(self, t, r, v, u):
         """At the start of a period: the disturbance f the linear model does not know,
         f = true acceleration - (A~ X + A_ V + U), and the small accelerations to hold."""
-        w = self.omega
         gravity = self.gravity.accel(r)
         ext = self.external(t, r)
-        total = gravity - 2.0 * np.cross(w, v) - np.cross(w, np.cross(w, r)) + ext + u
+        total = gravity + self.frame_terms(r, v) + ext + u
         x = r - self.r_station
         f = total - (self.a_tilde @ x + self.a_under @ v + u)
         central = -self.gravity.gm * r / np.linalg.norm(r) ** 3

@@ -57,8 +57,7 @@ class Recorder:
             h = np.array(tel.shape).reshape(6, 6)
             d = z - np.array(tel.center_z)
             try:
-                c = scipy.linalg.cho_factor(h)
-                self.level[k] = float(d @ scipy.linalg.cho_solve(c, d))
+                self.level[k] = float(d @ np.linalg.solve(h, d))
             except np.linalg.LinAlgError:
                 self.level[k] = np.inf
         self.counters = {"malformed": tel.malformed, "duplicates": tel.duplicates, "stale": tel.stale,
