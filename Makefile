@@ -60,7 +60,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil test check-symbols design bench report-bounds clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test test check-symbols design bench report-bounds clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
@@ -120,12 +120,76 @@ $(GSS_NODE): sil/node/gss_node.c $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(L
 
 sil-build: $(GSS_NODE) $(LCMGEN_STAMP)
 
+# ---- onboard targets (cross builds of fsw/, resource report) ----
+CROSS_TARGETS := cortex-m7 rv32 ppc750
+CROSS_PREFIX_cortex-m7 := arm-none-eabi-
+CROSS_FLAGS_cortex-m7 := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb
+CROSS_PREFIX_rv32 := riscv64-unknown-elf-
+CROSS_FLAGS_rv32 := -march=rv32imafdc -mabi=ilp32d
+CROSS_PREFIX_ppc750 := powerpc-linux-gnu-
+CROSS_FLAGS_ppc750 := -mcpu=750
+# The project's warning set and -Werror; freestanding, sections per function for the linker
+# and the report; -fstack-usage and -fcallgraph-info give the static stack analysis.
+CROSS_COMMON := $(WARN) -O2 -ffreestanding -fno-math-errno -ffunction-sections -fdata-sections \
+                -fstack-usage -fcallgraph-info=su -Ifsw/include
+
+define CROSS_RULES
+$(BUILD)/cross/$(1)/obj/%.o: fsw/src/%.c $(FSW_HDR)
+	@mkdir -p $$(@D)
+	$(CROSS_PREFIX_$(1))gcc $(CROSS_COMMON) $(CROSS_FLAGS_$(1)) -c $$< -o $$@
+$(BUILD)/cross/$(1)/libgssfsw.a: $(patsubst fsw/src/%.c,$(BUILD)/cross/$(1)/obj/%.o,$(FSW_SRC))
+	rm -f $$@
+	$(CROSS_PREFIX_$(1))ar rcs $$@ $$^
+endef
+$(foreach t,$(CROSS_TARGETS),$(eval $(call CROSS_RULES,$(t))))
+
+cross: $(BOOTSTRAP_STAMP) $(foreach t,$(CROSS_TARGETS),$(BUILD)/cross/$(t)/libgssfsw.a)
+	$(PY) tools/cross_report.py --build $(BUILD)/cross $(foreach t,$(CROSS_TARGETS),--target $(t)=$(CROSS_PREFIX_$(t)))
+
+# Unit tests on Linux-hosted 32-bit targets under qemu-user (static binaries).
+XTEST_TARGETS := armhf ppc
+XTEST_PREFIX_armhf := arm-linux-gnueabihf-
+XTEST_QEMU_armhf := qemu-arm
+XTEST_PREFIX_ppc := powerpc-linux-gnu-
+XTEST_QEMU_ppc := qemu-ppc
+XTEST_FLAGS_ppc := -mcpu=750
+# Test programs only: glibc's powerpc sin/cos execute mffscrni, which qemu-ppc 7.2 rejects
+# (750-class hardware treats it as mffs): link tests/unit/xtest_trig_ppc.c's sin/cos instead,
+# and keep gcc from fusing sin and cos into libm's sincos.
+XTEST_TESTFLAGS_ppc := -fno-builtin
+XTEST_EXTRA_ppc := tests/unit/xtest_trig_ppc.c
+
+define XTEST_RULES
+$(BUILD)/cross-test/$(1)/obj/%.o: fsw/src/%.c $(FSW_HDR)
+	@mkdir -p $$(@D)
+	$(XTEST_PREFIX_$(1))gcc $(FSW_FLAGS) $(XTEST_FLAGS_$(1)) -c $$< -o $$@
+$(BUILD)/cross-test/$(1)/unity.o: $(BOOTSTRAP_STAMP)
+	@mkdir -p $$(@D)
+	$(XTEST_PREFIX_$(1))gcc $(UNITY_FLAGS) $(XTEST_FLAGS_$(1)) -c $(UNITY_DIR)/src/unity.c -o $$@
+$(BUILD)/cross-test/$(1)/test_%: tests/unit/test_%.c $(BUILD)/cross-test/$(1)/unity.o $(patsubst fsw/src/%.c,$(BUILD)/cross-test/$(1)/obj/%.o,$(FSW_SRC)) $(TEST_HDR)
+	$(XTEST_PREFIX_$(1))gcc $(TEST_FLAGS) $(XTEST_FLAGS_$(1)) $(XTEST_TESTFLAGS_$(1)) -static $$< $(XTEST_EXTRA_$(1)) $(BUILD)/cross-test/$(1)/unity.o \
+	    $(patsubst fsw/src/%.c,$(BUILD)/cross-test/$(1)/obj/%.o,$(FSW_SRC)) -lm -o $$@
+endef
+$(foreach t,$(XTEST_TARGETS),$(eval $(call XTEST_RULES,$(t))))
+XTEST_BINS := $(foreach t,$(XTEST_TARGETS),$(patsubst tests/unit/%.c,$(BUILD)/cross-test/$(t)/%,$(TEST_SRC)))
+
+XTEST_RUN := $(foreach t,$(XTEST_TARGETS),$(patsubst tests/unit/%.c,$(XTEST_QEMU_$(t))@$(BUILD)/cross-test/$(t)/%,$(TEST_SRC)))
+
+cross-test: $(XTEST_BINS)
+	tools/run_tests.sh --no-pytest $(XTEST_RUN)
+
+# make test also covers the onboard targets when their toolchains are installed (the bootstrap
+# installs them when run as root, so CI always has them).
+HAVE_CROSS := $(shell command -v arm-none-eabi-gcc >/dev/null && command -v riscv64-unknown-elf-gcc >/dev/null && \
+                command -v powerpc-linux-gnu-gcc >/dev/null && command -v arm-linux-gnueabihf-gcc >/dev/null && \
+                command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && echo yes)
+
 # Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
 check-symbols: $(FSW_OBJ)
 	tools/check_symbols.sh nm $(FSW_OBJ)
 
-test: all
-	tools/run_tests.sh $(TEST_BIN)
+test: all $(if $(HAVE_CROSS),$(XTEST_BINS))
+	tools/run_tests.sh $(TEST_BIN) $(if $(HAVE_CROSS),$(XTEST_RUN) --check "make cross=$(MAKE) --no-print-directory cross")
 
 design: $(GSS_DESIGN)
 	$(GSS_DESIGN)

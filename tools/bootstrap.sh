@@ -45,6 +45,22 @@ if [ ${#missing[@]} -gt 0 ]; then
         die "missing Debian packages; run: sudo apt-get install -y ${missing[*]}"
     fi
 fi
+# Onboard targets (make cross, make cross-test, make lint): optional for a user, always in CI.
+cross_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-riscv64-unknown-elf gcc-powerpc-linux-gnu
+            libc6-dev-powerpc-cross gcc-arm-linux-gnueabihf libc6-dev-armhf-cross qemu-user cppcheck clang-tidy)
+cross_missing=()
+for p in "${cross_pkgs[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || cross_missing+=("$p")
+done
+if [ ${#cross_missing[@]} -gt 0 ]; then
+    if [ "$(id -u)" -eq 0 ]; then
+        say "installing the cross toolchains: ${cross_missing[*]}"
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${cross_missing[@]}" >/dev/null
+    else
+        say "optional, for make cross / cross-test / lint: sudo apt-get install -y ${cross_missing[*]}"
+    fi
+fi
 command -v "$PYTHON" >/dev/null 2>&1 || die "$PYTHON not found (Python 3.11 is required)"
 "$PYTHON" -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else 1)' ||
     die "$PYTHON is not Python 3.11"

@@ -295,7 +295,7 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     size_t k;
     gss_status_t st;
     if (d == NULL || ctrl == NULL || cfg == NULL || work == NULL || ctrl->ready != 1 ||
-        (int)cfg->rule < 0 || cfg->rule >= GSS_BOUND_RULES) {
+        (unsigned int)cfg->rule >= (unsigned int)GSS_BOUND_RULES) {
         return GSS_EBADARG;
     }
     {
@@ -400,7 +400,7 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
 
 gss_status_t gss_bound_select_rule(gss_bound_design_t *d, gss_bound_rule_t rule)
 {
-    if (d == NULL || d->ready != 1 || (int)rule < 0 || rule >= GSS_BOUND_RULES) {
+    if (d == NULL || d->ready != 1 || (unsigned int)rule >= (unsigned int)GSS_BOUND_RULES) {
         return GSS_EBADARG;
     }
     d->cfg.rule = rule;

@@ -1,0 +1,67 @@
+/* sin and cos for the emulated PowerPC test run only (make cross-test).
+ *
+ * Debian's powerpc glibc executes mffscrni (a POWER9 instruction that 750-class hardware
+ * treats as mffs) on entry to sin and cos, and qemu-ppc 7.2 rejects it. Linked before libm,
+ * these definitions keep libm's sin/cos out of the static test binaries. They are an
+ * independent implementation of the references the tests expect from libm: Cody-Waite
+ * reduction by k pi/2 with pi/2 = PIO2_1 + PIO2_1T, PIO2_1 holding its first 33 bits (so
+ * k PIO2_1 is exact for |k| < 2^20) and PIO2_1T the rest to double precision (the split
+ * published with fdlibm's rem_pio2), then Taylor series on |r| <= pi/4 (omitted term
+ * < 1e-24). Accurate to about 1 ulp for |x| < 1e5, which covers every argument the tests
+ * use. Not flight code. */
+#include <math.h>
+
+static const double PIO2_1 = 1.57079632673412561417e+00;  /* first 33 bits of pi/2 */
+static const double PIO2_1T = 6.07710050650619224932e-11; /* pi/2 - PIO2_1 */
+static const double TWO_OVER_PI = 6.36619772367581382433e-01;
+
+static void taylor(double r, double *s, double *c)
+{
+    const double r2 = r * r;
+    double ts = r;
+    double tc = 1.0;
+    double sum_s = 0.0;
+    double sum_c = 0.0;
+    double terms_s[14];
+    double terms_c[14];
+    int k;
+    for (k = 0; k < 14; ++k) {
+        terms_s[k] = ts;
+        terms_c[k] = tc;
+        ts *= -r2 / ((2.0 * k + 2.0) * (2.0 * k + 3.0));
+        tc *= -r2 / ((2.0 * k + 1.0) * (2.0 * k + 2.0));
+    }
+    for (k = 13; k >= 0; --k) {
+        sum_s += terms_s[k];
+        sum_c += terms_c[k];
+    }
+    *s = sum_s;
+    *c = sum_c;
+}
+
+static long reduce(double x, double *r)
+{
+    const double k = nearbyint(x * TWO_OVER_PI);
+    *r = (x - k * PIO2_1) - k * PIO2_1T;
+    return (long)k;
+}
+
+double sin(double x)
+{
+    double r;
+    double s;
+    double c;
+    const long q = reduce(x, &r) & 3L;
+    taylor(r, &s, &c);
+    return (q == 0) ? s : (q == 1) ? c : (q == 2) ? -s : -c;
+}
+
+double cos(double x)
+{
+    double r;
+    double s;
+    double c;
+    const long q = reduce(x, &r) & 3L;
+    taylor(r, &s, &c);
+    return (q == 0) ? c : (q == 1) ? -s : (q == 2) ? -c : s;
+}
