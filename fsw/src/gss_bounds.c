@@ -85,7 +85,7 @@ static void mat6_power(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *out)
 /* x = l^-1 g l^-T for lower-triangular l (whitening of g in the metric of l l^T). */
 static void whiten(const gss_mat6_t *l, const gss_mat6_t *g, gss_mat6_t *x)
 {
-    gss_mat6_t y;
+    gss_mat6_t y = {{{0.0}}};
     size_t i;
     size_t j;
     size_t k;

@@ -373,7 +373,7 @@ double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l)
 {
     /* Only the non-zero components of l take part (output directions are sparse: a unit
      * vector costs one term); symmetric: l^T h l = sum_i h_ii l_i^2 + 2 sum_{i<j} h_ij l_i l_j. */
-    size_t idx[6];
+    size_t idx[6] = {0U, 0U, 0U, 0U, 0U, 0U};
     size_t nnz = 0U;
     double sum = 0.0;
     size_t a;
