@@ -10,6 +10,8 @@
 
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
+# Keep intermediate objects of the pattern-rule chains (cross-test), so make test does not rebuild them.
+.SECONDARY:
 
 BUILD := build
 VENV := .venv

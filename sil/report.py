@@ -262,6 +262,10 @@ def plot_linear(out, t, z, z_lin, z_drv):
 
 
 def write_report(out: Path, s: dict) -> None:
+    if s["steps"] == 0:
+        (out / "report.md").write_text(f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})\n\n"
+                                       f"No step completed. Faults: {s['faults'] or 'none'}.\n")
+        return
     box = s["guaranteed_box"]
     lines = [
         f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})",
