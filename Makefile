@@ -62,7 +62,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test test check-symbols design bench report-bounds clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
@@ -186,12 +186,37 @@ HAVE_CROSS := $(shell command -v arm-none-eabi-gcc >/dev/null && command -v risc
                 command -v powerpc-linux-gnu-gcc >/dev/null && command -v arm-linux-gnueabihf-gcc >/dev/null && \
                 command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && echo yes)
 
+# ---- static analysis ----
+LINT_C := $(FSW_SRC) sil/node/gss_node.c $(CLI_SRC) $(wildcard tools/gss_design/*.c) tools/bench/bench_step.c
+LINT_INC := -Ifsw/include -Itools/cli -Itools/gss_design -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include
+# cppcheck: every check on our C (not the tests: Unity's macros defeat its data flow), then
+# "unused function" over the whole project, tests included, so that it means unused anywhere.
+# Third-party (LCM, Unity) and generated code is not ours to lint.
+lint: $(LCMGEN_STAMP)
+	clang-tidy --quiet $(LINT_C) -- -std=c99 -D_POSIX_C_SOURCE=200809L $(LINT_INC)
+	cppcheck --enable=warning,style,performance,portability --std=c99 --quiet --inline-suppr \
+	    --error-exitcode=1 -Ifsw/include -Itools/cli -Itools/gss_design \
+	    fsw/src sil/node tools/cli tools/gss_design tools/bench
+	cppcheck --enable=unusedFunction --std=c99 --quiet --inline-suppr --error-exitcode=1 \
+	    -Ifsw/include -Itools/cli -Itools/gss_design -Itests/unit \
+	    fsw/src sil/node tools/cli tools/gss_design tools/bench tests/unit
+	@echo "lint: clang-tidy and cppcheck found nothing"
+
+# MISRA C:2012 (cppcheck addon) over fsw/: a report, not yet a gate (see README).
+misra-report:
+	@mkdir -p $(BUILD)/lint
+	cppcheck --std=c99 --quiet --addon=misra -Ifsw/include --suppress=missingIncludeSystem fsw/src \
+	    2> $(BUILD)/lint/misra.txt || true
+	@grep -oE 'misra-c2012-[0-9.]+' $(BUILD)/lint/misra.txt | sort | uniq -c | sort -rn > $(BUILD)/lint/misra-summary.txt
+	@cat $(BUILD)/lint/misra-summary.txt
+
 # Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
 check-symbols: $(FSW_OBJ)
 	tools/check_symbols.sh nm $(FSW_OBJ)
 
 test: all $(if $(HAVE_CROSS),$(XTEST_BINS))
-	tools/run_tests.sh $(TEST_BIN) $(if $(HAVE_CROSS),$(XTEST_RUN) --check "make cross=$(MAKE) --no-print-directory cross")
+	tools/run_tests.sh $(TEST_BIN) $(if $(HAVE_CROSS),$(XTEST_RUN) --check "make cross=$(MAKE) --no-print-directory cross" \
+	    --check "make lint=$(MAKE) --no-print-directory lint")
 
 design: $(GSS_DESIGN)
 	$(GSS_DESIGN)

@@ -43,7 +43,6 @@ gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out);
 
 /* ---- 3- and 6-vectors ---- */
 
-double gss_vec3_dot(const gss_vec3_t *a, const gss_vec3_t *b);
 /** Euclidean norm, computed with scaling so it neither overflows nor underflows. */
 double gss_vec3_norm(const gss_vec3_t *a);
 double gss_vec6_dot(const gss_vec6_t *a, const gss_vec6_t *b);
@@ -53,11 +52,6 @@ double gss_vec6_norm(const gss_vec6_t *a);
 /* ---- 3x3 and 6x6 matrices ---- */
 
 void gss_mat3_zero(gss_mat3_t *out);
-void gss_mat3_identity(gss_mat3_t *out);
-/** out = a * b. */
-void gss_mat3_mul(const gss_mat3_t *a, const gss_mat3_t *b, gss_mat3_t *out);
-/** out = a * x. */
-void gss_mat3_mul_vec(const gss_mat3_t *a, const gss_vec3_t *x, gss_vec3_t *out);
 
 void gss_mat6_zero(gss_mat6_t *out);
 void gss_mat6_identity(gss_mat6_t *out);
@@ -67,8 +61,6 @@ void gss_mat6_mul(const gss_mat6_t *a, const gss_mat6_t *b, gss_mat6_t *out);
 void gss_mat6_transpose(const gss_mat6_t *a, gss_mat6_t *out);
 /** out = a * x. */
 void gss_mat6_mul_vec(const gss_mat6_t *a, const gss_vec6_t *x, gss_vec6_t *out);
-/** out = a + s * b. */
-void gss_mat6_add_scaled(const gss_mat6_t *a, double s, const gss_mat6_t *b, gss_mat6_t *out);
 /** Infinity norm max_i sum_j |a_ij|. */
 double gss_mat6_norm_inf(const gss_mat6_t *a);
 /** Trace. */

@@ -126,11 +126,6 @@ static double scaled_norm(const double *x, size_t n)
     return scale * gss_sqrt(sum);
 }
 
-double gss_vec3_dot(const gss_vec3_t *a, const gss_vec3_t *b)
-{
-    return a->v[0] * b->v[0] + a->v[1] * b->v[1] + a->v[2] * b->v[2];
-}
-
 double gss_vec3_norm(const gss_vec3_t *a)
 {
     return scaled_norm(a->v, 3U);
@@ -162,43 +157,6 @@ void gss_mat3_zero(gss_mat3_t *out)
             out->m[i][j] = 0.0;
         }
     }
-}
-
-void gss_mat3_identity(gss_mat3_t *out)
-{
-    size_t i;
-    gss_mat3_zero(out);
-    for (i = 0U; i < 3U; ++i) {
-        out->m[i][i] = 1.0;
-    }
-}
-
-void gss_mat3_mul(const gss_mat3_t *a, const gss_mat3_t *b, gss_mat3_t *out)
-{
-    gss_mat3_t r;
-    size_t i;
-    size_t j;
-    size_t k;
-    for (i = 0U; i < 3U; ++i) {
-        for (j = 0U; j < 3U; ++j) {
-            double sum = 0.0;
-            for (k = 0U; k < 3U; ++k) {
-                sum += a->m[i][k] * b->m[k][j];
-            }
-            r.m[i][j] = sum;
-        }
-    }
-    *out = r;
-}
-
-void gss_mat3_mul_vec(const gss_mat3_t *a, const gss_vec3_t *x, gss_vec3_t *out)
-{
-    gss_vec3_t r;
-    size_t i;
-    for (i = 0U; i < 3U; ++i) {
-        r.v[i] = a->m[i][0] * x->v[0] + a->m[i][1] * x->v[1] + a->m[i][2] * x->v[2];
-    }
-    *out = r;
 }
 
 /* ---- 6x6 ---- */
@@ -267,17 +225,6 @@ void gss_mat6_mul_vec(const gss_mat6_t *a, const gss_vec6_t *x, gss_vec6_t *out)
         r.v[i] = sum;
     }
     *out = r;
-}
-
-void gss_mat6_add_scaled(const gss_mat6_t *a, double s, const gss_mat6_t *b, gss_mat6_t *out)
-{
-    size_t i;
-    size_t j;
-    for (i = 0U; i < 6U; ++i) {
-        for (j = 0U; j < 6U; ++j) {
-            out->m[i][j] = a->m[i][j] + s * b->m[i][j];
-        }
-    }
 }
 
 double gss_mat6_norm_inf(const gss_mat6_t *a)

@@ -22,7 +22,9 @@ static gss_bound_design_t design;
 static double g_sub[GSS_SUB][6][3];
 static gss_vec6_t adjoint[STEPS]; /* m_k = (Phi^T)^(N-1-k) l for the worst case */
 
+/* cppcheck-suppress unusedFunction ; Unity calls setUp and tearDown around each test */
 void setUp(void) {}
+/* cppcheck-suppress unusedFunction ; called by Unity */
 void tearDown(void) {}
 
 static void design_for(double alpha, double period_s)
@@ -325,6 +327,14 @@ static void test_normalized_converges_to_its_limit(void)
         TEST_ASSERT_DOUBLE_WITHIN(1e-6 * lim, 0.0, out.center[k]); /* centre decays to 0 */
     }
     TEST_ASSERT_EQUAL_UINT32(3000U, (uint32_t)e.steps);
+    /* Projection along an arbitrary direction agrees with the output projections. */
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        double cp;
+        double hw;
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_support(&e, &design.out_dir[k], &cp, &hw));
+        TEST_ASSERT_EQUAL_DOUBLE(out.half_width[k], hw);
+        TEST_ASSERT_EQUAL_DOUBLE(out.center[k], cp);
+    }
 }
 
 static void test_geographic_directions(void)

@@ -12,7 +12,9 @@
 static gss_matfun_work_t work;
 static gss_ctrl_t ctrl;
 
+/* cppcheck-suppress unusedFunction ; Unity calls setUp and tearDown around each test */
 void setUp(void) { memset(&ctrl, 0, sizeof ctrl); }
+/* cppcheck-suppress unusedFunction ; called by Unity */
 void tearDown(void) {}
 
 static void test_closed_loop_matches_paper_matrix_at_alpha_1(void)

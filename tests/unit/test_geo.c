@@ -8,7 +8,9 @@
 #include "test_util.h"
 #include "unity.h"
 
+/* cppcheck-suppress unusedFunction ; Unity calls setUp and tearDown around each test */
 void setUp(void) {}
+/* cppcheck-suppress unusedFunction ; called by Unity */
 void tearDown(void) {}
 
 static gss_geo_model_t model;

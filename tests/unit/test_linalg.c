@@ -9,7 +9,9 @@
 #include "test_util.h"
 #include "unity.h"
 
+/* cppcheck-suppress unusedFunction ; Unity calls setUp and tearDown around each test */
 void setUp(void) {}
+/* cppcheck-suppress unusedFunction ; called by Unity */
 void tearDown(void) {}
 
 static void test_sincos_deg_matches_libm(void)

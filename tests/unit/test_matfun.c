@@ -12,7 +12,9 @@
 
 static gss_matfun_work_t work;
 
+/* cppcheck-suppress unusedFunction ; Unity calls setUp and tearDown around each test */
 void setUp(void) { memset(&work, 0xA5, sizeof work); /* stale scratch must not matter */ }
+/* cppcheck-suppress unusedFunction ; called by Unity */
 void tearDown(void) {}
 
 static void to_matn(const double src[12][12], size_t n, gss_matn_t *out)

@@ -13,7 +13,7 @@ const char *gss_cli_rule_name(gss_bound_rule_t rule)
     return ((int)rule >= 0 && rule < GSS_BOUND_RULES) ? RULE_NAMES[rule] : "unknown";
 }
 
-void gss_cli_print_common_help(FILE *out, const gss_ctrl_config_t *d, const gss_bound_config_t *b)
+void gss_cli_print_common_help(FILE *out, const gss_ctrl_config_t *cfg, const gss_bound_config_t *bcfg)
 {
     fprintf(out,
             "  --lambda-deg X    station longitude, deg east, |X| <= 180      [%g]\n"
@@ -24,9 +24,9 @@ void gss_cli_print_common_help(FILE *out, const gss_ctrl_config_t *d, const gss_
             "  --q-kmps2 X       disturbance acceleration bound, km/s^2, >= 0 [%g]\n"
             "  --umax-kmps2 X    thrust acceleration limit, km/s^2, > 0     [%g]\n"
             "  --method NAME     onboard bound rule: normalized, scaled_trace, paper [%s]\n",
-            d->lambda_deg, d->s_per_s[0], d->s_per_s[1], d->s_per_s[2], d->tau_s, GSS_ALPHA_MIN,
-            GSS_ALPHA_MAX, d->alpha, d->period_s, d->q_kmps2, d->umax_kmps2,
-            gss_cli_rule_name(b->rule));
+            cfg->lambda_deg, cfg->s_per_s[0], cfg->s_per_s[1], cfg->s_per_s[2], cfg->tau_s,
+            GSS_ALPHA_MIN, GSS_ALPHA_MAX, cfg->alpha, cfg->period_s, cfg->q_kmps2, cfg->umax_kmps2,
+            gss_cli_rule_name(bcfg->rule));
 }
 
 int gss_cli_number(const char *prog, const char *flag, const char *text, double *out)
@@ -85,12 +85,20 @@ static int parse_triple(const char *prog, const char *flag, const char *text, do
 
 static double *number_target(const char *name, gss_ctrl_config_t *cfg)
 {
-    if (strcmp(name, "--lambda-deg") == 0) return &cfg->lambda_deg;
-    if (strcmp(name, "--tau-s") == 0) return &cfg->tau_s;
-    if (strcmp(name, "--alpha") == 0) return &cfg->alpha;
-    if (strcmp(name, "--period-s") == 0) return &cfg->period_s;
-    if (strcmp(name, "--q-kmps2") == 0) return &cfg->q_kmps2;
-    if (strcmp(name, "--umax-kmps2") == 0) return &cfg->umax_kmps2;
+    const struct {
+        const char *flag;
+        double *field;
+    } table[] = {
+        {"--lambda-deg", &cfg->lambda_deg}, {"--tau-s", &cfg->tau_s},
+        {"--alpha", &cfg->alpha},           {"--period-s", &cfg->period_s},
+        {"--q-kmps2", &cfg->q_kmps2},       {"--umax-kmps2", &cfg->umax_kmps2},
+    };
+    size_t k;
+    for (k = 0U; k < sizeof table / sizeof table[0]; ++k) {
+        if (strcmp(name, table[k].flag) == 0) {
+            return table[k].field;
+        }
+    }
     return NULL;
 }
 
