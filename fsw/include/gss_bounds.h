@@ -100,6 +100,8 @@ typedef struct {
     gss_mat6_t q_d;                          /**< one-step disturbance shape q^2 T G_T (inflated) */
     gss_vec6_t out_dir[GSS_BOUND_OUTPUTS];   /**< output directions (per km, per km/s) */
     double weight[GSS_BOUND_RULES][6];       /**< diagonal trace weights of each rule */
+    double qd_trace[GSS_BOUND_RULES];        /**< tr_w Q_d per rule (constant, used each step) */
+    double limit_trace[GSS_BOUND_RULES];     /**< tr_w of each rule's limit (idem) */
     gss_mat6_t limit[GSS_BOUND_RULES];       /**< sound steady-state shape of each rule */
     gss_mat6_t tight_limit[GSS_BOUND_OUTPUTS];   /**< direction-tight limit S_l per output */
     double tight_support[GSS_BOUND_OUTPUTS];     /**< sqrt(l^T S_l l): its bound along l */

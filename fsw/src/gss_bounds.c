@@ -393,6 +393,9 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
         if (st != GSS_OK) {
             return st;
         }
+        /* Constants of the per-step Minkowski parameter, computed once here. */
+        d->qd_trace[k] = weighted_trace(d->weight[k], &d->q_d);
+        d->limit_trace[k] = weighted_trace(d->weight[k], &d->limit[k]);
     }
     d->ready = 1;
     return GSS_OK;
@@ -460,13 +463,12 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
     return gss_ellipsoid_init(e, d, z_meas, &shape);
 }
 
-/* E(m) (+) E(s) with the weighted-trace p (a negligible transient gives s itself).
- * A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD. */
+/* E(m) (+) E(s) with the weighted-trace p, ts = tr_w s (a negligible transient gives s
+ * itself). A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD. */
 static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
-                                         const gss_mat6_t *s, gss_mat6_t *out)
+                                         const gss_mat6_t *s, double ts, gss_mat6_t *out)
 {
     const double tm = weighted_trace(w, m);
-    const double ts = weighted_trace(w, s);
     if (!gss_isfinite(tm) || tm < 0.0) {
         return GSS_ENOTPD;
     }
@@ -489,7 +491,8 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
     gss_sym6_congruence(&d->phi, &e->transient, &e->transient);
     if (d->cfg.rule == GSS_BOUND_NORMALIZED) {
         st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient,
-                                  &d->limit[GSS_BOUND_NORMALIZED], &e->h);
+                                  &d->limit[GSS_BOUND_NORMALIZED],
+                                  d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
         if (st != GSS_OK) {
             e->ready = 0;
             return st;
@@ -499,7 +502,7 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
         gss_mat6_t f;
         double p;
         gss_sym6_congruence(&d->phi, &e->h, &f);
-        p = gss_sqrt(weighted_trace(w, &d->q_d) / weighted_trace(w, &f));
+        p = gss_sqrt(d->qd_trace[d->cfg.rule] / weighted_trace(w, &f));
         if (!gss_isfinite(p) || !(p > 0.0)) {
             e->ready = 0;
             return GSS_ENONFINITE;
