@@ -69,10 +69,6 @@ class Plant:
         eps = self.omega[2]
         return np.array([2.0 * eps * v[1] + eps * eps * r[0], -2.0 * eps * v[0] + eps * eps * r[1], 0.0])
 
-    def accel(self, r, v, u, ext) -> np.ndarray:
-        """Total acceleration in the rotating frame (eq. 5 with the real forces)."""
-        return self.gravity.accel(r) + self.frame_terms(r, v) + ext + u
-
     def period_start(self, t, r, v, u):
         """At the start of a period: the disturbance f the linear model does not know,
         f = true acceleration - (A~ X + A_ V + U), and the small accelerations to hold."""
@@ -83,9 +79,6 @@ class Plant:
         f = total - (self.a_tilde @ x + self.a_under @ v + u)
         central = -self.gravity.gm * r / np.linalg.norm(r) ** 3
         return f, gravity - central + ext
-
-    def disturbance(self, t, r, v, u) -> np.ndarray:
-        return self.period_start(t, r, v, u)[0]
 
     def step(self, t: float, r: np.ndarray, v: np.ndarray, u: np.ndarray, period: float, held=None):
         # Small accelerations held over the period (see the module docstring).

@@ -117,7 +117,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     lc.subscribe("GSS_COMMAND", on_command)
     lc.subscribe("GSS_TELEMETRY", on_telemetry)
 
-    # Wait until the node has designed its loop and subscribed (it answers a probe state).
+    # Wait until the node has designed its loop and subscribed (it logs 'ready').
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
     rec = report.Recorder(n_steps)

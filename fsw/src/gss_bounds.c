@@ -122,8 +122,6 @@ static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_
     double w[6];
     double eps;
     double scale;
-    size_t i;
-    size_t j;
     gss_status_t st = gss_chol6(h, &l);
     if (st != GSS_OK) {
         return st;
@@ -140,11 +138,7 @@ static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_
         return GSS_ENOCONV;
     }
     scale = 1.0 / ((1.0 - eps) * (1.0 - eps));
-    for (i = 0U; i < 6U; ++i) {
-        for (j = 0U; j < 6U; ++j) {
-            h->m[i][j] *= scale;
-        }
-    }
+    combine(scale, h, 0.0, h, h);
     *eps_out = eps;
     return GSS_OK;
 }

@@ -40,10 +40,11 @@ def test_harmonics_match_potential_gradient(r):
     # Central differences of a smooth potential: truncation ~ h^2 |U'''| ~ 1e-10 relative;
     # rounding ~ eps |U| / h ~ 1e-11 relative. 1e-8 relative to |a| leaves margin.
     assert np.max(np.abs(a - num)) < 1e-8 * np.linalg.norm(a)
-    # and the non-central part is the J2-sized fraction it should be
+    # and the non-central part is J2-sized: between 0.1 and 3 times 1.5 J2 (R/r)^2 of the central term
     central = -forces.GM_EGM96_KM3PS2 * r / np.linalg.norm(r) ** 3
     frac = np.linalg.norm(a - central) / np.linalg.norm(central)
-    assert 1e-6 < frac < 3e-3 * (forces.R_EGM96_KM / np.linalg.norm(r)) ** 2 * 2 + 1e-6
+    j2_scale = 1.5 * 1.0826e-3 * (forces.R_EGM96_KM / np.linalg.norm(r)) ** 2
+    assert 0.1 * j2_scale < frac < 3.0 * j2_scale
 
 
 def inertial_rhs(gravity):

@@ -46,6 +46,12 @@ static long reduce(double x, double *r)
     return (long)k;
 }
 
+/* sin(x + q pi/2) for the quadrant q of the reduction: the four cases of both functions. */
+static double quadrant(double s, double c, long q)
+{
+    return (q == 0) ? s : (q == 1) ? c : (q == 2) ? -s : -c;
+}
+
 double sin(double x)
 {
     double r;
@@ -53,7 +59,7 @@ double sin(double x)
     double c;
     const long q = reduce(x, &r) & 3L;
     taylor(r, &s, &c);
-    return (q == 0) ? s : (q == 1) ? c : (q == 2) ? -s : -c;
+    return quadrant(s, c, q);
 }
 
 double cos(double x)
@@ -63,5 +69,5 @@ double cos(double x)
     double c;
     const long q = reduce(x, &r) & 3L;
     taylor(r, &s, &c);
-    return (q == 0) ? c : (q == 1) ? -s : (q == 2) ? -c : s;
+    return quadrant(s, c, (q + 1L) & 3L); /* cos x = sin(x + pi/2) */
 }
