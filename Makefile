@@ -200,15 +200,21 @@ lint: $(LCMGEN_STAMP)
 	cppcheck --enable=unusedFunction --std=c99 --quiet --inline-suppr --error-exitcode=1 \
 	    -Ifsw/include -Itools/cli -Itools/gss_design -Itests/unit \
 	    fsw/src sil/node tools/cli tools/gss_design tools/bench tests/unit
-	@echo "lint: clang-tidy and cppcheck found nothing"
+	cppcheck --std=c99 --quiet --addon=misra --inline-suppr --error-exitcode=1 \
+	    --suppress=missingIncludeSystem -Ifsw/include fsw/src
+	@echo "lint: clang-tidy, cppcheck and cppcheck's MISRA C:2012 addon (fsw/) found nothing"
 
-# MISRA C:2012 (cppcheck addon) over fsw/: a report, not yet a gate (see README).
+# MISRA C:2012 over fsw/ without the inline deviations: what each deviation covers
+# (fsw/MISRA.md records them; `make lint` is the gate).
 misra-report:
 	@mkdir -p $(BUILD)/lint
-	cppcheck --std=c99 --quiet --addon=misra -Ifsw/include --suppress=missingIncludeSystem fsw/src \
+	cppcheck --std=c99 --quiet --addon=misra --suppress=missingIncludeSystem -Ifsw/include fsw/src \
 	    2> $(BUILD)/lint/misra.txt || true
-	@grep -oE 'misra-c2012-[0-9.]+' $(BUILD)/lint/misra.txt | sort | uniq -c | sort -rn > $(BUILD)/lint/misra-summary.txt
+	@grep -oE '\[misra-c2012-[0-9.]+\]' $(BUILD)/lint/misra.txt | sort | uniq -c | sort -rn > $(BUILD)/lint/misra-summary.txt
+	@echo "findings without the inline deviations (rule: count):"
 	@cat $(BUILD)/lint/misra-summary.txt
+	@echo "inline deviations in fsw/ (rule: count):"
+	@grep -rhoE 'cppcheck-suppress misra-c2012-[0-9.]+ ; D[0-9]+' fsw | sort | uniq -c | sort -rn
 
 # Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
 check-symbols: $(FSW_OBJ)

@@ -61,12 +61,17 @@
 
 #include "gss_control.h"
 
-/** Output directions of the bounds, in this order. */
-enum {
-    GSS_OUT_X = 0, GSS_OUT_Y, GSS_OUT_Z, GSS_OUT_VX, GSS_OUT_VY, GSS_OUT_VZ,
-    GSS_OUT_LON, GSS_OUT_LAT, GSS_OUT_RADIUS,
-    GSS_BOUND_OUTPUTS
-};
+/** Output directions of the bounds, in this order (unsigned: they index arrays). */
+#define GSS_OUT_X 0U
+#define GSS_OUT_Y 1U
+#define GSS_OUT_Z 2U
+#define GSS_OUT_VX 3U
+#define GSS_OUT_VY 4U
+#define GSS_OUT_VZ 5U
+#define GSS_OUT_LON 6U
+#define GSS_OUT_LAT 7U
+#define GSS_OUT_RADIUS 8U
+#define GSS_BOUND_OUTPUTS 9U
 
 /** Rule that defines the single onboard ellipsoid. */
 typedef enum {

@@ -118,9 +118,9 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
 /* ---- small dense linear systems ---- */
 
 /** Largest dense system: 21 = unknowns of a symmetric 6x6 Lyapunov equation. */
-#define GSS_DENSE_MAX_N 21
+#define GSS_DENSE_MAX_N 21U
 /** Largest number of right-hand sides (12 = columns of a 12x12 Pade denominator solve). */
-#define GSS_DENSE_MAX_NRHS 12
+#define GSS_DENSE_MAX_NRHS 12U
 
 /** A square system a x = b with several right-hand sides, in caller-owned storage. */
 typedef struct {

@@ -20,7 +20,7 @@
 #include "gss_linalg.h"
 
 /** Largest order of a general matrix here: 12 = the Van Loan block of a 6x6 system. */
-#define GSS_MATN_MAX 12
+#define GSS_MATN_MAX 12U
 
 /** Square matrix of order n <= GSS_MATN_MAX, row-major, entries beyond n unused. */
 typedef struct {

@@ -22,7 +22,7 @@
 void gss_bound_config_default(gss_bound_config_t *cfg)
 {
     if (cfg == NULL) {
-        return;
+        return; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     cfg->rule = GSS_BOUND_NORMALIZED;
     cfg->rate_weight_radps = 0.0;
@@ -44,7 +44,7 @@ static int mat6_finite(const gss_mat6_t *a)
     size_t i;
     for (i = 0U; i < 6U; ++i) {
         if (!gss_all_finite(a->m[i], 6U)) {
-            return 0;
+            return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     return 1;
@@ -57,7 +57,7 @@ static void combine(double a, const gss_mat6_t *h, double b, const gss_mat6_t *g
     size_t j;
     for (i = 0U; i < 6U; ++i) {
         for (j = i; j < 6U; ++j) {
-            const double v = a * h->m[i][j] + b * g->m[i][j];
+            const double v = (a * h->m[i][j]) + (b * g->m[i][j]);
             out->m[i][j] = v;
             out->m[j][i] = v;
         }
@@ -67,15 +67,17 @@ static void combine(double a, const gss_mat6_t *h, double b, const gss_mat6_t *g
 /* Phi^n by binary powering (n <= GSS_BOUND_MAX_STEPS: at most 21 squarings). */
 static void mat6_power(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *out)
 {
-    gss_mat6_t base = *phi;
+    gss_mat6_t base;
     gss_mat6_t acc;
+    unsigned long rest = n;
+    base = *phi;
     gss_mat6_identity(&acc);
-    while (n > 0UL) {
-        if ((n & 1UL) != 0UL) {
+    while (rest > 0UL) {
+        if ((rest & 1UL) != 0UL) {
             gss_mat6_mul(&acc, &base, &acc);
         }
-        n >>= 1U;
-        if (n > 0UL) {
+        rest >>= 1U;
+        if (rest > 0UL) {
             gss_mat6_mul(&base, &base, &base);
         }
     }
@@ -85,10 +87,11 @@ static void mat6_power(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *out)
 /* x = l^-1 g l^-T for lower-triangular l (whitening of g in the metric of l l^T). */
 static void whiten(const gss_mat6_t *l, const gss_mat6_t *g, gss_mat6_t *x)
 {
-    gss_mat6_t y = {{{0.0}}};
+    gss_mat6_t y;
     size_t i;
     size_t j;
     size_t k;
+    gss_mat6_zero(&y);
     for (j = 0U; j < 6U; ++j) { /* y = l^-1 g, column by column */
         for (i = 0U; i < 6U; ++i) {
             double sum = g->m[i][j];
@@ -124,18 +127,18 @@ static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_
     double scale;
     gss_status_t st = gss_chol6(h, &l);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     mat6_power(phi, n, &phi_n);
     gss_sym6_congruence(&phi_n, h, &g);
     whiten(&l, &g, &x);
     st = gss_sym6_eig(&x, w, NULL);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     eps = gss_sqrt((w[5] > 0.0) ? w[5] : 0.0);
-    if (!gss_isfinite(eps) || eps >= GSS_TAIL_EPS_MAX) {
-        return GSS_ENOCONV;
+    if (!gss_isfinite(eps) || (eps >= GSS_TAIL_EPS_MAX)) {
+        return GSS_ENOCONV; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     scale = 1.0 / ((1.0 - eps) * (1.0 - eps));
     combine(scale, h, 0.0, h, h);
@@ -151,7 +154,7 @@ static gss_status_t finish_sum(gss_bound_design_t *d, unsigned long n, double si
     gss_status_t st;
     combine(sigma, shape, 0.0, shape, shape);
     st = close_tail(&d->phi, n, shape, eps);
-    if (st == GSS_OK && *eps > d->tail_eps_max) {
+    if ((st == GSS_OK) && (*eps > d->tail_eps_max)) {
         d->tail_eps_max = *eps;
     }
     return st;
@@ -166,10 +169,11 @@ static gss_status_t accumulate(const gss_bound_design_t *d, size_t count, const 
                                const double *w, gss_mat6_t *shapes, double *sigma,
                                unsigned long *steps)
 {
-    gss_mat6_t dj = d->q_d;
+    gss_mat6_t dj;
     unsigned long j;
     unsigned int quiet = 0U;
     size_t k;
+    dj = d->q_d;
     for (k = 0U; k < count; ++k) {
         sigma[k] = 0.0;
         gss_mat6_zero(&shapes[k]);
@@ -183,18 +187,22 @@ static gss_status_t accumulate(const gss_bound_design_t *d, size_t count, const 
                 sigma[k] += s;
                 combine(1.0, &shapes[k], 1.0 / s, &dj, &shapes[k]);
             }
-            if (s > GSS_LIMIT_TERM_TOL * sigma[k]) {
+            if (s > (GSS_LIMIT_TERM_TOL * sigma[k])) {
                 negligible = 0;
             }
         }
-        quiet = negligible ? quiet + 1U : 0U;
+        if (negligible != 0) {
+            ++quiet;
+        } else {
+            quiet = 0U;
+        }
         if (quiet >= GSS_LIMIT_CONSECUTIVE) {
             *steps = j + 1UL;
-            return GSS_OK;
+            return GSS_OK; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         gss_sym6_congruence(&d->phi, &dj, &dj);
         if (!mat6_finite(&dj)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     return GSS_ENOCONV;
@@ -207,7 +215,7 @@ static gss_status_t tight_pass(gss_bound_design_t *d)
     size_t k;
     gss_status_t st = accumulate(d, GSS_BOUND_OUTPUTS, d->out_dir, NULL, d->tight_limit, sigma,
                                  &d->tight_steps);
-    for (k = 0U; k < GSS_BOUND_OUTPUTS && st == GSS_OK; ++k) {
+    for (k = 0U; (k < GSS_BOUND_OUTPUTS) && (st == GSS_OK); ++k) {
         double eps;
         st = finish_sum(d, d->tight_steps, sigma[k], &d->tight_limit[k], &eps);
         d->tight_support[k] = sigma[k] / (1.0 - eps);
@@ -230,13 +238,14 @@ static gss_status_t accumulate_limit(gss_bound_design_t *d, const double w[6], g
 static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit,
                                   unsigned long *steps)
 {
-    gss_mat6_t h = d->q_d;
+    gss_mat6_t h;
     gss_mat6_t f;
     const double tq = weighted_trace(w, &d->q_d);
     double eps;
     unsigned long k;
     unsigned int quiet = 0U;
     gss_status_t st;
+    h = d->q_d;
     for (k = 0UL; k < GSS_BOUND_MAX_STEPS; ++k) {
         double change = 0.0;
         double p;
@@ -245,9 +254,9 @@ static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_
         gss_sym6_congruence(&d->phi, &h, &f);
         p = gss_sqrt(tq / weighted_trace(w, &f));
         if (!gss_isfinite(p) || !(p > 0.0)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
-        combine(1.0 + p, &f, 1.0 + 1.0 / p, &d->q_d, &f);
+        combine(1.0 + p, &f, 1.0 + (1.0 / p), &d->q_d, &f);
         for (i = 0U; i < 6U; ++i) {
             for (j = 0U; j < 6U; ++j) {
                 const double rel = gss_fabs(f.m[i][j] - h.m[i][j]) /
@@ -258,18 +267,22 @@ static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_
             }
         }
         h = f;
-        quiet = (change <= GSS_LIMIT_CHANGE_TOL) ? quiet + 1U : 0U;
+        if (change <= GSS_LIMIT_CHANGE_TOL) {
+            ++quiet;
+        } else {
+            quiet = 0U;
+        }
         if (quiet >= GSS_LIMIT_CONSECUTIVE) {
             break;
         }
     }
     if (k == GSS_BOUND_MAX_STEPS) {
-        return GSS_ENOCONV;
+        return GSS_ENOCONV; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     *steps = k + 1UL;
     *limit = h;
     st = close_tail(&d->phi, *steps + 1UL, limit, &eps);
-    if (st == GSS_OK && eps > d->tail_eps_max) {
+    if ((st == GSS_OK) && (eps > d->tail_eps_max)) {
         d->tail_eps_max = eps;
     }
     return st;
@@ -288,9 +301,9 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     size_t i;
     size_t k;
     gss_status_t st;
-    if (d == NULL || ctrl == NULL || cfg == NULL || work == NULL || ctrl->ready != 1 ||
-        (unsigned int)cfg->rule >= (unsigned int)GSS_BOUND_RULES) {
-        return GSS_EBADARG;
+    if ((d == NULL) || (ctrl == NULL) || (cfg == NULL) || (work == NULL) || (ctrl->ready != 1) ||
+        ((unsigned int)cfg->rule >= (unsigned int)GSS_BOUND_RULES)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     {
         const gss_bound_design_t zero = {0};
@@ -298,11 +311,11 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     }
     q = ctrl->cfg.q_kmps2;
     if (!gss_isfinite(q) || !(q > 0.0)) {
-        return GSS_ECFG_Q;
+        return GSS_ECFG_Q; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(cfg->vel_weight) || !(cfg->vel_weight > 0.0) ||
         !gss_isfinite(cfg->rate_weight_radps)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     d->cfg = *cfg;
     d->q_kmps2 = q;
@@ -316,25 +329,28 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     }
     st = gss_gramian(&ctrl->model.a, &bbt, d->period_s, &g, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     combine(q * q * d->period_s * GSS_QD_INFLATE, &g, 0.0, &g, &d->q_d);
     st = gss_chol6(&d->q_d, &l);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
 
     /* Output directions: coordinates, then the linearized geographic errors. */
     st = gss_sincos_deg(ctrl->model.lambda_deg, &s_lam, &c_lam);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     {
         const double deg_per_rad = 57.295779513082320877;
         const double k_ang = deg_per_rad / ctrl->model.r_s_km;
-        for (k = 0U; k < 6U; ++k) {
-            d->out_dir[k].v[k] = 1.0;
-        }
+        d->out_dir[GSS_OUT_X].v[0] = 1.0;
+        d->out_dir[GSS_OUT_Y].v[1] = 1.0;
+        d->out_dir[GSS_OUT_Z].v[2] = 1.0;
+        d->out_dir[GSS_OUT_VX].v[3] = 1.0;
+        d->out_dir[GSS_OUT_VY].v[4] = 1.0;
+        d->out_dir[GSS_OUT_VZ].v[5] = 1.0;
         d->out_dir[GSS_OUT_LON].v[0] = -s_lam * k_ang;
         d->out_dir[GSS_OUT_LON].v[1] = c_lam * k_ang;
         d->out_dir[GSS_OUT_LAT].v[2] = k_ang;
@@ -356,12 +372,12 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     d->cfg.rate_weight_radps = w;
     for (i = 0U; i < 6U; ++i) {
         d->weight[GSS_BOUND_PAPER][i] = 1.0;
-        d->weight[GSS_BOUND_SCALED_TRACE][i] = (i < 3U) ? 1.0 : 1.0 / (w * w);
+        d->weight[GSS_BOUND_SCALED_TRACE][i] = (i < 3U) ? 1.0 : (1.0 / (w * w));
     }
 
     st = tight_pass(d);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         const double h = d->tight_support[i];
@@ -370,22 +386,22 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     st = accumulate_limit(d, d->weight[GSS_BOUND_NORMALIZED], &d->limit[GSS_BOUND_NORMALIZED],
                           &d->limit_steps[GSS_BOUND_NORMALIZED]);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = forward_limit(d, d->weight[GSS_BOUND_PAPER], &d->limit[GSS_BOUND_PAPER],
                        &d->limit_steps[GSS_BOUND_PAPER]);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = forward_limit(d, d->weight[GSS_BOUND_SCALED_TRACE], &d->limit[GSS_BOUND_SCALED_TRACE],
                        &d->limit_steps[GSS_BOUND_SCALED_TRACE]);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (k = 0U; k < (size_t)GSS_BOUND_RULES; ++k) {
         st = gss_chol6(&d->limit[k], &l);
         if (st != GSS_OK) {
-            return st;
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         /* Constants of the per-step Minkowski parameter, computed once here. */
         d->qd_trace[k] = weighted_trace(d->weight[k], &d->q_d);
@@ -397,8 +413,8 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
 
 gss_status_t gss_bound_select_rule(gss_bound_design_t *d, gss_bound_rule_t rule)
 {
-    if (d == NULL || d->ready != 1 || (unsigned int)rule >= (unsigned int)GSS_BOUND_RULES) {
-        return GSS_EBADARG;
+    if ((d == NULL) || (d->ready != 1) || ((unsigned int)rule >= (unsigned int)GSS_BOUND_RULES)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     d->cfg.rule = rule;
     return GSS_OK;
@@ -411,22 +427,23 @@ static gss_status_t check_shape(const gss_mat6_t *h)
     return gss_sym6_check_pd(h);
 }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
                                 const gss_vec6_t *center, const gss_mat6_t *shape)
 {
     gss_mat6_t sym;
     gss_status_t st;
-    if (e == NULL || d == NULL || center == NULL || shape == NULL || d->ready != 1) {
-        return GSS_EBADARG;
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape == NULL) || (d->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     e->ready = 0;
     if (!gss_all_finite(center->v, 6U)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_sym6_symmetrize(shape, &sym);
     st = check_shape(&sym);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     e->center = *center;
     e->h = sym;
@@ -447,7 +464,7 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
         if (e != NULL) {
             e->ready = 0;
         }
-        return GSS_EBADARG;
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_mat6_zero(&shape);
     for (i = 0U; i < 3U; ++i) {
@@ -463,14 +480,14 @@ static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
                                          const gss_mat6_t *s, double ts, gss_mat6_t *out)
 {
     const double tm = weighted_trace(w, m);
-    if (!gss_isfinite(tm) || tm < 0.0) {
-        return GSS_ENOTPD;
+    if (!gss_isfinite(tm) || (tm < 0.0)) {
+        return GSS_ENOTPD; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    if (!(tm > GSS_TRANSIENT_NEGLIGIBLE * ts)) {
+    if (!(tm > (GSS_TRANSIENT_NEGLIGIBLE * ts))) {
         combine(GSS_STEP_INFLATE, s, 0.0, s, out);
     } else {
         const double p = gss_sqrt(ts / tm);
-        combine((1.0 + p) * GSS_STEP_INFLATE, m, (1.0 + 1.0 / p) * GSS_STEP_INFLATE, s, out);
+        combine((1.0 + p) * GSS_STEP_INFLATE, m, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE, s, out);
     }
     return GSS_OK;
 }
@@ -478,8 +495,8 @@ static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
 gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
 {
     gss_status_t st;
-    if (e == NULL || d == NULL || e->ready != 1 || d->ready != 1) {
-        return GSS_EBADARG;
+    if ((e == NULL) || (d == NULL) || (e->ready != 1) || (d->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_mat6_mul_vec(&d->phi, &e->center, &e->center);
     gss_sym6_congruence(&d->phi, &e->transient, &e->transient);
@@ -489,7 +506,7 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
                                   d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
         if (st != GSS_OK) {
             e->ready = 0;
-            return st;
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     } else {
         const double *w = d->weight[d->cfg.rule];
@@ -499,15 +516,15 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
         p = gss_sqrt(d->qd_trace[d->cfg.rule] / weighted_trace(w, &f));
         if (!gss_isfinite(p) || !(p > 0.0)) {
             e->ready = 0;
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
-        combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + 1.0 / p) * GSS_STEP_INFLATE, &d->q_d,
+        combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE, &d->q_d,
                 &e->h);
     }
     st = gss_all_finite(e->center.v, 6U) ? check_shape(&e->h) : GSS_ENONFINITE;
     if (st != GSS_OK) {
         e->ready = 0;
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     ++e->steps;
     return GSS_OK;
@@ -517,11 +534,11 @@ gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l
                                    double *center_proj, double *half_width)
 {
     double quad;
-    if (e == NULL || l == NULL || center_proj == NULL || half_width == NULL || e->ready != 1) {
-        return GSS_EBADARG;
+    if ((e == NULL) || (l == NULL) || (center_proj == NULL) || (half_width == NULL) || (e->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_all_finite(l->v, 6U)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     quad = gss_sym6_quad(&e->h, l);
     *center_proj = gss_vec6_dot(l, &e->center);
@@ -533,8 +550,8 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
                                    gss_bound_outputs_t *out)
 {
     size_t k;
-    if (e == NULL || d == NULL || out == NULL || e->ready != 1 || d->ready != 1) {
-        return GSS_EBADARG;
+    if ((e == NULL) || (d == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         const double qh = gss_sym6_quad(&e->h, &d->out_dir[k]);
@@ -554,21 +571,21 @@ gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound
 {
     double qm;
     double qs;
-    if (e == NULL || d == NULL || shape == NULL || k >= (size_t)GSS_BOUND_OUTPUTS ||
-        e->ready != 1 || d->ready != 1) {
-        return GSS_EBADARG;
+    if ((e == NULL) || (d == NULL) || (shape == NULL) || (k >= GSS_BOUND_OUTPUTS) ||
+        (e->ready != 1) || (d->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (e->steps == 0UL) {
         *shape = e->transient;
-        return GSS_OK;
+        return GSS_OK; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     qm = gss_sym6_quad(&e->transient, &d->out_dir[k]);
     qs = gss_sym6_quad(&d->tight_limit[k], &d->out_dir[k]);
-    if (!(qm > GSS_TRANSIENT_NEGLIGIBLE * qs)) {
+    if (!(qm > (GSS_TRANSIENT_NEGLIGIBLE * qs))) {
         combine(GSS_STEP_INFLATE, &d->tight_limit[k], 0.0, &d->tight_limit[k], shape);
     } else {
         const double p = gss_sqrt(qs / qm); /* tight along l: support adds exactly */
-        combine((1.0 + p) * GSS_STEP_INFLATE, &e->transient, (1.0 + 1.0 / p) * GSS_STEP_INFLATE,
+        combine((1.0 + p) * GSS_STEP_INFLATE, &e->transient, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE,
                 &d->tight_limit[k], shape);
     }
     return GSS_OK;
@@ -582,22 +599,22 @@ gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *sha
     gss_vec6_t x;
     size_t i;
     gss_status_t st;
-    if (e == NULL || z == NULL || level == NULL || e->ready != 1) {
-        return GSS_EBADARG;
+    if ((e == NULL) || (z == NULL) || (level == NULL) || (e->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_all_finite(z->v, 6U)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_chol6((shape != NULL) ? shape : &e->h, &l);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         dz.v[i] = z->v[i] - e->center.v[i];
     }
     st = gss_chol6_solve(&l, &dz, &x);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     *level = gss_vec6_dot(&dz, &x);
     return gss_isfinite(*level) ? GSS_OK : GSS_ENONFINITE;
@@ -613,7 +630,7 @@ static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
     size_t i;
     gss_status_t st = gss_chol6(a, &l);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (j = 0U; j < 6U; ++j) {
         gss_vec6_t e = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
@@ -621,7 +638,7 @@ static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
         e.v[j] = 1.0;
         st = gss_chol6_solve(&l, &e, &x);
         if (st != GSS_OK) {
-            return st;
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         for (i = 0U; i < 6U; ++i) {
             r.m[i][j] = x.v[i];
@@ -631,6 +648,7 @@ static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
     return GSS_OK;
 }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2,
                             int input_b, gss_mat6_t *h_m, double *rho, double *mu,
                             gss_matfun_work_t *work)
@@ -644,32 +662,32 @@ gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q
     double r;
     double m;
     gss_status_t st;
-    if (a_c == NULL || c == NULL || h_m == NULL || rho == NULL || mu == NULL || work == NULL) {
-        return GSS_EBADARG;
+    if ((a_c == NULL) || (c == NULL) || (h_m == NULL) || (rho == NULL) || (mu == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(q_kmps2) || !(q_kmps2 > 0.0)) {
-        return GSS_ECFG_Q;
+        return GSS_ECFG_Q; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_chol6(c, &l);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_lyap6(a_c, c, &p, work); /* eq. (31) */
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_chol6(&p, &l); /* P > 0 iff A_C Hurwitz (C > 0) */
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_sym6_eig(c, wc, NULL);
     if (st == GSS_OK) {
         st = gss_sym6_eig(&p, wp, NULL);
     }
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    if (input_b) {
+    if (input_b != 0) {
         /* ||P B|| = sqrt(lambda_max(B^T P^2 B)); P B = the last three columns of P. */
         gss_mat6_t n;
         double wn[6];
@@ -688,7 +706,7 @@ gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q
         }
         st = gss_sym6_eig(&n, wn, NULL);
         if (st != GSS_OK) {
-            return st;
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         norm_pg = gss_sqrt((wn[5] > 0.0) ? wn[5] : 0.0);
     } else {
@@ -698,7 +716,7 @@ gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q
     m = r * r * wp[5];                   /* smallest mu with E_N inside E_M, eqs. (39)-(41) */
     st = sym6_inverse(&p, &pinv);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     combine(m, &pinv, 0.0, &pinv, h_m); /* eq. (38) */
     *rho = r;
@@ -720,7 +738,7 @@ static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_m
     size_t j;
     gss_status_t st;
     for (i = 0U; i < 6U; ++i) {
-        sc[i] = (i < 3U) ? 1.0 : 1.0 / w; /* S = diag(1, 1, 1, 1/w, 1/w, 1/w) */
+        sc[i] = (i < 3U) ? 1.0 : (1.0 / w); /* S = diag(1, 1, 1, 1/w, 1/w, 1/w) */
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -731,7 +749,7 @@ static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_m
     /* In scaled coordinates the disturbance is S B f = B f / w: ||P~ S B|| = ||P~ B|| / w. */
     st = gss_lyap_limit(&as, &eye, q / w, 1, &hs, &rho, &mu, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -755,16 +773,16 @@ gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_
     int k;
     gss_status_t st;
     int found = 0;
-    if (a_c == NULL || h_m == NULL || work == NULL) {
-        return GSS_EBADARG;
+    if ((a_c == NULL) || (h_m == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (k = 0; k <= 48; ++k) { /* 1e-7 .. 1e-1 */
         double tr;
         st = lyap_scaled(a_c, q_kmps2, w, &h, &tr, work);
-        if (st == GSS_ECFG_Q || st == GSS_EBADARG) {
-            return st;
+        if ((st == GSS_ECFG_Q) || (st == GSS_EBADARG)) {
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
-        if (st == GSS_OK && (!found || tr < best)) {
+        if ((st == GSS_OK) && (!found || (tr < best))) {
             best = tr;
             best_w = w;
             *h_m = h;
@@ -773,13 +791,13 @@ gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_
         w *= coarse_ratio;
     }
     if (!found) {
-        return GSS_ENOTPD;
+        return GSS_ENOTPD; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     w_fine = best_w / coarse_ratio;
     for (k = 0; k <= 16; ++k) { /* +- one coarse step around the best, 1/64 decade */
         double tr;
         st = lyap_scaled(a_c, q_kmps2, w_fine, &h, &tr, work);
-        if (st == GSS_OK && tr < best) {
+        if ((st == GSS_OK) && (tr < best)) {
             best = tr;
             best_w = w_fine;
             *h_m = h;

@@ -4,7 +4,7 @@
 void gss_ctrl_config_default(gss_ctrl_config_t *cfg)
 {
     if (cfg == NULL) {
-        return;
+        return; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     cfg->lambda_deg = 45.0;
     cfg->s_per_s[0] = 5.0e-4;
@@ -22,55 +22,57 @@ static gss_status_t validate_law(const double s_per_s[3], double tau_s, double a
     size_t i;
     for (i = 0U; i < 3U; ++i) {
         if (!gss_isfinite(s_per_s[i]) || !(s_per_s[i] > 0.0)) {
-            return GSS_ECFG_S;
+            return GSS_ECFG_S; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     if (!gss_isfinite(tau_s) || !(tau_s > 0.0)) {
-        return GSS_ECFG_TAU;
+        return GSS_ECFG_TAU; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    if (!gss_isfinite(alpha) || alpha < GSS_ALPHA_MIN || alpha > GSS_ALPHA_MAX) {
-        return GSS_ECFG_ALPHA;
+    if (!gss_isfinite(alpha) || (alpha < GSS_ALPHA_MIN) || (alpha > GSS_ALPHA_MAX)) {
+        return GSS_ECFG_ALPHA; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     return GSS_OK;
 }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_ctrl_config_validate(const gss_ctrl_config_t *cfg)
 {
     gss_status_t st;
     if (cfg == NULL) {
-        return GSS_EBADARG;
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(cfg->lambda_deg) || gss_fabs(cfg->lambda_deg) > 180.0) {
-        return GSS_ECFG_LAMBDA;
+        return GSS_ECFG_LAMBDA; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = validate_law(cfg->s_per_s, cfg->tau_s, cfg->alpha);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(cfg->period_s) || !(cfg->period_s > 0.0)) {
-        return GSS_ECFG_PERIOD;
+        return GSS_ECFG_PERIOD; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(cfg->q_kmps2) || !(cfg->q_kmps2 >= 0.0)) {
-        return GSS_ECFG_Q;
+        return GSS_ECFG_Q; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(cfg->umax_kmps2) || !(cfg->umax_kmps2 > 0.0)) {
-        return GSS_ECFG_UMAX;
+        return GSS_ECFG_UMAX; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     return GSS_OK;
 }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3], double tau_s,
                             double alpha, gss_mat36_t *k)
 {
     gss_status_t st;
     size_t i;
     size_t j;
-    if (model == NULL || s_per_s == NULL || k == NULL) {
-        return GSS_EBADARG;
+    if ((model == NULL) || (s_per_s == NULL) || (k == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = validate_law(s_per_s, tau_s, alpha);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     /* Eq. (22): K = -[alpha A~ + S/(2 tau), alpha A_ + S + I/(2 tau)]. */
     for (i = 0U; i < 3U; ++i) {
@@ -79,11 +81,12 @@ gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3
             k->m[i][j + 3U] = -alpha * model->a_under.m[i][j];
         }
         k->m[i][i] -= s_per_s[i] / (2.0 * tau_s);
-        k->m[i][i + 3U] -= s_per_s[i] + 1.0 / (2.0 * tau_s);
+        k->m[i][i + 3U] -= s_per_s[i] + (1.0 / (2.0 * tau_s));
     }
     return GSS_OK;
 }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 void gss_ctrl_closed_loop(const gss_geo_model_t *model, const gss_mat36_t *k, gss_mat6_t *a_c)
 {
     size_t i;
@@ -106,37 +109,37 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
     size_t i;
     size_t j;
     size_t k;
-    if (ctrl == NULL || cfg == NULL || work == NULL) {
-        return GSS_EBADARG;
+    if ((ctrl == NULL) || (cfg == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     ctrl->ready = 0;
     st = gss_ctrl_config_validate(cfg);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     ctrl->cfg = *cfg;
     st = gss_geo_init(&ctrl->model, cfg->lambda_deg, GSS_MU_EARTH_KM3PS2, GSS_EARTH_RATE_RADPS);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_ctrl_gains(&ctrl->model, cfg->s_per_s, cfg->tau_s, cfg->alpha, &ctrl->k);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_ctrl_closed_loop(&ctrl->model, &ctrl->k, &ctrl->a_c);
     gss_matn_from_mat6(&ctrl->a_c, &a_cn);
     st = gss_eig(&a_cn, re, im, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         if (!(re[i] < 0.0)) {
-            return GSS_EUNSTABLE;
+            return GSS_EUNSTABLE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     st = gss_discretize(&ctrl->model.a, cfg->period_s, &ctrl->e_at, &ctrl->int_e_as, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     /* Phi = e^{AT} + Gamma B K; Gamma B = the last three columns of Gamma. */
     ctrl->phi = ctrl->e_at;
@@ -151,10 +154,10 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
     }
     st = gss_spectral_radius6(&ctrl->phi, &ctrl->spectral_radius, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!(ctrl->spectral_radius < 1.0)) {
-        return GSS_EUNSTABLE;
+        return GSS_EUNSTABLE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     ctrl->ready = 1;
     return GSS_OK;
@@ -175,12 +178,12 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
     if (saturated != NULL) {
         *saturated = 0;
     }
-    if (ctrl == NULL || z == NULL || accel_cmd_kmps2 == NULL || saturated == NULL ||
-        ctrl->ready != 1) {
-        return GSS_EBADARG;
+    if ((ctrl == NULL) || (z == NULL) || (accel_cmd_kmps2 == NULL) || (saturated == NULL) ||
+        (ctrl->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_all_finite(z->v, 6U)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 3U; ++i) {
         double sum = 0.0;
@@ -190,6 +193,7 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
         u.v[i] = sum;
     }
     if (!gss_all_finite(u.v, 3U)) {
+        /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         return GSS_ENONFINITE; /* |z| near DBL_MAX overflowed */
     }
     norm = gss_vec3_norm(&u);

@@ -4,21 +4,32 @@
 /* Cube root of c > 0 (finite): exact scaling by powers of 8 into [1, 8), then Newton's
  * iteration, which converges quadratically from 2 on that interval (<= 7 steps to full
  * precision; 40 is a safe bound). */
-static double cube_root(double c)
+static double cube_root(double c_in)
 {
+    double c = c_in;
     double scale = 1.0;
     double x = 2.0;
     int guard;
-    for (guard = 0; c >= 8.0 && guard < 400; ++guard) {
-        c /= 8.0;
-        scale *= 2.0;
+    int more = 1;
+    for (guard = 0; (guard < 400) && (more != 0); ++guard) {
+        if (c >= 8.0) {
+            c /= 8.0;
+            scale *= 2.0;
+        } else {
+            more = 0;
+        }
     }
-    for (guard = 0; c < 1.0 && guard < 400; ++guard) {
-        c *= 8.0;
-        scale /= 2.0;
+    more = 1;
+    for (guard = 0; (guard < 400) && (more != 0); ++guard) {
+        if (c < 1.0) {
+            c *= 8.0;
+            scale /= 2.0;
+        } else {
+            more = 0;
+        }
     }
     for (guard = 0; guard < 40; ++guard) {
-        const double next = (2.0 * x + c / (x * x)) / 3.0;
+        const double next = ((2.0 * x) + (c / (x * x))) / 3.0;
         if (next == x) {
             break;
         }
@@ -37,22 +48,22 @@ gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_k
     size_t j;
     gss_status_t st;
     if (model == NULL) {
-        return GSS_EBADARG;
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     {
         const gss_geo_model_t zero = {0};
         *model = zero;
     }
     if (!gss_isfinite(lambda_deg) || gss_fabs(lambda_deg) > 180.0) {
-        return GSS_ECFG_LAMBDA;
+        return GSS_ECFG_LAMBDA; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!gss_isfinite(mu_km3ps2) || !(mu_km3ps2 > 0.0) || !gss_isfinite(rate_radps) ||
         !(rate_radps > 0.0)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = gss_sincos_deg(lambda_deg, &s, &c);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     model->mu_km3ps2 = mu_km3ps2;
     model->rate_radps = rate_radps;
@@ -99,8 +110,8 @@ gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
     double g;
     const double eps = (model != NULL) ? model->rate_radps : 0.0;
     gss_vec3_t u = {{0.0, 0.0, 0.0}};
-    if (model == NULL || r_km == NULL || v_kmps == NULL || accel_kmps2 == NULL) {
-        return GSS_EBADARG;
+    if ((model == NULL) || (r_km == NULL) || (v_kmps == NULL) || (accel_kmps2 == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     accel_kmps2->v[0] = 0.0;
     accel_kmps2->v[1] = 0.0;
@@ -110,16 +121,16 @@ gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
     }
     if (!gss_all_finite(r_km->v, 3U) || !gss_all_finite(v_kmps->v, 3U) ||
         !gss_all_finite(u.v, 3U)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     rho = gss_vec3_norm(r_km);
     if (!(rho > 0.0)) {
-        return GSS_EBADARG;
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     g = model->mu_km3ps2 / (rho * rho * rho);
-    accel_kmps2->v[0] = 2.0 * eps * v_kmps->v[1] + eps * eps * r_km->v[0] - g * r_km->v[0] + u.v[0];
-    accel_kmps2->v[1] = -2.0 * eps * v_kmps->v[0] + eps * eps * r_km->v[1] - g * r_km->v[1] + u.v[1];
-    accel_kmps2->v[2] = -g * r_km->v[2] + u.v[2];
+    accel_kmps2->v[0] = (2.0 * eps * v_kmps->v[1]) + (eps * eps * r_km->v[0]) - (g * r_km->v[0]) + u.v[0];
+    accel_kmps2->v[1] = (-2.0 * eps * v_kmps->v[0]) + (eps * eps * r_km->v[1]) - (g * r_km->v[1]) + u.v[1];
+    accel_kmps2->v[2] = (-g * r_km->v[2]) + u.v[2];
     return GSS_OK;
 }
 
@@ -127,14 +138,14 @@ gss_status_t gss_geo_deviation(const gss_geo_model_t *model, const gss_vec3_t *r
                                const gss_vec3_t *v_kmps, gss_vec6_t *z)
 {
     size_t i;
-    if (model == NULL || r_km == NULL || v_kmps == NULL || z == NULL) {
-        return GSS_EBADARG;
+    if ((model == NULL) || (r_km == NULL) || (v_kmps == NULL) || (z == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         z->v[i] = 0.0;
     }
     if (!gss_all_finite(r_km->v, 3U) || !gss_all_finite(v_kmps->v, 3U)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 3U; ++i) {
         z->v[i] = r_km->v[i] - model->r_station_km.v[i];

@@ -6,21 +6,34 @@
 const char *gss_status_name(gss_status_t status)
 {
     switch (status) {
-    case GSS_OK: return "ok";
+    case GSS_OK: return "ok"; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_EBADARG: return "bad_argument";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ENONFINITE: return "non_finite";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ESINGULAR: return "singular";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ENOTPD: return "not_positive_definite";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ENOCONV: return "no_convergence";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_EUNSTABLE: return "unstable";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_LAMBDA: return "bad_lambda";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_S: return "bad_s";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_TAU: return "bad_tau";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_ALPHA: return "bad_alpha";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_PERIOD: return "bad_period";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_Q: return "bad_q";
+    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     case GSS_ECFG_UMAX: return "bad_umax";
-    default: return "unknown";
+    default: return "unknown"; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
 }
 
@@ -28,11 +41,11 @@ int gss_all_finite(const double *x, size_t n)
 {
     size_t i;
     if (x == NULL) {
-        return 0;
+        return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < n; ++i) {
         if (!gss_isfinite(x[i])) {
-            return 0;
+            return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     return 1;
@@ -76,22 +89,22 @@ gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out)
     double reduced_deg;
     long q;
     long quadrant;
-    if (sin_out == NULL || cos_out == NULL) {
-        return GSS_EBADARG;
+    if ((sin_out == NULL) || (cos_out == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     *sin_out = 0.0;
     *cos_out = 0.0;
     if (!gss_isfinite(deg)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (gss_fabs(deg) > 1.0e6) {
-        return GSS_EBADARG;
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     /* Nearest multiple of 90 deg. deg - 90 q is exact: both are multiples of ulp(deg)
      * and the result is smaller in magnitude than deg. */
     quarter_turns = deg / 90.0;
     q = (long)(quarter_turns + ((quarter_turns >= 0.0) ? 0.5 : -0.5));
-    reduced_deg = deg - 90.0 * (double)q;
+    reduced_deg = deg - (90.0 * (double)q);
     sincos_small(reduced_deg * (pi / 180.0), &s, &c);
     quadrant = ((q % 4L) + 4L) % 4L;
     switch (quadrant) {
@@ -116,8 +129,8 @@ static double scaled_norm(const double *x, size_t n)
             scale = a;
         }
     }
-    if (scale == 0.0 || !gss_isfinite(scale)) {
-        return scale;
+    if ((scale == 0.0) || !gss_isfinite(scale)) {
+        return scale; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < n; ++i) {
         const double r = x[i] / scale;
@@ -300,16 +313,16 @@ void gss_sym6_congruence(const gss_mat6_t *f, const gss_mat6_t *h, gss_mat6_t *o
     for (i = 0U; i < 6U; ++i) { /* f h, fully read before out (which may alias h) is written */
         const double *fi = f->m[i];
         for (j = 0U; j < 6U; ++j) {
-            fh[i][j] = fi[0] * h->m[0][j] + fi[1] * h->m[1][j] + fi[2] * h->m[2][j] +
-                       fi[3] * h->m[3][j] + fi[4] * h->m[4][j] + fi[5] * h->m[5][j];
+            fh[i][j] = (fi[0] * h->m[0][j]) + (fi[1] * h->m[1][j]) + (fi[2] * h->m[2][j]) +
+                       (fi[3] * h->m[3][j]) + (fi[4] * h->m[4][j]) + (fi[5] * h->m[5][j]);
         }
     }
     for (i = 0U; i < 6U; ++i) { /* (f h) f^T, upper triangle mirrored */
         const double *gi = fh[i];
         for (j = i; j < 6U; ++j) {
             const double *fj = f->m[j];
-            const double sum = gi[0] * fj[0] + gi[1] * fj[1] + gi[2] * fj[2] + gi[3] * fj[3] +
-                               gi[4] * fj[4] + gi[5] * fj[5];
+            const double sum = (gi[0] * fj[0]) + (gi[1] * fj[1]) + (gi[2] * fj[2]) + (gi[3] * fj[3]) +
+                               (gi[4] * fj[4]) + (gi[5] * fj[5]);
             out->m[i][j] = sum;
             out->m[j][i] = sum;
         }
@@ -327,7 +340,8 @@ double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l)
     size_t b;
     for (a = 0U; a < 6U; ++a) {
         if (l->v[a] != 0.0) {
-            idx[nnz++] = a;
+            idx[nnz] = a;
+            ++nnz;
         }
     }
     for (a = 0U; a < nnz; ++a) {
@@ -336,7 +350,7 @@ double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l)
         for (b = a + 1U; b < nnz; ++b) {
             cross += h->m[idx[a]][idx[b]] * l->v[idx[b]];
         }
-        sum += la * (h->m[idx[a]][idx[a]] * la + 2.0 * cross);
+        sum += la * ((h->m[idx[a]][idx[a]] * la) + (2.0 * cross));
     }
     return sum;
 }
@@ -356,7 +370,8 @@ static gss_status_t chol6_core(const gss_mat6_t *a, double l[6][6])
         for (k = 0U; k < j; ++k) {
             pivot -= l[j][k] * l[j][k];
         }
-        if (!(pivot > 8.0 * DBL_EPSILON * gss_fabs(a->m[j][j])) || !(pivot > 0.0)) {
+        if (!(pivot > (8.0 * DBL_EPSILON * gss_fabs(a->m[j][j]))) || !(pivot > 0.0)) {
+            /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
             return gss_isfinite(pivot) ? GSS_ENOTPD : GSS_ENONFINITE;
         }
         l[j][j] = gss_sqrt(pivot);
@@ -389,12 +404,12 @@ static int lower_finite(const gss_mat6_t *a)
 gss_status_t gss_chol6(const gss_mat6_t *a, gss_mat6_t *l)
 {
     gss_status_t st;
-    if (a == NULL || l == NULL) {
-        return GSS_EBADARG;
+    if ((a == NULL) || (l == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_mat6_zero(l);
     if (!lower_finite(a)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = chol6_core(a, l->m);
     if (st != GSS_OK) {
@@ -407,10 +422,10 @@ gss_status_t gss_sym6_check_pd(const gss_mat6_t *a)
 {
     double l[6][6];
     if (a == NULL) {
-        return GSS_EBADARG;
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!lower_finite(a)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     return chol6_core(a, l);
 }
@@ -420,12 +435,13 @@ gss_status_t gss_chol6_solve(const gss_mat6_t *l, const gss_vec6_t *b, gss_vec6_
     gss_vec6_t y;
     size_t i;
     size_t k;
-    if (l == NULL || b == NULL || x == NULL) {
-        return GSS_EBADARG;
+    size_t r;
+    if ((l == NULL) || (b == NULL) || (x == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         if (l->m[i][i] == 0.0) {
-            return GSS_EBADARG;
+            return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     for (i = 0U; i < 6U; ++i) { /* forward: l y = b */
@@ -435,8 +451,10 @@ gss_status_t gss_chol6_solve(const gss_mat6_t *l, const gss_vec6_t *b, gss_vec6_
         }
         y.v[i] = sum / l->m[i][i];
     }
-    for (i = 6U; i-- > 0U;) { /* backward: l^T x = y */
-        double sum = y.v[i];
+    for (r = 0U; r < 6U; ++r) { /* backward: l^T x = y */
+        double sum;
+        i = 5U - r;
+        sum = y.v[i];
         for (k = i + 1U; k < 6U; ++k) {
             sum -= l->m[k][i] * y.v[k];
         }
@@ -458,31 +476,31 @@ static void jacobi_rotate(gss_mat6_t *a, gss_mat6_t *v, size_t p, size_t q)
     if (gss_fabs(theta) > 1.0e150) {
         t = 0.5 / theta; /* theta^2 would overflow; t ~ 1/(2 theta) to full precision */
     } else {
-        t = 1.0 / (gss_fabs(theta) + gss_sqrt(theta * theta + 1.0));
+        t = 1.0 / (gss_fabs(theta) + gss_sqrt((theta * theta) + 1.0));
         if (theta < 0.0) {
             t = -t;
         }
     }
-    c = 1.0 / gss_sqrt(t * t + 1.0);
+    c = 1.0 / gss_sqrt((t * t) + 1.0);
     s = t * c;
     a->m[p][p] -= t * apq;
     a->m[q][q] += t * apq;
     a->m[p][q] = 0.0;
     a->m[q][p] = 0.0;
     for (r = 0U; r < 6U; ++r) {
-        if (r != p && r != q) {
+        if ((r != p) && (r != q)) {
             const double arp = a->m[r][p];
             const double arq = a->m[r][q];
-            a->m[r][p] = c * arp - s * arq;
+            a->m[r][p] = (c * arp) - (s * arq);
             a->m[p][r] = a->m[r][p];
-            a->m[r][q] = s * arp + c * arq;
+            a->m[r][q] = (s * arp) + (c * arq);
             a->m[q][r] = a->m[r][q];
         }
         if (v != NULL) {
             const double vrp = v->m[r][p];
             const double vrq = v->m[r][q];
-            v->m[r][p] = c * vrp - s * vrq;
-            v->m[r][q] = s * vrp + c * vrq;
+            v->m[r][p] = (c * vrp) - (s * vrq);
+            v->m[r][q] = (s * vrp) + (c * vrq);
         }
     }
 }
@@ -499,13 +517,13 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
     int sweep;
     size_t i;
     size_t j;
-    if (a == NULL || eigvals == NULL) {
-        return GSS_EBADARG;
+    if ((a == NULL) || (eigvals == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         eigvals[i] = 0.0;
         if (!gss_all_finite(a->m[i], 6U)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     w = *a;
@@ -527,10 +545,12 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
                 const double apq = gss_fabs(w.m[p][q]);
                 const double rel = DBL_EPSILON * gss_sqrt(gss_fabs(w.m[p][p])) *
                                    gss_sqrt(gss_fabs(w.m[q][q]));
-                const double absolute = (sweep >= GSS_JACOBI_RELATIVE_SWEEPS)
-                                            ? DBL_EPSILON * fro
-                                            : 1e-300 * fro;
-                if (apq <= rel || apq <= absolute) {
+                /* Relative test first; absolute floor after the relative sweeps. */
+                double absolute = 1e-300 * fro;
+                if (sweep >= GSS_JACOBI_RELATIVE_SWEEPS) {
+                    absolute = DBL_EPSILON * fro;
+                }
+                if ((apq <= rel) || (apq <= absolute)) {
                     w.m[p][q] = 0.0;
                     w.m[q][p] = 0.0;
                 } else {
@@ -544,7 +564,7 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
         }
     }
     if (sweep == GSS_JACOBI_MAX_SWEEPS) {
-        return GSS_ENOCONV;
+        return GSS_ENOCONV; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         eigvals[i] = w.m[i][i];
@@ -582,9 +602,9 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
     size_t j;
     size_t k;
     double threshold;
-    if (sys == NULL || sys->n == 0U || sys->n > GSS_DENSE_MAX_N || sys->nrhs == 0U ||
-        sys->nrhs > GSS_DENSE_MAX_NRHS) {
-        return GSS_EBADARG;
+    if ((sys == NULL) || (sys->n == 0U) || (sys->n > GSS_DENSE_MAX_N) || (sys->nrhs == 0U) ||
+        (sys->nrhs > GSS_DENSE_MAX_NRHS)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     n = sys->n;
     nrhs = sys->nrhs;
@@ -592,7 +612,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
     for (i = 0U; i < n; ++i) {
         double row_max = 0.0;
         if (!gss_all_finite(sys->a[i], n) || !gss_all_finite(sys->b[i], nrhs)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         for (j = 0U; j < n; ++j) {
             if (gss_fabs(sys->a[i][j]) > row_max) {
@@ -600,7 +620,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
             }
         }
         if (row_max == 0.0) {
-            return GSS_ESINGULAR;
+            return GSS_ESINGULAR; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         for (j = 0U; j < n; ++j) {
             sys->a[i][j] /= row_max;
@@ -620,7 +640,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
             }
         }
         if (!(pivot_abs > threshold)) {
-            return GSS_ESINGULAR;
+            return GSS_ESINGULAR; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
         if (pivot_row != k) {
             for (j = 0U; j < n; ++j) {
@@ -648,8 +668,11 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
         }
     }
     for (j = 0U; j < nrhs; ++j) {
-        for (i = n; i-- > 0U;) {
-            double sum = sys->b[i][j];
+        size_t r;
+        for (r = 0U; r < n; ++r) { /* back substitution, row n-1 first */
+            double sum;
+            i = n - 1U - r;
+            sum = sys->b[i][j];
             for (k = i + 1U; k < n; ++k) {
                 sum -= sys->a[i][k] * sys->b[k][j];
             }
@@ -658,7 +681,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
     }
     for (i = 0U; i < n; ++i) {
         if (!gss_all_finite(sys->b[i], nrhs)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     return GSS_OK;

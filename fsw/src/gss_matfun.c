@@ -17,7 +17,7 @@ void gss_matn_from_mat6(const gss_mat6_t *a, gss_matn_t *out)
 
 static int matn_valid(const gss_matn_t *a)
 {
-    return a != NULL && a->n > 0U && a->n <= GSS_MATN_MAX;
+    return (a != NULL) && (a->n > 0U) && (a->n <= GSS_MATN_MAX);
 }
 
 static int matn_finite(const gss_matn_t *a)
@@ -25,7 +25,7 @@ static int matn_finite(const gss_matn_t *a)
     size_t i;
     for (i = 0U; i < a->n; ++i) {
         if (!gss_all_finite(a->m[i], a->n)) {
-            return 0;
+            return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     return 1;
@@ -88,30 +88,41 @@ void gss_balance(gss_matn_t *a, double d[GSS_MATN_MAX])
             double g;
             double total;
             int guard;
+            int more;
             for (j = 0U; j < n; ++j) {
                 if (j != i) {
                     col += gss_fabs(a->m[j][i]);
                     row += gss_fabs(a->m[i][j]);
                 }
             }
-            if (col == 0.0 || row == 0.0) {
+            if ((col == 0.0) || (row == 0.0)) {
                 continue;
             }
             total = col + row;
             /* f = 2^k with col f^2 ~ row; col tracks col * f^2 during the search. */
             g = row / 2.0;
-            for (guard = 0; col < g && guard < GSS_BALANCE_MAX_DOUBLINGS; ++guard) {
-                f *= 2.0;
-                col *= 4.0;
-                g /= 4.0;
+            more = 1;
+            for (guard = 0; (guard < GSS_BALANCE_MAX_DOUBLINGS) && (more != 0); ++guard) {
+                if (col < g) {
+                    f *= 2.0;
+                    col *= 4.0;
+                    g /= 4.0;
+                } else {
+                    more = 0;
+                }
             }
             g = row * 2.0;
-            for (guard = 0; col >= g && guard < GSS_BALANCE_MAX_DOUBLINGS; ++guard) {
-                f /= 2.0;
-                col /= 4.0;
-                g *= 4.0;
+            more = 1;
+            for (guard = 0; (guard < GSS_BALANCE_MAX_DOUBLINGS) && (more != 0); ++guard) {
+                if (col >= g) {
+                    f /= 2.0;
+                    col /= 4.0;
+                    g *= 4.0;
+                } else {
+                    more = 0;
+                }
             }
-            if ((col + row) / f < 0.95 * total) {
+            if (((col + row) / f) < (0.95 * total)) {
                 changed = 1;
                 d[i] *= f;
                 for (j = 0U; j < n; ++j) {
@@ -168,17 +179,18 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     int k;
     gss_status_t st;
 
-    if (!matn_valid(a) || out == NULL || work == NULL) {
-        return GSS_EBADARG;
+    if (!matn_valid(a) || (out == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!matn_finite(a)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     /* Pade [q/q] coefficients c_k = (2q-k)! q! / ((2q)! k! (q-k)!), by their recurrence. */
     c[0] = 1.0;
     for (k = 1; k <= GSS_PADE_DEGREE; ++k) {
-        c[k] = c[k - 1] * (double)(GSS_PADE_DEGREE - k + 1) /
-               ((double)(2 * GSS_PADE_DEGREE - k + 1) * (double)k);
+        const int num = GSS_PADE_DEGREE - k + 1;
+        const int den = (2 * GSS_PADE_DEGREE) - k + 1;
+        c[k] = (c[k - 1] * (double)num) / ((double)den * (double)k);
     }
     n = a->n;
     x = &work->t[0];
@@ -192,9 +204,13 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     gss_balance(x, d);
     {
         const double norm = matn_norm_1(x);
-        while (norm * scale > GSS_PADE_THETA && squarings < GSS_EXPM_MAX_SQUARINGS) {
-            scale *= 0.5;
-            ++squarings;
+        int guard;
+        /* The counter bounds the loop; scale follows it (MISRA 14.1: no float counter). */
+        for (guard = 0; guard < GSS_EXPM_MAX_SQUARINGS; ++guard) {
+            if ((norm * scale) > GSS_PADE_THETA) {
+                scale *= 0.5;
+                ++squarings;
+            }
         }
     }
     for (i = 0U; i < n; ++i) {
@@ -213,8 +229,8 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     v->n = n;
     for (i = 0U; i < n; ++i) {
         for (j = 0U; j < n; ++j) {
-            u->m[i][j] = c[13] * x6->m[i][j] + c[11] * x4->m[i][j] + c[9] * x2->m[i][j];
-            v->m[i][j] = c[12] * x6->m[i][j] + c[10] * x4->m[i][j] + c[8] * x2->m[i][j];
+            u->m[i][j] = (c[13] * x6->m[i][j]) + (c[11] * x4->m[i][j]) + (c[9] * x2->m[i][j]);
+            v->m[i][j] = (c[12] * x6->m[i][j]) + (c[10] * x4->m[i][j]) + (c[8] * x2->m[i][j]);
         }
     }
     {
@@ -224,8 +240,8 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
         for (i = 0U; i < n; ++i) {
             for (j = 0U; j < n; ++j) {
                 const double id = (i == j) ? 1.0 : 0.0;
-                hold->m[i][j] += c[7] * x6->m[i][j] + c[5] * x4->m[i][j] + c[3] * x2->m[i][j] +
-                                 c[1] * id;
+                hold->m[i][j] += (c[7] * x6->m[i][j]) + (c[5] * x4->m[i][j]) + (c[3] * x2->m[i][j]) +
+                                 (c[1] * id);
             }
         }
         matn_mul(x, hold, prod); /* prod = U */
@@ -233,8 +249,8 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
         for (i = 0U; i < n; ++i) {
             for (j = 0U; j < n; ++j) {
                 const double id = (i == j) ? 1.0 : 0.0;
-                const double vij = hold->m[i][j] + c[6] * x6->m[i][j] + c[4] * x4->m[i][j] +
-                                   c[2] * x2->m[i][j] + c[0] * id;
+                const double vij = hold->m[i][j] + (c[6] * x6->m[i][j]) + (c[4] * x4->m[i][j]) +
+                                   (c[2] * x2->m[i][j]) + (c[0] * id);
                 work->dense.a[i][j] = vij - prod->m[i][j]; /* denominator V - U */
                 work->dense.b[i][j] = vij + prod->m[i][j]; /* numerator V + U */
             }
@@ -244,7 +260,7 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     work->dense.nrhs = n;
     st = gss_dense_solve(&work->dense);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     x->n = n;
     for (i = 0U; i < n; ++i) {
@@ -256,7 +272,7 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
         matn_mul(x, x, x2);
         *x = *x2;
         if (!matn_finite(x)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     /* Undo the balancing: e^a = D e^{D^-1 a D} D^-1. */
@@ -271,7 +287,7 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
 
 static int period_valid(double period_s)
 {
-    return gss_isfinite(period_s) && period_s > 0.0;
+    return gss_isfinite(period_s) && (period_s > 0.0);
 }
 
 gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_at,
@@ -281,8 +297,8 @@ gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_
     gss_status_t st;
     size_t i;
     size_t j;
-    if (a == NULL || work == NULL || !period_valid(period_s)) {
-        return GSS_EBADARG;
+    if ((a == NULL) || (work == NULL) || !period_valid(period_s)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     block.n = 12U;
     for (i = 0U; i < 12U; ++i) {
@@ -298,7 +314,7 @@ gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_
     }
     st = gss_expm(&block, &block, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -323,8 +339,8 @@ gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period
     gss_status_t st;
     size_t i;
     size_t j;
-    if (a == NULL || q == NULL || g == NULL || work == NULL || !period_valid(period_s)) {
-        return GSS_EBADARG;
+    if ((a == NULL) || (q == NULL) || (g == NULL) || (work == NULL) || !period_valid(period_s)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     block.n = 12U;
     for (i = 0U; i < 12U; ++i) {
@@ -341,7 +357,7 @@ gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period
     }
     st = gss_expm(&block, &block, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -359,7 +375,7 @@ static size_t sym_index(size_t i, size_t j)
 {
     const size_t r = (i < j) ? i : j;
     const size_t c = (i < j) ? j : i;
-    return (r * (11U - r)) / 2U + c; /* sum_{t<r} (6 - t) + (c - r) */
+    return ((r * (11U - r)) / 2U) + c; /* sum_{t<r} (6 - t) + (c - r) */
 }
 
 gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
@@ -376,13 +392,13 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
     size_t j;
     size_t k;
     gss_status_t st;
-    if (a == NULL || c == NULL || p == NULL || work == NULL) {
-        return GSS_EBADARG;
+    if ((a == NULL) || (c == NULL) || (p == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_mat6_zero(p);
     for (i = 0U; i < 6U; ++i) {
         if (!gss_all_finite(a->m[i], 6U) || !gss_all_finite(c->m[i], 6U)) {
-            return GSS_ENONFINITE;
+            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
     }
     gss_matn_from_mat6(a, &ab);
@@ -407,7 +423,7 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
     }
     st = gss_dense_solve(&work->dense);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -426,7 +442,7 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
     limit = 1e-9 * (2.0 * gss_mat6_norm_inf(a) * gss_mat6_norm_inf(p) + gss_mat6_norm_inf(c));
     if (!(gss_mat6_norm_inf(&residual) <= limit)) {
         gss_mat6_zero(p);
-        return GSS_ESINGULAR;
+        return GSS_ESINGULAR; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     return GSS_OK;
 }
@@ -447,7 +463,7 @@ static int householder(const double *x, size_t len, double *v, double *beta)
     }
     *beta = 0.0;
     if (scale == 0.0) {
-        return 0;
+        return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < len; ++i) {
         v[i] = x[i] / scale;
@@ -462,7 +478,7 @@ static int householder(const double *x, size_t len, double *v, double *beta)
         vnorm2 += v[i] * v[i];
     }
     if (vnorm2 == 0.0) {
-        return 0;
+        return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     *beta = 2.0 / vnorm2;
     return 1;
@@ -512,12 +528,12 @@ static void hessenberg(gss_matn_t *h)
     double beta;
     size_t k;
     size_t i;
-    for (k = 0U; k + 2U < n; ++k) {
+    for (k = 0U; (k + 2U) < n; ++k) {
         const size_t len = n - k - 1U;
         for (i = 0U; i < len; ++i) {
             x[i] = h->m[k + 1U + i][k];
         }
-        if (householder(x, len, v, &beta)) {
+        if (householder(x, len, v, &beta) != 0) {
             reflect_rows(h, v, beta, len, k + 1U, 0U, n - 1U);
             reflect_cols(h, v, beta, len, k + 1U, 0U, n - 1U);
         }
@@ -533,12 +549,15 @@ static void eig2(double a, double b, double c, double d, double *re1, double *im
 {
     const double p = 0.5 * (a - d);
     const double bc = b * c;
-    const double disc = p * p + bc;
+    const double disc = (p * p) + bc;
     if (disc >= 0.0) {
         const double r = gss_sqrt(disc);
-        const double z = (p >= 0.0) ? p + r : p - r;
+        double z = p - r; /* same sign as p: no cancellation */
+        if (p >= 0.0) {
+            z = p + r;
+        }
         *re1 = d + z;
-        *re2 = (z != 0.0) ? d - bc / z : d;
+        *re2 = (z != 0.0) ? (d - (bc / z)) : d;
         *im1 = 0.0;
         *im2 = 0.0;
     } else {
@@ -563,15 +582,17 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
     int iter = 0;
     int total = 0;
     int total_limit;
-    if (!matn_valid(a) || re == NULL || im == NULL || work == NULL) {
-        return GSS_EBADARG;
+    int done = 0;
+    gss_status_t st = GSS_OK;
+    if (!matn_valid(a) || (re == NULL) || (im == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < GSS_MATN_MAX; ++i) {
         re[i] = 0.0;
         im[i] = 0.0;
     }
     if (!matn_finite(a)) {
-        return GSS_ENONFINITE;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     n = a->n;
     h = &work->t[0];
@@ -581,7 +602,7 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
     norm = matn_norm_inf(h);
     total_limit = GSS_QR_MAX_ITER_PER_EIG * (int)n;
     hi = n - 1U;
-    for (;;) {
+    while ((done == 0) && (st == GSS_OK)) {
         size_t l = hi;
         /* Deflation: find the lowest l with a negligible subdiagonal h[l][l-1]. */
         while (l > 0U) {
@@ -589,7 +610,7 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
             if (s == 0.0) {
                 s = norm;
             }
-            if (gss_fabs(h->m[l][l - 1U]) <= DBL_EPSILON * s) {
+            if (gss_fabs(h->m[l][l - 1U]) <= (DBL_EPSILON * s)) {
                 h->m[l][l - 1U] = 0.0;
                 break;
             }
@@ -600,68 +621,76 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
             im[hi] = 0.0;
             iter = 0;
             if (hi == 0U) {
-                break;
+                done = 1;
+            } else {
+                --hi;
             }
-            --hi;
-            continue;
-        }
-        if (l + 1U == hi) {
+        } else if ((l + 1U) == hi) {
             eig2(h->m[hi - 1U][hi - 1U], h->m[hi - 1U][hi], h->m[hi][hi - 1U], h->m[hi][hi],
                  &re[hi - 1U], &im[hi - 1U], &re[hi], &im[hi]);
             iter = 0;
             if (hi < 2U) {
-                break;
+                done = 1;
+            } else {
+                hi -= 2U;
             }
-            hi -= 2U;
-            continue;
-        }
-        if (total >= total_limit || iter >= GSS_QR_MAX_ITER_PER_EIG) {
-            return GSS_ENOCONV;
-        }
-        ++iter;
-        ++total;
-        {
+        } else if ((total >= total_limit) || (iter >= GSS_QR_MAX_ITER_PER_EIG)) {
+            st = GSS_ENOCONV;
+        } else {
             /* Francis double shift on the active window l..hi. */
             double shift_sum = h->m[hi - 1U][hi - 1U] + h->m[hi][hi];
-            double shift_prod = h->m[hi - 1U][hi - 1U] * h->m[hi][hi] -
-                                h->m[hi - 1U][hi] * h->m[hi][hi - 1U];
+            double shift_prod = (h->m[hi - 1U][hi - 1U] * h->m[hi][hi]) -
+                                (h->m[hi - 1U][hi] * h->m[hi][hi - 1U]);
             double vec[3];
             double v[3];
             double beta;
             size_t k;
-            if (iter % 10 == 0) {
+            ++iter;
+            ++total;
+            if ((iter % 10) == 0) {
                 /* Exceptional shift (breaks cycles of the standard shift). */
                 const double sigma = gss_fabs(h->m[hi][hi - 1U]) + gss_fabs(h->m[hi - 1U][hi - 2U]);
                 shift_sum = 1.5 * sigma;
                 shift_prod = sigma * sigma;
             }
-            vec[0] = h->m[l][l] * h->m[l][l] + h->m[l][l + 1U] * h->m[l + 1U][l] -
-                     shift_sum * h->m[l][l] + shift_prod;
+            vec[0] = (h->m[l][l] * h->m[l][l]) + (h->m[l][l + 1U] * h->m[l + 1U][l]) -
+                     (shift_sum * h->m[l][l]) + shift_prod;
             vec[1] = h->m[l + 1U][l] * (h->m[l][l] + h->m[l + 1U][l + 1U] - shift_sum);
             vec[2] = h->m[l + 1U][l] * h->m[l + 2U][l + 1U];
-            for (k = l; k + 2U <= hi; ++k) {
-                const size_t c0 = (k > l) ? k - 1U : l;
-                const size_t r1 = (k + 3U < hi) ? k + 3U : hi;
-                if (householder(vec, 3U, v, &beta)) {
+            for (k = l; (k + 2U) <= hi; ++k) {
+                /* Rows k..k+2 touch columns from c0 = max(k - 1, l); columns k..k+2 touch
+                 * rows up to r1 = min(k + 3, hi). */
+                size_t c0 = l;
+                size_t r1 = hi;
+                if (k > l) {
+                    c0 = k - 1U;
+                }
+                if ((k + 3U) < hi) {
+                    r1 = k + 3U;
+                }
+                if (householder(vec, 3U, v, &beta) != 0) {
                     reflect_rows(h, v, beta, 3U, k, c0, hi);
                     reflect_cols(h, v, beta, 3U, k, l, r1);
                 }
                 vec[0] = h->m[k + 1U][k];
                 vec[1] = h->m[k + 2U][k];
-                if (k + 3U <= hi) {
+                if ((k + 3U) <= hi) {
                     vec[2] = h->m[k + 3U][k];
                 }
             }
-            if (householder(vec, 2U, v, &beta)) {
+            if (householder(vec, 2U, v, &beta) != 0) {
                 reflect_rows(h, v, beta, 2U, hi - 1U, hi - 2U, hi);
                 reflect_cols(h, v, beta, 2U, hi - 1U, l, hi);
             }
-        }
-        if (!matn_finite(h)) {
-            return GSS_ENONFINITE;
+            if (!matn_finite(h)) {
+                st = GSS_ENONFINITE;
+            }
         }
     }
-    return (gss_all_finite(re, n) && gss_all_finite(im, n)) ? GSS_OK : GSS_ENONFINITE;
+    if ((st == GSS_OK) && (!gss_all_finite(re, n) || !gss_all_finite(im, n))) {
+        st = GSS_ENONFINITE;
+    }
+    return st;
 }
 
 gss_status_t gss_spectral_radius6(const gss_mat6_t *a, double *rho, gss_matfun_work_t *work)
@@ -672,17 +701,17 @@ gss_status_t gss_spectral_radius6(const gss_mat6_t *a, double *rho, gss_matfun_w
     double best = 0.0;
     size_t i;
     gss_status_t st;
-    if (a == NULL || rho == NULL || work == NULL) {
-        return GSS_EBADARG;
+    if ((a == NULL) || (rho == NULL) || (work == NULL)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     *rho = 0.0;
     gss_matn_from_mat6(a, &an);
     st = gss_eig(&an, re, im, work);
     if (st != GSS_OK) {
-        return st;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (i = 0U; i < 6U; ++i) {
-        const double mag = gss_sqrt(re[i] * re[i] + im[i] * im[i]);
+        const double mag = gss_sqrt((re[i] * re[i]) + (im[i] * im[i]));
         if (mag > best) {
             best = mag;
         }
