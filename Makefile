@@ -5,6 +5,8 @@
 #   make report-bounds  bounds table and projection plots in build/report/bounds/
 #   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
+#   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
+#                   method, report in build/report/lyapunov/
 #   make clean      remove build/ (keeps build/third_party and .venv)
 # UNITY_DIR=/path/to/Unity uses your own Unity checkout instead of the fetched one.
 
@@ -62,7 +64,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds lyapunov clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
@@ -246,6 +248,9 @@ sil: all
 REPORT_FLAGS ?=
 report-bounds: all
 	$(PY) -m tools.bounds_report --out $(BUILD)/report/bounds $(REPORT_FLAGS)
+
+lyapunov: all
+	$(PY) -m tools.lyapunov_synth.report --out $(BUILD)/report/lyapunov
 
 clean:
 	rm -rf $(BUILD)/obj $(BUILD)/lib $(BUILD)/bin $(BUILD)/tests $(BOOTSTRAP_STAMP)

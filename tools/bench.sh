@@ -50,7 +50,10 @@ sil_out=$(mktemp -d)
 thr=$(.venv/bin/python -c "import json; print('%.0f' % json.load(open('$sil_out/summary.json'))['throughput_sim_s_per_wall_s'])")
 rm -rf "$sil_out"
 echo "bench: SIL perturbed_30d at T = 10 s: $thr simulated s per wall s"
-json+="\"sil_throughput_perturbed_30d_T10\": $thr, \"tightness\": $fom}"
+# Lyapunov synthesis (seed 002) on Condor-E: both methods on the same samples.
+lyap=$(.venv/bin/python -m tools.lyapunov_synth.bench)
+echo "bench: Lyapunov synthesis on Condor-E: $(.venv/bin/python -c "import json; d=json.loads('$lyap'); print('lp %.3f s, statistical %.3f s (%d evaluations), ratio %.0f' % (d['lp_s'], d['statistical_s'], d['statistical_evaluations'], d['ratio_statistical_over_lp']))")"
+json+="\"sil_throughput_perturbed_30d_T10\": $thr, \"lyapunov_condor\": $lyap, \"tightness\": $fom}"
 echo "$json" > "$out/report.json"
 {
     echo "# Benchmarks"
@@ -64,6 +67,21 @@ echo "$json" > "$out/report.json"
     echo
     echo "SIL throughput, perturbed_30d (EGM96 4x4, Sun, Moon, SRP) at T = 10 s over half a day,"
     echo "lockstep over LCM in a private network namespace: $thr simulated seconds per wall second."
+    echo
+    echo "## Lyapunov synthesis on Condor-E (seed 002)"
+    echo
+    .venv/bin/python -c "
+import json
+d = json.load(open('$out/report.json'))['lyapunov_condor']
+print('Both methods on the same %d trajectories x %d times (sampling %.2f s), wall-clock, same process:' % (d['trajectories'], d['N'], d['sampling_s']))
+print()
+print('| method | solver wall s | J_st |')
+print('|---|---|---|')
+print('| lp (HiGHS) | %.3f | %g |' % (d['lp_s'], d['lp_J_st']))
+print('| statistical (differential evolution, %d evaluations) | %.3f | %g |' % (d['statistical_evaluations'], d['statistical_s'], d['statistical_J_st']))
+print()
+print('Ratio statistical / lp: %.0f.' % d['ratio_statistical_over_lp'])
+"
     echo
     echo "## Tightness (bound / exact worst case, paper's gains, alpha = 1)"
     echo

@@ -317,6 +317,15 @@ int main(int argc, char **argv)
 
     if (json) {
         size_t r;
+        gss_mat6_t eye;
+        gss_mat6_t p_lyap;
+        /* P of eq. (29) with C = I, from the flight code's Lyapunov solver (units: km, km/s). */
+        gss_mat6_identity(&eye);
+        st = gss_lyap6(&ctrl.a_c, &eye, &p_lyap, &work);
+        if (st != GSS_OK) {
+            fprintf(stderr, "gss-design: Lyapunov equation failed (status %s)\n", gss_status_name(st));
+            return GSS_EXIT_REJECTED;
+        }
         printf("{\"status\": \"ok\", ");
         json_config(&cfg);
         printf(", \"model\": {\"mu_km3ps2\": %.17g, \"rate_radps\": %.17g, \"r_s_km\": %.17g, "
@@ -340,6 +349,8 @@ int main(int argc, char **argv)
         json_mat6("A_C", &ctrl.a_c);
         printf(", ");
         json_eig("eigenvalues", re_c, im_c);
+        printf(", ");
+        json_mat6("P_lyapunov_C_identity", &p_lyap);
         printf("}, \"discrete\": {\"period_s\": %.17g, ", cfg.period_s);
         json_mat6("Phi", &ctrl.phi);
         printf(", ");
