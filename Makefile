@@ -116,10 +116,11 @@ $(LCMGEN_OBJ): $(LCMGEN_STAMP)
 	cat $(LCMGEN_DIR)/c/gss/*.c > $(BUILD)/obj/lcmgen/all_types.c
 	$(CC) -std=c99 -O2 -g -w -I$(LCMGEN_DIR)/c -isystem $(LCM_SP)/include -c $(BUILD)/obj/lcmgen/all_types.c -o $@
 
-$(GSS_NODE): sil/node/gss_node.c $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
+NODE_SRC := sil/node/gss_node.c sil/node/node_core.c
+$(GSS_NODE): $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) -D_POSIX_C_SOURCE=200809L -Itools/cli -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include \
-	    sil/node/gss_node.c $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) \
+	    $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) \
 	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
 
 sil-build: $(GSS_NODE) $(LCMGEN_STAMP)

@@ -11,6 +11,8 @@ import scipy.linalg
 from tools.gss_model import sampled_loop
 
 OUT_NAMES = ["x", "y", "z", "vx", "vy", "vz", "longitude", "latitude", "radius"]
+MODE_NAMES = ["nominal", "degraded", "safe"]
+DEG_FLAGS = {"propagated": 1, "inflated": 2, "outside": 4, "saturated": 8}
 
 
 class Recorder:
@@ -33,6 +35,9 @@ class Recorder:
         self.saturated = np.zeros(n, dtype=bool)
         self.status = np.zeros(n, dtype=int)
         self.lyap = np.zeros(n)
+        self.mode = np.full(n, -1, dtype=int)        # -1: no reply this step
+        self.degraded = np.zeros(n, dtype=int)
+        self.bound_valid = np.zeros(n, dtype=bool)
         self.q_eff = 0.0
         self.counters = {}
 
@@ -44,6 +49,16 @@ class Recorder:
         self.f[k] = f
         z = np.concatenate([r - r_station, v])
         self.z[k] = z
+        self.n = k + 1
+        if cmd is None or tel is None:  # no reply: the actuator held the last command
+            self.status[k] = -1
+            self.center[k] = np.nan
+            self.half[k] = np.nan
+            self.tight[k] = np.nan
+            return
+        self.mode[k] = cmd.mode
+        self.degraded[k] = cmd.degraded
+        self.bound_valid[k] = bool(tel.bound_valid)
         self.center[k] = tel.center
         self.half[k] = tel.half_width
         self.tight[k] = tel.tight_half_width
@@ -53,16 +68,17 @@ class Recorder:
         self.status[k] = cmd.status
         self.lyap[k] = tel.lyapunov_value
         self.q_eff = tel.q_effective_kmps2
-        if tel.half_width[0] > 0:
+        if tel.bound_valid and tel.half_width[0] > 0:
             h = np.array(tel.shape).reshape(6, 6)
             d = z - np.array(tel.center_z)
             try:
                 self.level[k] = float(d @ np.linalg.solve(h, d))
             except np.linalg.LinAlgError:
                 self.level[k] = np.inf
-        self.counters = {"malformed": tel.malformed, "duplicates": tel.duplicates, "stale": tel.stale,
-                         "gaps": tel.gaps, "invalid_fixes": tel.invalid_fixes, "saturated_steps": tel.saturated_steps}
-        self.n = k + 1
+        self.counters = {name: getattr(tel, name) for name in (
+            "malformed", "corrupt", "duplicates", "stale", "gaps", "invalid_fixes", "stale_fixes",
+            "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes")}
+        self.counters["mode_entries"] = dict(zip(MODE_NAMES, tel.mode_entries))
 
     def trimmed(self, name):
         return getattr(self, name)[: self.n]
@@ -96,7 +112,42 @@ def linear_prediction(sc, alpha, rec):
     return z_lin, z_drv
 
 
-def write_outputs(out: Path, sc, alpha, rec: Recorder, faults, wall_s, plant, node_status) -> dict:
+def fault_summary(injected: dict, rec: Recorder) -> dict:
+    """Each injected fault and how it was handled, from the runner's log and the node's counters."""
+    if not injected:
+        return {}
+    f = injected["faults"]
+    c = rec.counters
+    starts = injected.get("node_starts", 1)
+    return {
+        "drop": {"injected": f["drop"]["injected"],
+                 "handled": "no state reached the node; the actuator held the last command and the node "
+                            "propagated its bound over the missed step (node gaps counter, last node instance: "
+                            f"{c.get('gaps', 0)})"},
+        "duplicate": {"injected": f["duplicate"]["injected"],
+                      "handled": "answered with the cached command, not run twice (node duplicates counter, "
+                                 f"last node instance: {c.get('duplicates', 0)})"},
+        "corrupt": {"injected": f["corrupt"]["injected"], "accepted_by_node": f["corrupt"]["accepted_by_node"],
+                    "handled": "rejected by the CRC check or the decoder (node corrupt + malformed counters, last "
+                               f"node instance: {c.get('corrupt', 0)} + {c.get('malformed', 0)}); the step "
+                               "then runs as a drop"},
+        "delay": {"injected": f["delay"]["injected"],
+                  "handled": f"delivered late within the step; the lockstep waited (reply timeout)"},
+        "reorder": {"injected": f["reorder"]["injected"],
+                    "handled": "the held-back message arrived after the next one: counted stale by the node "
+                               f"(last node instance: {c.get('stale', 0)}) and ignored; its step ran as a drop"},
+        "invalid": {"injected": f["invalid"]["injected"],
+                    "handled": "the node flew the command of its propagated estimate (DEGRADED, propagated; "
+                               f"node propagated_cycles, last node instance: {c.get('propagated_cycles', 0)}) "
+                               "with the bound inflated for the command error"},
+        "restart": {"injected": f["restart"]["injected"], "node_starts": starts,
+                    "handled": "the new node starts in SAFE (zero thrust), re-initializes its bound from the "
+                               "next valid fixes and returns to NOMINAL"},
+    }
+
+
+def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, node_status,
+                  injected: dict | None = None) -> dict:
     n = rec.n
     t, r, v, u, f, z = (rec.trimmed(x) for x in ("t", "r", "v", "u", "f", "z"))
     period = sc.control.period_s
@@ -112,6 +163,11 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, faults, wall_s, plant, no
     f_ok_so_far = np.cumprod(fnorm <= rec.q_eff) > 0 if n else np.zeros(0, dtype=bool)
     outside = int(np.sum(level[valid] > 1.0))
     outside_while_ok = int(np.sum((level > 1.0) & valid & f_ok_so_far))
+    mode = rec.trimmed("mode")
+    deg = rec.trimmed("degraded")
+    modes = {name: int(np.sum(mode == i)) for i, name in enumerate(MODE_NAMES)}
+    modes["no_reply"] = int(np.sum(mode < 0))
+    degraded_flags = {name: int(np.sum((deg & bit) != 0)) for name, bit in DEG_FLAGS.items()}
     dv = np.cumsum(np.linalg.norm(u, axis=1) * period) * 1000.0
     xnorm = np.linalg.norm(z[:, :3], axis=1)
     summary = {
@@ -144,7 +200,17 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, faults, wall_s, plant, no
         "node_counters": rec.counters,
         "node_exit_status": node_status,
         "plant_rhs_evaluations": plant.evaluations,
-        "faults": faults,
+        "errors": errors,
+        "crashes": (injected or {}).get("crashes", 0),
+        "nonfinite_commands": (injected or {}).get("nonfinite_commands", 0),
+        "faults": fault_summary(injected or {}, rec),
+        "modes": modes,
+        "degraded_flags": degraded_flags,
+        "guaranteed_steps": int(np.sum(valid)),
+        "bound": {"guaranteed_steps": int(np.sum(valid)), "steps": n,
+                  "true_state_outside_guaranteed_bound": outside,
+                  "explanation": "the true deviation is tested against the onboard ellipsoid only on steps "
+                                 "whose telemetry says the bound is guaranteed (mode-aware)"},
     }
     if sc.control.zero_thrust:
         summary["note"] = "free drift: the node commanded zero thrust; its bounds do not apply"
@@ -264,7 +330,7 @@ def plot_linear(out, t, z, z_lin, z_drv):
 def write_report(out: Path, s: dict) -> None:
     if s["steps"] == 0:
         (out / "report.md").write_text(f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})\n\n"
-                                       f"No step completed. Faults: {s['faults'] or 'none'}.\n")
+                                       f"No step completed. Errors: {s['errors'] or 'none'}.\n")
         return
     box = s["guaranteed_box"]
     lines = [
@@ -284,8 +350,14 @@ def write_report(out: Path, s: dict) -> None:
         f"({s['steps_with_f_above_q']} steps above q).",
         f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} steps "
         f"({s['outside_onboard_ellipsoid_while_f_le_q']} while |f| <= q had held), max level {s['max_ellipsoid_level']}.",
-        f"* Node counters: {s['node_counters']}. Faults: {s['faults'] or 'none'}.",
+        f"* Modes (steps): {s['modes']}; degraded flags: {s['degraded_flags']}; bound guaranteed on "
+        f"{s['guaranteed_steps']} steps.",
+        f"* Node counters: {s['node_counters']}. Errors: {s['errors'] or 'none'}; crashes {s['crashes']}, "
+        f"non-finite commands {s['nonfinite_commands']}.",
     ]
+    if s["faults"]:
+        lines.append("* Injected faults: " + "; ".join(
+            f"{k} {v['injected']}" for k, v in s["faults"].items()) + " (summary.json says how each was handled).")
     if "linear_prediction" in s:
         lp = s["linear_prediction"]
         lines.append(f"* Linear prediction: max residual {lp['max_residual_km']:.4g} km, "
@@ -298,10 +370,10 @@ def write_report(out: Path, s: dict) -> None:
 
 
 def write_sweep(out: Path, sc, summaries) -> None:
-    lines = [f"# SIL sweep: {sc.name}", "", "| alpha | max |X| km | final |X| km | dV m/s | faults |", "|---|---|---|---|---|"]
+    lines = [f"# SIL sweep: {sc.name}", "", "| alpha | max |X| km | final |X| km | dV m/s | errors |", "|---|---|---|---|---|"]
     for s in summaries:
         lines.append(f"| {s['alpha']:g} | {s['max_position_error_km']:.4g} | {s['final_position_error_km']:.4g} | "
-                     f"{s['delta_v_mps']:.4g} | {len(s['faults'])} |")
+                     f"{s['delta_v_mps']:.4g} | {len(s['errors'])} |")
     (out / "report.md").write_text("\n".join(lines) + "\n")
     (out / "summary.json").write_text(json.dumps({"scenario": sc.name, "runs": summaries}, indent=1))
     plt = _plt()

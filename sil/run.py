@@ -8,8 +8,13 @@ run if it cannot make one, or if it finds any interface besides lo in it.
 
 Lockstep: the plant owns time. For step k it publishes the state (step k, t_k, r, v), waits
 for the node's command and telemetry with step k, then integrates [t_k, t_k + T] with the
-command held. A missing reply within --reply-timeout-s is a recorded fault and ends the run
+command held. A missing reply within --reply-timeout-s is a recorded error and ends the run
 cleanly. The trajectory depends only on the scenario, never on the machine's speed.
+
+Fault injection (the scenario's [faults]): each state message may be dropped, duplicated,
+corrupted (bits flipped; the node's CRC must reject it), delayed within the step or reordered
+(delivered after the next step's message); the node may be restarted at given steps. When no
+command arrives for a step the actuator holds the last one, as the flight software assumes.
 """
 from __future__ import annotations
 
@@ -22,6 +27,7 @@ import signal
 import subprocess
 import sys
 import time
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -86,6 +92,71 @@ def stop_process(proc: subprocess.Popen | None, timeout_s: float = 5.0) -> int |
         return proc.wait(timeout=timeout_s)
 
 
+FAULT_KINDS = ("drop", "duplicate", "corrupt", "delay", "reorder", "invalid")
+
+
+def encode_state(state_t, k, t, fix_t, r, v, valid):
+    """state_t with its CRC-32 (the last field) over the bytes before it (sil/node/node_core.h)."""
+    msg = state_t()
+    msg.step = k
+    msg.t_s = t
+    msg.fix_t_s = fix_t
+    msg.r_km = list(r)
+    msg.v_kmps = list(v)
+    msg.valid = valid
+    msg.crc = 0
+    head = msg.encode()[:-4]
+    crc = zlib.crc32(head)
+    msg.crc = crc - (1 << 32) if crc >= (1 << 31) else crc
+    data = msg.encode()
+    assert data[:-4] == head
+    return data
+
+
+def corrupt_bytes(data: bytes, rng) -> bytes:
+    """Flip 1-4 random bits anywhere in the message (header, payload or CRC)."""
+    buf = bytearray(data)
+    for _ in range(int(rng.integers(1, 5))):
+        i = int(rng.integers(0, len(buf)))
+        buf[i] ^= 1 << int(rng.integers(0, 8))
+    return bytes(buf)
+
+
+class NodeProcess:
+    """The flight node as a child process; (re)started on demand, its log appended."""
+
+    def __init__(self, cmd, log_path):
+        self.cmd = cmd
+        self.log_path = log_path
+        self.log = open(log_path, "a")
+        self.proc = None
+        self.starts = 0
+
+    def start(self, timeout_s=30.0):
+        before = self.log_path.read_text().count("ready") if self.log_path.exists() else 0
+        self.proc = subprocess.Popen(self.cmd, stdout=self.log, stderr=self.log)
+        self.starts += 1
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise Fault(f"node exited at start with status {self.proc.returncode} (see node.log)")
+            if self.log_path.read_text().count("ready") > before:
+                time.sleep(0.2)  # let the subscription settle
+                return
+            time.sleep(0.02)
+        raise Fault("node did not become ready within 30 s")
+
+    def kill(self):
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(timeout=5.0)
+
+    def stop(self):
+        status = stop_process(self.proc)
+        self.log.close()
+        return status
+
+
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
             kill_node_at: int | None, inject_malformed: int, quiet: bool) -> dict:
     """One lockstep run for one alpha; writes its outputs to out and returns the summary."""
@@ -97,19 +168,19 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     n_steps = int(round(duration_days * 86400.0 / period))
     plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol)
     rng = np.random.default_rng(7)
-    node_log = open(out / "node.log", "w")
-    node_cmd = [str(NODE), *sc.control.node_flags(alpha), "--lcm-url", LCM_URL,
+    frng = np.random.default_rng(sc.faults.seed)
+    (out / "node.log").write_text("")
+    node_cmd = [str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), "--lcm-url", LCM_URL,
                 "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
                 "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
+    node = NodeProcess(node_cmd, out / "node.log")
     logger = subprocess.Popen([str(LCM_BIN / "lcm-logger"), f"--lcm-url={LCM_URL}", "-f", "-q",
-                               str(out / "sil.lcmlog")], stdout=subprocess.DEVNULL, stderr=node_log)
-    node = subprocess.Popen(node_cmd, stdout=node_log, stderr=node_log)
+                               str(out / "sil.lcmlog")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     lc = lcm.LCM(LCM_URL)
     replies = {"command": None, "telemetry": None}
 
     def on_command(_ch, data):
-        msg = command_t.decode(data)
-        replies["command"] = msg
+        replies["command"] = command_t.decode(data)
 
     def on_telemetry(_ch, data):
         replies["telemetry"] = telemetry_t.decode(data)
@@ -117,63 +188,115 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     lc.subscribe("GSS_COMMAND", on_command)
     lc.subscribe("GSS_TELEMETRY", on_telemetry)
 
-    # Wait until the node has designed its loop and subscribed (it logs 'ready').
+    def wait_reply(k, timeout_s):
+        deadline = time.monotonic() + timeout_s
+        while not (replies["command"] is not None and replies["command"].step == k and
+                   replies["telemetry"] is not None and replies["telemetry"].step == k):
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return False
+            lc.handle_timeout(max(1, int(remaining * 1000)))
+        return True
+
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
     rec = report.Recorder(n_steps)
-    faults = []
+    errors = []
+    fault_log = {kind: {"injected": 0} for kind in FAULT_KINDS}
+    fault_log["corrupt"]["accepted_by_node"] = 0
+    fault_log["restart"] = {"injected": 0}
+    crashes = 0
+    nonfinite = 0
+    held = np.zeros(3)  # the actuator holds the last command until a new one arrives
+    reordered = None
+    restarts = set(sc.faults.restart_node_at_steps)
     t = 0.0
     wall0 = time.monotonic()
     try:
-        deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline:
-            if node.poll() is not None:
-                raise Fault(f"node exited at start with status {node.returncode} (see node.log)")
-            if "ready" in (out / "node.log").read_text():
-                break
-            time.sleep(0.05)
-        time.sleep(0.2)  # let the node's and the logger's subscriptions settle
+        node.start()
         for _ in range(inject_malformed):
             lc.publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
         for k in range(n_steps):
+            if k in restarts:
+                node.kill()
+                node.start()
+                fault_log["restart"]["injected"] += 1
             if kill_node_at is not None and k == kill_node_at:
                 node.kill()
-            msg = state_t()
-            msg.step = k
-            msg.t_s = t
             noise_r = rng.uniform(-1, 1, 3) * sc.nav_pos_err_km / math.sqrt(3) if sc.nav_pos_err_km else 0.0
             noise_v = rng.uniform(-1, 1, 3) * sc.nav_vel_err_kmps / math.sqrt(3) if sc.nav_vel_err_kmps else 0.0
-            msg.r_km = list(r + noise_r)
-            msg.v_kmps = list(v + noise_v)
-            msg.valid = True
+            kind = None
+            if sc.faults.any():
+                draw = frng.random()
+                edge = 0.0
+                for name in FAULT_KINDS:
+                    edge += getattr(sc.faults, name)
+                    if draw < edge:
+                        kind = name
+                        break
+            data = encode_state(state_t, k, t, t, r + noise_r, v + noise_v, kind != "invalid")
             replies["command"] = None
             replies["telemetry"] = None
-            lc.publish("GSS_STATE", msg.encode())
-            deadline = time.monotonic() + reply_timeout_s
-            while not (replies["command"] is not None and replies["command"].step == k and
-                       replies["telemetry"] is not None and replies["telemetry"].step == k):
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    raise Fault(f"timeout: no reply for step {k} within {reply_timeout_s} s")
-                lc.handle_timeout(max(1, int(remaining * 1000)))
-            u = np.array(replies["command"].accel_kmps2)
-            if not np.all(np.isfinite(u)):
-                raise Fault(f"non-finite command at step {k}")
-            f, held = plant.period_start(t, r, v, u)
-            rec.add(k, t, r, v, u, f, replies["command"], replies["telemetry"], plant.r_station)
-            r, v = plant.step(t, r, v, u, period, held)
+            expect = True
+            if kind is not None:
+                fault_log[kind]["injected"] += 1
+            if kind == "drop":
+                expect = False
+            elif kind == "corrupt":
+                lc.publish("GSS_STATE", corrupt_bytes(data, frng))
+                expect = False
+            elif kind == "reorder":
+                expect = False
+            elif kind == "delay":
+                time.sleep(sc.faults.delay_s)
+                lc.publish("GSS_STATE", data)
+            elif kind == "duplicate":
+                lc.publish("GSS_STATE", data)
+                lc.publish("GSS_STATE", data)
+            else:
+                lc.publish("GSS_STATE", data)
+            if reordered is not None:  # last step's held-back message arrives after this one
+                lc.publish("GSS_STATE", reordered)
+                reordered = None
+            if kind == "reorder":
+                reordered = data
+            got = False
+            if expect:
+                got = wait_reply(k, reply_timeout_s)
+                if not got:
+                    status = node.proc.poll()
+                    if status is not None:
+                        crashes += 1
+                        raise Fault(f"timeout: no reply for step {k} within {reply_timeout_s} s "
+                                    f"(node exited with status {status})")
+                    raise Fault(f"timeout: no reply for step {k} within {reply_timeout_s} s (node hung)")
+            elif kind == "corrupt" and wait_reply(k, 0.05):
+                fault_log["corrupt"]["accepted_by_node"] += 1  # must stay 0: the CRC catches it
+                got = True
+            cmd = replies["command"] if got else None
+            tel = replies["telemetry"] if got else None
+            if cmd is not None:
+                u = np.array(cmd.accel_kmps2)
+                if not np.all(np.isfinite(u)):
+                    nonfinite += 1
+                    u = np.zeros(3)  # the actuator refuses a non-finite command
+                held = u
+            f_dist, held_small = plant.period_start(t, r, v, held)
+            rec.add(k, t, r, v, held, f_dist, cmd, tel, plant.r_station)
+            r, v = plant.step(t, r, v, held, period, held_small)
             t += period
             if not quiet:
                 progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)
     except Fault as exc:
-        faults.append(str(exc))
+        errors.append(str(exc))
         print(f"sil.run: fault: {exc}", file=sys.stderr)
     finally:
         wall = time.monotonic() - wall0
-        node_status = stop_process(node)
+        node_status = node.stop()
         stop_process(logger)
-        node_log.close()
-    summary = report.write_outputs(out, sc, alpha, rec, faults, wall, plant, node_status)
+    injected = {"faults": fault_log, "crashes": crashes, "nonfinite_commands": nonfinite,
+                "node_starts": node.starts}
+    summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected)
     return summary
 
 
@@ -224,9 +347,9 @@ def main(argv=None) -> int:
     for s in summaries:
         print(f"sil.run: {s['scenario']} alpha={s['alpha']:g}: {s['steps']} steps, "
               f"max |X| {s['max_position_error_km']:.4g} km, dV {s['delta_v_mps']:.4g} m/s, "
-              f"outside onboard ellipsoid {s['outside_onboard_ellipsoid']}, faults {len(s['faults'])}"
+              f"outside onboard ellipsoid {s['outside_onboard_ellipsoid']}, errors {len(s['errors'])}"
               f" -> {s['out']}")
-    return 0 if all(not s["faults"] for s in summaries) else 1
+    return 0 if all(not s["errors"] for s in summaries) else 1
 
 
 if __name__ == "__main__":

@@ -33,6 +33,44 @@ class Control:
 
 
 @dataclass
+class Flight:
+    """Flight-step validation and mode settings (gss_flight_config_t); None: the node's default."""
+    max_dev_pos_km: float | None = None
+    max_dev_vel_kmps: float | None = None
+    max_fix_age_s: float | None = None
+    max_propagated_cycles: int | None = None
+    safe_exit_cycles: int | None = None
+
+    def node_flags(self) -> list[str]:
+        out = []
+        for key, flag in (("max_dev_pos_km", "--max-dev-pos-km"), ("max_dev_vel_kmps", "--max-dev-vel-kmps"),
+                          ("max_fix_age_s", "--max-fix-age-s"), ("max_propagated_cycles", "--max-propagated-cycles"),
+                          ("safe_exit_cycles", "--safe-exit-cycles")):
+            val = getattr(self, key)
+            if val is not None:
+                out += [flag, repr(val)]
+        return out
+
+
+@dataclass
+class Faults:
+    """Fault injection on the state messages (rates per message, in [0, 0.5]) and node restarts."""
+    seed: int = 1
+    drop: float = 0.0        # never delivered
+    duplicate: float = 0.0   # delivered twice
+    corrupt: float = 0.0     # bytes flipped (the node's CRC check must catch it)
+    delay: float = 0.0       # delivered late within the step (delay_s)
+    reorder: float = 0.0     # held back and delivered after the next step's message
+    invalid: float = 0.0     # delivered with the navigation's valid flag cleared (no fix)
+    delay_s: float = 0.05
+    restart_node_at_steps: list = field(default_factory=list)
+
+    def any(self) -> bool:
+        return bool(self.drop or self.duplicate or self.corrupt or self.delay or self.reorder
+                    or self.invalid or self.restart_node_at_steps)
+
+
+@dataclass
 class Scenario:
     name: str
     description: str
@@ -45,6 +83,8 @@ class Scenario:
     nav_pos_err_km: float = 0.0
     nav_vel_err_kmps: float = 0.0
     rtol: float = 1e-11
+    flight: Flight = field(default_factory=Flight)
+    faults: Faults = field(default_factory=Faults)
     path: Path | None = None
 
 
@@ -85,7 +125,8 @@ def load(path: str | Path) -> Scenario:
         raise ScenarioError(f"{path}: no such scenario file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: {exc}") from None
-    known = {"name", "description", "epoch", "duration_days", "control", "initial", "forces", "navigation", "integrator"}
+    known = {"name", "description", "epoch", "duration_days", "control", "initial", "forces", "navigation",
+             "integrator", "flight", "faults"}
     for key in data:
         if key not in known:
             raise ScenarioError(f"{key}: unknown field (known: {', '.join(sorted(known))})")
@@ -126,6 +167,8 @@ def load(path: str | Path) -> Scenario:
     ini = data.get("initial", {})
     nav = data.get("navigation", {})
     integ = data.get("integrator", {})
+    flight = _flight(data.get("flight", {}))
+    faults = _faults(data.get("faults", {}))
     return Scenario(
         name=name, description=str(data.get("description", "")), epoch=epoch,
         duration_days=_number(data, "duration_days", "scenario", 1.0, positive=True),
@@ -134,4 +177,52 @@ def load(path: str | Path) -> Scenario:
         velocity_kmps=_vector(ini, "velocity_kmps", "initial", [0.0, 0.0, 0.0]),
         nav_pos_err_km=_number(nav, "pos_err_km", "navigation", 0.0, nonneg=True),
         nav_vel_err_kmps=_number(nav, "vel_err_kmps", "navigation", 0.0, nonneg=True),
-        rtol=_number(integ, "rtol", "integrator", 1e-11, positive=True), path=path)
+        rtol=_number(integ, "rtol", "integrator", 1e-11, positive=True), flight=flight, faults=faults,
+        path=path)
+
+
+def _known(table: dict, where: str, keys) -> None:
+    for key in table:
+        if key not in keys:
+            raise ScenarioError(f"{where}.{key}: unknown field (known: {', '.join(sorted(keys))})")
+
+
+def _count(table: dict, key: str, where: str, lo: int, hi: int):
+    if key not in table:
+        return None
+    val = table[key]
+    if isinstance(val, bool) or not isinstance(val, int) or not lo <= val <= hi:
+        raise ScenarioError(f"{where}.{key}: expected an integer in {lo}..{hi}, got {val!r}")
+    return val
+
+
+def _flight(t: dict) -> Flight:
+    _known(t, "flight", {"max_dev_pos_km", "max_dev_vel_kmps", "max_fix_age_s", "max_propagated_cycles",
+                         "safe_exit_cycles"})
+    opt = {k: _number(t, k, "flight", positive=(k != "max_fix_age_s"), nonneg=True) if k in t else None
+           for k in ("max_dev_pos_km", "max_dev_vel_kmps", "max_fix_age_s")}
+    return Flight(max_dev_pos_km=opt["max_dev_pos_km"], max_dev_vel_kmps=opt["max_dev_vel_kmps"],
+                  max_fix_age_s=opt["max_fix_age_s"],
+                  max_propagated_cycles=_count(t, "max_propagated_cycles", "flight", 1, 1000),
+                  safe_exit_cycles=_count(t, "safe_exit_cycles", "flight", 1, 1000000))
+
+
+def _faults(t: dict) -> Faults:
+    rates = ("drop", "duplicate", "corrupt", "delay", "reorder", "invalid")
+    _known(t, "faults", set(rates) | {"seed", "delay_s", "restart_node_at_steps"})
+    vals = {}
+    for k in rates:
+        vals[k] = _number(t, k, "faults", 0.0, nonneg=True)
+        if vals[k] > 0.5:
+            raise ScenarioError(f"faults.{k}: a rate per message in [0, 0.5], got {vals[k]!r}")
+    delay_s = _number(t, "delay_s", "faults", 0.05, positive=True)
+    if delay_s > 1.0:
+        raise ScenarioError(f"faults.delay_s: at most 1 s (it must stay below the reply timeout), got {delay_s!r}")
+    restarts = t.get("restart_node_at_steps", [])
+    if (not isinstance(restarts, list) or
+            not all(isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in restarts)):
+        raise ScenarioError(f"faults.restart_node_at_steps: expected a list of steps > 0, got {restarts!r}")
+    seed = t.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ScenarioError(f"faults.seed: expected an integer, got {seed!r}")
+    return Faults(seed=seed, delay_s=delay_s, restart_node_at_steps=sorted(restarts), **vals)

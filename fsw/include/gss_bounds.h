@@ -167,6 +167,19 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
  */
 gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d);
 
+/**
+ * One period ahead when, during that period, an extra acceleration of norm <= extra_kmps2
+ * acts on top of the |f| <= q the design covers (a command that differs from K Z by a known
+ * bound: a held or propagated command, a saturation deficit). The one-step set of the extra
+ * part is (extra / q)^2 Q_d (the Cauchy-Schwarz set scales with the square of the bound).
+ * NORMALIZED: it joins the transient, M+ = Phi M Phi^T (+) (extra/q)^2 Q_d (trace-weighted
+ * Minkowski sum), which then decays with Phi; the limit is unchanged. Forward rules: Q_d is
+ * replaced by (1 + extra/q)^2 Q_d for this step. extra_kmps2 = 0 is gss_ellipsoid_predict.
+ * @return as gss_ellipsoid_predict; GSS_EBADARG for extra not finite or < 0.
+ */
+gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                         double extra_kmps2);
+
 /** Bounds of every output, centre +- half-width. */
 typedef struct {
     double center[GSS_BOUND_OUTPUTS];        /**< l^T Z^ */

@@ -1,33 +1,79 @@
 /**
  * @file gss_flight.h
  * @brief The flight step: one control cycle of the station-keeping software — validate the
- *        navigation fix, compute the command (gss_control.h), update the guaranteed bound
- *        (gss_bounds.h) and report both.
+ *        navigation fix, choose the mode, compute the command (gss_control.h), update the
+ *        guaranteed bound (gss_bounds.h) and report both.
  *
- * Time and steps: the caller passes the step counter and the time of each fix (this module
- * never reads a clock). A fix for step k after one for step j < k - 1 means k - j - 1
- * periods were missed: the bound is propagated over all of them (never reset), since the
- * state kept evolving. A fix with a step not after the last one is rejected
- * (GSS_EBADARG) and nothing changes.
+ * Time and steps: the caller passes the cycle's step counter and time and the time the fix was
+ * taken (this module never reads a clock). A cycle whose step or time does not increase is
+ * rejected (GSS_ETIME) and changes nothing but a counter. A cycle for step k after one for
+ * step j < k - 1 means k - j - 1 periods were missed: the bound is propagated over all of them
+ * (never reset), with the actuator assumed to hold the last command (see "Bound").
  *
- * Bound: at the first valid fix the ellipsoid starts from the navigation-error set around the
- * measured deviation (gss_ellipsoid_init_nav); afterwards it is predicted once per period and
- * is a guaranteed bound on the true state while |f| <= q held. With a navigation error the
- * command K (Z + e) differs from K Z by K e, an acceleration held over the period: it is
- * added to the disturbance bound, q_eff = q + ||K_x||_F e_pos + ||K_v||_F e_vel.
+ * Fix validation, each cycle, in this order: the navigation's own flag and finiteness
+ * (GSS_ENONFINITE), the fix's age t_s - fix_t_s in [0, max_fix_age_s] (GSS_ESTALE), the
+ * deviation inside the validity region |X| <= max_dev_pos_km, |V| <= max_dev_vel_kmps
+ * (GSS_ERANGE). The region bounds the linearization error of eq. (7): for |X| <= X_max the
+ * remainder of the point-mass gravity is at most 3 mu X_max^2 / (r_S - X_max)^4 (the third
+ * derivative of 1/rho is bounded by 6 / rho^4), and that acceleration is added to the
+ * disturbance bound, so the bound holds for the true nonlinear motion inside the region.
+ *
+ * Modes (out->mode) and what each does:
+ *  - SAFE: zero thrust, bound not guaranteed. The initial mode; entered after more than
+ *    max_propagated_cycles consecutive cycles without a usable fix, or when the bound update
+ *    fails (a numerical fault). Left for NOMINAL after safe_exit_good_cycles consecutive
+ *    usable fixes; the bound then restarts from the last fix (gss_ellipsoid_init_nav).
+ *  - NOMINAL: a usable fix, the command K Z, the bound predicted and guaranteed.
+ *  - DEGRADED: running with a flag in out->degraded (GSS_DEG_*), which says why:
+ *      PROPAGATED  no usable fix (flag, age or finiteness): the command is K Z^ from the
+ *                  propagated bound centre, and the bound absorbs the command error
+ *                  |K (Z^ - Z)| <= sqrt(tr K H K^T) as an extra disturbance: still guaranteed;
+ *      INFLATED    the bound absorbed an extra disturbance this cycle (a propagated command,
+ *                  a gap flown on the held command, or last cycle's thrust saturation):
+ *                  guaranteed, but larger than the nominal bound until the transient decays;
+ *      OUTSIDE     the fix is outside the validity region: the command K Z is flown (the law
+ *                  brings the satellite back) but the bound is not guaranteed; it restarts
+ *                  from the first fix back inside;
+ *      SATURATED   the thrust limit was applied: this cycle's bound is reported as not
+ *                  guaranteed (the law the bound assumes is not flown), and the next
+ *                  prediction absorbs the deficit |u_applied - K Z_meas| so the bound is
+ *                  guaranteed again from the next cycle.
+ *    A cycle with no flag is NOMINAL. The command is finite in every mode (zero otherwise).
+ *
+ * Bound: while guaranteed, the ellipsoid contains the true deviation provided |f| <= q held
+ * (plus the navigation and linearization terms in q_eff). With a navigation error e the command
+ * K (Z + e) differs from K Z by K e, an acceleration held over the period: it is added to the
+ * disturbance bound, q_eff = q + ||K_x||_F e_pos + ||K_v||_F e_vel + linearization term.
+ *
+ * Counters (gss_flight_t): fixes by outcome, saturated cycles, missed periods, mode entries,
+ * mode changes and one count per status code.
  *
  * Units: km, s, km/s, km/s^2; Greenwich frame. Memory: gss_flight_t is caller-owned
- * (~8 KiB); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
+ * (~9 KiB); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
  */
 #ifndef GSS_FLIGHT_H
 #define GSS_FLIGHT_H
 
 #include "gss_bounds.h"
 
-/** Flight modes (issue-level extensions add DEGRADED and SAFE). */
+/** Flight modes (see the file comment for what each does and the transitions). */
 typedef enum {
-    GSS_MODE_NOMINAL = 0
+    GSS_MODE_NOMINAL = 0,
+    GSS_MODE_DEGRADED = 1,
+    GSS_MODE_SAFE = 2
 } gss_mode_t;
+
+/** Upper limit of max_propagated_cycles (bounds the per-cycle work of a gap). */
+#define GSS_FLIGHT_MAX_PROPAGATED 1000U
+
+/** Number of modes (size of per-mode counters). */
+#define GSS_MODE_COUNT 3U
+
+/** Reasons for DEGRADED, or-ed into gss_flight_output_t.degraded. */
+#define GSS_DEG_PROPAGATED 1U /**< no usable fix: command from the propagated estimate */
+#define GSS_DEG_INFLATED 2U   /**< the bound absorbed an extra disturbance this cycle */
+#define GSS_DEG_OUTSIDE 4U    /**< fix outside the validity region: bound not guaranteed */
+#define GSS_DEG_SATURATED 8U  /**< thrust limit applied: bound not guaranteed this cycle */
 
 /** Configuration of the flight software. */
 typedef struct {
@@ -35,9 +81,19 @@ typedef struct {
     gss_bound_config_t bound;     /**< onboard bound rule */
     double nav_pos_err_km;        /**< bound on the navigation position error, km, > 0 */
     double nav_vel_err_kmps;      /**< bound on the navigation velocity error, km/s, > 0 */
+    double max_dev_pos_km;        /**< validity region: |X| <= this, km, in (0, r_S / 2) */
+    double max_dev_vel_kmps;      /**< validity region: |V| <= this, km/s, > 0 */
+    double max_fix_age_s;         /**< oldest usable fix, s, >= 0 */
+    unsigned int max_propagated_cycles;  /**< cycles without a usable fix before SAFE, >= 1 */
+    unsigned int safe_exit_good_cycles;  /**< consecutive usable fixes to leave SAFE, >= 1 */
 } gss_flight_config_t;
 
-/** Paper's scenario (gss_ctrl_config_default), default bound rule, 1 m / 1 mm/s navigation. */
+/**
+ * Defaults: the paper's scenario (gss_ctrl_config_default), default bound rule, 1 m / 1 mm/s
+ * navigation; validity region 50 km and 0.1 km/s (the linearization term is then 9.5e-10
+ * km/s^2, 5 % of the default q); fixes up to one period old; SAFE after 10 cycles without a
+ * usable fix, left after 3 usable ones.
+ */
 void gss_flight_config_default(gss_flight_config_t *cfg);
 
 /** Flight state (caller-owned). */
@@ -45,35 +101,57 @@ typedef struct {
     gss_flight_config_t cfg;
     gss_ctrl_t ctrl;              /**< the designed law (q replaced by q_eff) */
     gss_bound_design_t design;
-    gss_ellipsoid_t bound;
+    gss_ellipsoid_t bound;        /**< bound.ready = 0 while not guaranteed */
     gss_mat6_t lyap_p;            /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
-    double q_eff_kmps2;
-    long long last_step;          /**< step of the last accepted fix, -1 before the first */
-    unsigned long steps;          /**< fixes processed */
+    double q_eff_kmps2;           /**< q + navigation + linearization terms */
+    double q_lin_kmps2;           /**< the linearization term of q_eff */
+    gss_mode_t mode;              /**< mode of the last cycle (SAFE before the first) */
+    gss_vec3_t last_cmd_kmps2;    /**< command of the last cycle (held by the actuator) */
+    double pending_extra_kmps2;   /**< extra disturbance of the period after the last cycle */
+    double last_t_s;              /**< time of the last accepted cycle */
+    long long last_step;          /**< step of the last accepted cycle, -1 before the first */
+    unsigned int propagated_run;  /**< consecutive cycles without a usable fix */
+    unsigned int good_run;        /**< consecutive usable fixes (leaving SAFE) */
+    unsigned long steps;          /**< cycles accepted */
     unsigned long saturated_steps;
     unsigned long gaps;           /**< missed periods propagated over */
     unsigned long invalid_fixes;  /**< fixes flagged invalid or not finite */
+    unsigned long stale_fixes;    /**< fixes older than max_fix_age_s (or from the future) */
+    unsigned long outside_fixes;  /**< fixes outside the validity region */
+    unsigned long time_rejects;   /**< cycles rejected for time not increasing */
+    unsigned long propagated_cycles; /**< cycles flown on the propagated estimate */
+    unsigned long mode_changes;   /**< cycles whose mode differs from the previous one */
+    unsigned long mode_entries[GSS_MODE_COUNT];   /**< entries into each mode */
+    unsigned long status_counts[GSS_STATUS_COUNT]; /**< cycles by returned status */
     int ready;
 } gss_flight_t;
 
-/** Longest gap propagated step by step; a longer one restarts the bound from the fix. */
-#define GSS_FLIGHT_MAX_GAP 100000LL
-
-/** Everything one step reports. */
+/** Everything one cycle reports. */
 typedef struct {
-    gss_vec3_t accel_cmd_kmps2;   /**< command for the coming period (zero on failure) */
+    gss_vec3_t accel_cmd_kmps2;   /**< command for the coming period (always finite) */
     int saturated;                /**< thrust limit applied */
     gss_mode_t mode;
-    gss_status_t status;          /**< status of this step */
-    gss_bound_outputs_t bounds;   /**< current guaranteed bounds (valid when bound_valid) */
-    int bound_valid;
-    double lyapunov_value;        /**< Z^T P Z of the measured deviation */
+    unsigned int degraded;        /**< GSS_DEG_* flags (0 in NOMINAL and SAFE) */
+    gss_status_t status;          /**< status of this cycle (the fix's, or a fault's) */
+    gss_bound_outputs_t bounds;   /**< current bounds (guaranteed when bound_valid) */
+    int bound_valid;              /**< 1: the true deviation is guaranteed inside the bounds */
+    double lyapunov_value;        /**< Z^T P Z of the deviation used for the command */
 } gss_flight_output_t;
 
+/** One cycle's input. */
+typedef struct {
+    long long step;               /**< control cycle counter, >= 0, increasing */
+    double t_s;                   /**< time of this cycle, s */
+    double fix_t_s;               /**< time the fix was taken, s */
+    gss_vec3_t r_km;              /**< position fix, Greenwich frame, km */
+    gss_vec3_t v_kmps;            /**< velocity fix, km/s */
+    int valid;                    /**< the navigation's own validity flag (0: no fix) */
+} gss_flight_input_t;
+
 /**
- * Design everything (controller, bound limits, Lyapunov P).
+ * Design everything (controller, bound limits, Lyapunov P) and start in SAFE.
  * @return GSS_OK; configuration and design statuses of gss_ctrl_init / gss_bound_design;
- *         GSS_EBADARG for navigation errors not > 0.
+ *         GSS_EBADARG for a navigation error, region, age or cycle count out of range.
  */
 gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gss_matfun_work_t *work);
 
@@ -82,11 +160,13 @@ gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS]
                             double box_tight[GSS_BOUND_OUTPUTS]);
 
 /**
- * One control cycle for the fix (step, r, v) at time t_s.
- * valid = 0 or a non-finite fix: zero command, GSS_ENONFINITE (counted), bound untouched.
- * @return the step's status (also in out->status); the command is always finite.
+ * One control cycle. Always fills out (a zero command on any rejection).
+ * @return the cycle's status (also out->status): GSS_OK; GSS_EBADARG (NULL, not ready: nothing
+ *         changes); GSS_ETIME (step or time not increasing, or not one period per step:
+ *         nothing changes but the counter, the held command is repeated); GSS_ENONFINITE,
+ *         GSS_ESTALE (no usable fix: PROPAGATED); GSS_ERANGE (OUTSIDE); a bound-update status
+ *         (then SAFE).
  */
-gss_status_t gss_flight_step(gss_flight_t *f, long long step, double t_s, const gss_vec3_t *r_km,
-                             const gss_vec3_t *v_kmps, int valid, gss_flight_output_t *out);
+gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_flight_output_t *out);
 
 #endif /* GSS_FLIGHT_H */

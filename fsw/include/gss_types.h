@@ -54,6 +54,9 @@ typedef enum {
     GSS_ENOTPD = 4,        /**< a matrix that must be symmetric positive definite is not */
     GSS_ENOCONV = 5,       /**< an iteration hit its fixed bound without converging */
     GSS_EUNSTABLE = 6,     /**< closed loop not stable (continuous Hurwitz or sampled rho < 1) */
+    GSS_ETIME = 7,         /**< a cycle's step or time does not advance consistently */
+    GSS_ESTALE = 8,        /**< a navigation fix older than allowed, or from the future */
+    GSS_ERANGE = 9,        /**< a deviation outside the validity region of the linear model */
     GSS_ECFG_LAMBDA = 10,  /**< station longitude not finite or |lambda| > 180 deg */
     GSS_ECFG_S = 11,       /**< a kinematic gain s_ii not finite or <= 0 */
     GSS_ECFG_TAU = 12,     /**< dynamic time constant tau not finite or <= 0 */
@@ -62,6 +65,9 @@ typedef enum {
     GSS_ECFG_Q = 15,       /**< disturbance bound q not finite or < 0 */
     GSS_ECFG_UMAX = 16     /**< thrust acceleration limit not finite or <= 0 */
 } gss_status_t;
+
+/** One more than the largest status value (size of per-status counters). */
+#define GSS_STATUS_COUNT 17U
 
 /**
  * Short, stable, lower-case name of a status code ("ok", "bad_argument", ...).

@@ -494,12 +494,33 @@ static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
 
 gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
 {
+    return gss_ellipsoid_predict_extra(e, d, 0.0);
+}
+
+gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                         double extra_kmps2)
+{
     gss_status_t st;
-    if ((e == NULL) || (d == NULL) || (e->ready != 1) || (d->ready != 1)) {
+    if ((e == NULL) || (d == NULL) || (e->ready != 1) || (d->ready != 1) ||
+        !gss_isfinite(extra_kmps2) || (extra_kmps2 < 0.0)) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     gss_mat6_mul_vec(&d->phi, &e->center, &e->center);
     gss_sym6_congruence(&d->phi, &e->transient, &e->transient);
+    if ((extra_kmps2 > 0.0) && (d->cfg.rule == GSS_BOUND_NORMALIZED)) {
+        /* The extra one-step set (extra/q)^2 Q_d joins the transient, which then decays with
+         * Phi like the initial uncertainty; the limit keeps covering |f| <= q. */
+        const double ratio = extra_kmps2 / d->q_kmps2;
+        gss_mat6_t q_extra;
+        combine(ratio * ratio, &d->q_d, 0.0, &d->q_d, &q_extra);
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &q_extra,
+                                  weighted_trace(d->weight[GSS_BOUND_NORMALIZED], &q_extra),
+                                  &e->transient);
+        if (st != GSS_OK) {
+            e->ready = 0;
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        }
+    }
     if (d->cfg.rule == GSS_BOUND_NORMALIZED) {
         st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient,
                                   &d->limit[GSS_BOUND_NORMALIZED],
@@ -512,14 +533,16 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
         const double *w = d->weight[d->cfg.rule];
         gss_mat6_t f;
         double p;
+        /* |f| <= q + extra: the one-step set scales with the square of the bound. */
+        const double grow = 1.0 + (extra_kmps2 / d->q_kmps2);
         gss_sym6_congruence(&d->phi, &e->h, &f);
-        p = gss_sqrt(d->qd_trace[d->cfg.rule] / weighted_trace(w, &f));
+        p = gss_sqrt((grow * grow * d->qd_trace[d->cfg.rule]) / weighted_trace(w, &f));
         if (!gss_isfinite(p) || !(p > 0.0)) {
             e->ready = 0;
             return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
         }
-        combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE, &d->q_d,
-                &e->h);
+        combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + (1.0 / p)) * grow * grow * GSS_STEP_INFLATE,
+                &d->q_d, &e->h);
     }
     st = gss_all_finite(e->center.v, 6U) ? check_shape(&e->h) : GSS_ENONFINITE;
     if (st != GSS_OK) {

@@ -5,36 +5,63 @@
 
 const char *gss_status_name(gss_status_t status)
 {
+    const char *name = "unknown";
     switch (status) {
-    case GSS_OK: return "ok"; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_EBADARG: return "bad_argument";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ENONFINITE: return "non_finite";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ESINGULAR: return "singular";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ENOTPD: return "not_positive_definite";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ENOCONV: return "no_convergence";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_EUNSTABLE: return "unstable";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_LAMBDA: return "bad_lambda";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_S: return "bad_s";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_TAU: return "bad_tau";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_ALPHA: return "bad_alpha";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_PERIOD: return "bad_period";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_Q: return "bad_q";
-    /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    case GSS_ECFG_UMAX: return "bad_umax";
-    default: return "unknown"; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    case GSS_OK:
+        name = "ok";
+        break;
+    case GSS_EBADARG:
+        name = "bad_argument";
+        break;
+    case GSS_ENONFINITE:
+        name = "non_finite";
+        break;
+    case GSS_ESINGULAR:
+        name = "singular";
+        break;
+    case GSS_ENOTPD:
+        name = "not_positive_definite";
+        break;
+    case GSS_ENOCONV:
+        name = "no_convergence";
+        break;
+    case GSS_EUNSTABLE:
+        name = "unstable";
+        break;
+    case GSS_ETIME:
+        name = "time_not_increasing";
+        break;
+    case GSS_ESTALE:
+        name = "stale_fix";
+        break;
+    case GSS_ERANGE:
+        name = "outside_validity_region";
+        break;
+    case GSS_ECFG_LAMBDA:
+        name = "bad_lambda";
+        break;
+    case GSS_ECFG_S:
+        name = "bad_s";
+        break;
+    case GSS_ECFG_TAU:
+        name = "bad_tau";
+        break;
+    case GSS_ECFG_ALPHA:
+        name = "bad_alpha";
+        break;
+    case GSS_ECFG_PERIOD:
+        name = "bad_period";
+        break;
+    case GSS_ECFG_Q:
+        name = "bad_q";
+        break;
+    case GSS_ECFG_UMAX:
+        name = "bad_umax";
+        break;
+    default:
+        break;
     }
+    return name;
 }
 
 int gss_all_finite(const double *x, size_t n)

@@ -31,7 +31,7 @@ def paper_run(tmp_path_factory):
 def test_paper_end_to_end(paper_run):
     proc, out, s = paper_run
     assert proc.returncode == 0, proc.stderr
-    assert s["steps"] == 1440 and s["faults"] == []
+    assert s["steps"] == 1440 and s["errors"] == []
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     for col in "t_s,x_km,y_km,z_km,vx_kmps,vy_kmps,vz_kmps,ux_kmps2,uy_kmps2,uz_kmps2".split(","):
         assert col in header
@@ -87,7 +87,7 @@ def test_killed_node_is_a_clean_timeout_fault(tmp_path):
     # 3 s: far above a normal reply (~1 ms) even on a loaded machine, so only the kill times out
     assert proc.returncode == 1
     assert s["steps"] == 30
-    assert len(s["faults"]) == 1 and "timeout" in s["faults"][0] and "step 30" in s["faults"][0]
+    assert len(s["errors"]) == 1 and "timeout" in s["errors"][0] and "step 30" in s["errors"][0]
     assert (out / "trajectory.csv").exists()
 
 
@@ -96,7 +96,7 @@ def test_malformed_packets_are_counted_and_survived(tmp_path):
                          "--inject-malformed", "7")
     assert proc.returncode == 0, proc.stderr
     assert s["node_counters"]["malformed"] == 7
-    assert s["steps"] == 29 and s["faults"] == []
+    assert s["steps"] == 29 and s["errors"] == []
 
 
 def test_bad_scenario_is_rejected_naming_the_field(tmp_path):

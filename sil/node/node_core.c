@@ -1,0 +1,130 @@
+/* The flight node's message handling; see node_core.h. */
+#include "node_core.h"
+
+#include <string.h>
+
+uint32_t gss_crc32(const uint8_t *data, size_t len)
+{
+    uint32_t crc = 0xFFFFFFFFu;
+    size_t i;
+    for (i = 0U; i < len; ++i) {
+        int bit;
+        crc ^= (uint32_t)data[i];
+        for (bit = 0; bit < 8; ++bit) {
+            const uint32_t mask = (uint32_t)(-(int32_t)(crc & 1u));
+            crc = (crc >> 1) ^ (0xEDB88320u & mask);
+        }
+    }
+    return crc ^ 0xFFFFFFFFu;
+}
+
+gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg,
+                                gss_matfun_work_t *work, int zero_thrust)
+{
+    gss_status_t st;
+    memset(n, 0, sizeof *n);
+    st = gss_flight_init(&n->flight, cfg, work);
+    if (st == GSS_OK) {
+        (void)gss_flight_box(&n->flight, n->box, n->box_tight);
+    }
+    n->last_step = -1;
+    n->zero_thrust = zero_thrust;
+    return st;
+}
+
+static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const gss_flight_output_t *o,
+                           gss_telemetry_t *t)
+{
+    const gss_flight_t *f = &n->flight;
+    const int valid = o->bound_valid;
+    size_t k;
+    memset(t, 0, sizeof *t);
+    t->step = s->step;
+    t->t_s = s->t_s;
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        t->center[k] = valid ? o->bounds.center[k] : 0.0;
+        t->half_width[k] = valid ? o->bounds.half_width[k] : -1.0;
+        t->tight_half_width[k] = valid ? o->bounds.tight_half_width[k] : -1.0;
+        t->box_half_width[k] = n->box[k];
+        t->box_tight_half_width[k] = n->box_tight[k];
+    }
+    for (k = 0U; k < 36U; ++k) {
+        t->shape[k] = valid ? f->bound.h.m[k / 6U][k % 6U] : 0.0;
+    }
+    for (k = 0U; k < 6U; ++k) {
+        t->center_z[k] = valid ? f->bound.center.v[k] : 0.0;
+    }
+    t->lyapunov_value = o->lyapunov_value;
+    t->q_effective_kmps2 = f->q_eff_kmps2;
+    t->mode = (int8_t)o->mode;
+    t->degraded = (int32_t)o->degraded;
+    t->bound_valid = valid ? 1 : 0;
+    t->status = (int32_t)o->status;
+    t->steps = (int32_t)f->steps;
+    t->saturated_steps = (int32_t)f->saturated_steps;
+    t->malformed = n->malformed;
+    t->corrupt = n->corrupt;
+    t->duplicates = n->duplicates;
+    t->stale = n->stale;
+    t->gaps = (int32_t)f->gaps;
+    t->invalid_fixes = (int32_t)f->invalid_fixes;
+    t->stale_fixes = (int32_t)f->stale_fixes;
+    t->outside_fixes = (int32_t)f->outside_fixes;
+    t->time_rejects = (int32_t)f->time_rejects;
+    t->propagated_cycles = (int32_t)f->propagated_cycles;
+    t->mode_changes = (int32_t)f->mode_changes;
+    for (k = 0U; k < GSS_MODE_COUNT; ++k) {
+        t->mode_entries[k] = (int32_t)f->mode_entries[k];
+    }
+}
+
+gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len,
+                                        gss_command_t *cmd, gss_telemetry_t *tel)
+{
+    gss_state_t s;
+    gss_flight_input_t in;
+    gss_flight_output_t o;
+    size_t k;
+    if ((data == NULL) || (len < 12U) || (len > GSS_NODE_MAX_MESSAGE) ||
+        (gss_state_t_decode(data, 0, (int)len, &s) != (int)len)) {
+        ++n->malformed;
+        return GSS_NODE_IGNORED;
+    }
+    if ((uint32_t)s.crc != gss_crc32(data, len - 4U)) {
+        ++n->corrupt;
+        return GSS_NODE_IGNORED;
+    }
+    if ((n->have_command != 0) && (s.step == n->last_step)) {
+        ++n->duplicates; /* lost reply or duplicated state: answer again, do not re-run */
+        *cmd = n->last_command;
+        return GSS_NODE_REPEAT;
+    }
+    if ((s.step < n->last_step) || (s.step < 0)) {
+        ++n->stale;
+        return GSS_NODE_IGNORED;
+    }
+    in.step = (long long)s.step;
+    in.t_s = s.t_s;
+    in.fix_t_s = s.fix_t_s;
+    for (k = 0U; k < 3U; ++k) {
+        in.r_km.v[k] = s.r_km[k];
+        in.v_kmps.v[k] = s.v_kmps[k];
+    }
+    in.valid = s.valid ? 1 : 0;
+    (void)gss_flight_step(&n->flight, &in, &o);
+    n->last_step = s.step;
+    memset(&n->last_command, 0, sizeof n->last_command);
+    n->last_command.step = s.step;
+    for (k = 0U; k < 3U; ++k) {
+        n->last_command.accel_kmps2[k] = n->zero_thrust ? 0.0 : o.accel_cmd_kmps2.v[k];
+    }
+    n->last_command.mode = (int8_t)o.mode;
+    n->last_command.degraded = (int32_t)o.degraded;
+    n->last_command.saturated = o.saturated ? 1 : 0;
+    n->last_command.bound_valid = o.bound_valid ? 1 : 0;
+    n->last_command.status = (int32_t)o.status;
+    n->have_command = 1;
+    *cmd = n->last_command;
+    fill_telemetry(n, &s, &o, tel);
+    return GSS_NODE_STEPPED;
+}

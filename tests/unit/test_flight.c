@@ -1,0 +1,454 @@
+/* Unity suite for gss_flight: input validation, every mode transition, counters, the
+ * finiteness of the command under garbage input, and the soundness of the mode-aware bound
+ * against an exactly simulated linear plant under dropped, stale and missing fixes.
+ *
+ * The plant is the sampled linear model itself, Z+ = e^{AT} Z + (int_0^T e^{As} ds) B (u + f),
+ * with u the command actually flown (held over missed cycles) and f constant over each period,
+ * |f| = q: exactly realizable disturbances, so a containment failure would be a real bug. */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "gss_flight.h"
+#include "unity.h"
+
+static gss_matfun_work_t work;
+static gss_flight_t fl;
+static gss_flight_config_t cfg;
+
+/* cppcheck-suppress unusedFunction ; Unity calls setUp and tearDown around each test */
+void setUp(void)
+{
+    gss_flight_config_default(&cfg);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+}
+/* cppcheck-suppress unusedFunction ; called by Unity */
+void tearDown(void) {}
+
+/* Input for step k with the deviation z (km, km/s), a fix `age_s` old. */
+static gss_flight_input_t input(long long k, const double z[6], int valid, double age_s)
+{
+    gss_flight_input_t in;
+    size_t i;
+    in.step = k;
+    in.t_s = (double)k * cfg.ctrl.period_s;
+    in.fix_t_s = in.t_s - age_s;
+    for (i = 0U; i < 3U; ++i) {
+        in.r_km.v[i] = fl.ctrl.model.r_station_km.v[i] + z[i];
+        in.v_kmps.v[i] = z[i + 3U];
+    }
+    in.valid = valid;
+    return in;
+}
+
+static gss_status_t step_z(long long k, const double z[6], int valid, double age_s, gss_flight_output_t *o)
+{
+    const gss_flight_input_t in = input(k, z, valid, age_s);
+    return gss_flight_step(&fl, &in, o);
+}
+
+static const double z_in[6] = {1.0, -2.0, 0.5, 1e-4, 0.0, -1e-4}; /* inside the 50 km region */
+static const double z_out[6] = {80.0, 0.0, 0.0, 0.0, 0.0, 0.0};    /* outside it */
+
+static void assert_finite_command(const gss_flight_output_t *o)
+{
+    size_t i;
+    for (i = 0U; i < 3U; ++i) {
+        TEST_ASSERT_TRUE(isfinite(o->accel_cmd_kmps2.v[i]));
+    }
+}
+
+static double cmd_norm(const gss_flight_output_t *o)
+{
+    return sqrt(o->accel_cmd_kmps2.v[0] * o->accel_cmd_kmps2.v[0] +
+                o->accel_cmd_kmps2.v[1] * o->accel_cmd_kmps2.v[1] +
+                o->accel_cmd_kmps2.v[2] * o->accel_cmd_kmps2.v[2]);
+}
+
+/* Leave SAFE with safe_exit_good_cycles usable fixes at steps 0..n-1; returns the next step. */
+static long long reach_nominal(void)
+{
+    gss_flight_output_t o;
+    long long k;
+    for (k = 0; k < (long long)cfg.safe_exit_good_cycles; ++k) {
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_in, 1, 0.0, &o));
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+    return k;
+}
+
+static void test_init_is_safe_and_validates_config(void)
+{
+    gss_flight_config_t bad;
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, fl.mode);
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.mode_entries[GSS_MODE_SAFE]);
+    /* q_eff includes the linearization term 3 mu X^2 / (r_S - X)^4 at X = 50 km. */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-3 * fl.q_lin_kmps2,
+                              3.0 * 398600.4418 * 2500.0 / pow(fl.ctrl.model.r_s_km - 50.0, 4.0),
+                              fl.q_lin_kmps2);
+    bad = cfg;
+    bad.max_dev_pos_km = 0.0;
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad = cfg;
+    bad.max_dev_pos_km = 30000.0; /* beyond r_S / 2 */
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad = cfg;
+    bad.max_fix_age_s = NAN;
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad = cfg;
+    bad.max_propagated_cycles = 0U;
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad = cfg;
+    bad.max_propagated_cycles = GSS_FLIGHT_MAX_PROPAGATED + 1U;
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad = cfg;
+    bad.safe_exit_good_cycles = 0U;
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad = cfg;
+    bad.nav_vel_err_kmps = -1.0;
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    TEST_ASSERT_EQUAL_INT(0, fl.ready);
+}
+
+static void test_bad_arguments(void)
+{
+    gss_flight_output_t o;
+    const gss_flight_input_t in = input(0, z_in, 1, 0.0);
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_step(NULL, &in, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_step(&fl, NULL, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_step(&fl, &in, NULL));
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, cmd_norm(&o));
+    TEST_ASSERT_EQUAL_UINT32(0U, (uint32_t)fl.steps);
+}
+
+/* SAFE -> SAFE while fewer than safe_exit_good_cycles usable fixes; an invalid one restarts
+ * the count; SAFE -> NOMINAL at the count, with the bound started from the fix. */
+static void test_safe_exit_to_nominal(void)
+{
+    gss_flight_output_t o;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(0, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, cmd_norm(&o));
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, step_z(1, z_in, 0, 0.0, &o)); /* resets the count */
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(2, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(4, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+    TEST_ASSERT_EQUAL_UINT(0U, o.degraded);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0);
+    /* The bound starts from the navigation set around the fix: x within sqrt(2) e_pos. */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, z_in[0], o.bounds.center[GSS_OUT_X]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, sqrt(2.0) * cfg.nav_pos_err_km, o.bounds.half_width[GSS_OUT_X]);
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.mode_entries[GSS_MODE_NOMINAL]);
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.mode_changes);
+}
+
+/* SAFE -> DEGRADED(OUTSIDE) when the fixes that end SAFE lie outside the region; the law is
+ * flown, the bound is not guaranteed; back inside -> NOMINAL with a fresh bound. */
+static void test_outside_region(void)
+{
+    gss_flight_output_t o;
+    long long k;
+    for (k = 0; k < 3; ++k) {
+        TEST_ASSERT_EQUAL_INT(GSS_ERANGE, step_z(k, z_out, 1, 0.0, &o));
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_EQUAL_UINT(GSS_DEG_OUTSIDE, o.degraded);
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    /* NOMINAL -> DEGRADED(OUTSIDE): a velocity beyond the region counts too. */
+    {
+        double z_fast[6] = {1.0, 0.0, 0.0, 0.2, 0.0, 0.0};
+        TEST_ASSERT_EQUAL_INT(GSS_ERANGE, step_z(4, z_fast, 1, 0.0, &o));
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_EQUAL_UINT32(4U, (uint32_t)fl.outside_fixes);
+    TEST_ASSERT_EQUAL_UINT32(4U, (uint32_t)fl.status_counts[GSS_ERANGE]);
+}
+
+/* NOMINAL -> DEGRADED(PROPAGATED) on an invalid, non-finite or stale fix: the command comes
+ * from the propagated centre and the bound stays guaranteed; the next usable fix gives
+ * DEGRADED(INFLATED) (the propagated command's error was absorbed), then NOMINAL. */
+static void test_propagated_then_back(void)
+{
+    gss_flight_output_t o;
+    gss_flight_input_t in;
+    long long k = reach_nominal();
+    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, step_z(k++, z_in, 0, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_EQUAL_UINT(GSS_DEG_PROPAGATED, o.degraded);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0);
+    in = input(k++, z_in, 1, 0.0);
+    in.r_km.v[1] = NAN;
+    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_TRUE((o.degraded & GSS_DEG_PROPAGATED) != 0U);
+    assert_finite_command(&o);
+    TEST_ASSERT_EQUAL_INT(GSS_ESTALE, step_z(k++, z_in, 1, 2.0 * cfg.ctrl.period_s, &o)); /* too old */
+    TEST_ASSERT_TRUE((o.degraded & GSS_DEG_PROPAGATED) != 0U);
+    TEST_ASSERT_EQUAL_INT(GSS_ESTALE, step_z(k++, z_in, 1, -1.0, &o)); /* from the future */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+    TEST_ASSERT_EQUAL_UINT32(4U, (uint32_t)fl.propagated_cycles);
+    TEST_ASSERT_EQUAL_UINT32(2U, (uint32_t)fl.invalid_fixes);
+    TEST_ASSERT_EQUAL_UINT32(2U, (uint32_t)fl.stale_fixes);
+}
+
+/* DEGRADED(PROPAGATED) -> SAFE after more than max_propagated_cycles cycles without a fix. */
+static void test_propagated_too_long_goes_safe(void)
+{
+    gss_flight_output_t o;
+    long long k = reach_nominal();
+    unsigned int i;
+    for (i = 0U; i < cfg.max_propagated_cycles; ++i) {
+        (void)step_z(k++, z_in, 0, 0.0, &o);
+        TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, step_z(k++, z_in, 0, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, cmd_norm(&o));
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_EQUAL_UINT32(2U, (uint32_t)fl.mode_entries[GSS_MODE_SAFE]);
+}
+
+/* A gap of missed cycles: the bound is propagated over it (not reset), inflated for the held
+ * command; a gap longer than max_propagated_cycles restarts the bound from the fix. */
+static void test_gap_propagated_and_long_gap(void)
+{
+    gss_flight_output_t o;
+    gss_flight_output_t ref;
+    long long k = reach_nominal();
+    unsigned long steps_before;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k + 5, z_in, 1, 0.0, &o)); /* 5 missed */
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    TEST_ASSERT_EQUAL_UINT32(5U, (uint32_t)fl.gaps);
+    /* Reference: the same six periods without a gap. */
+    {
+        gss_flight_t saved = fl;
+        long long j;
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+        j = reach_nominal();
+        for (; j <= k + 5; ++j) {
+            TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(j, z_in, 1, 0.0, &ref));
+        }
+        fl = saved;
+    }
+    /* The gap's bound is wider: it had no fix for five periods and a held command. */
+    TEST_ASSERT_TRUE(o.bounds.half_width[GSS_OUT_X] > ref.bounds.half_width[GSS_OUT_X]);
+    steps_before = fl.steps;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k + 5 + 1 + (long long)cfg.max_propagated_cycles + 1, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_UINT32((uint32_t)steps_before + 1U, (uint32_t)fl.steps);
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode); /* restarted from the fix */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, sqrt(2.0) * cfg.nav_pos_err_km, o.bounds.half_width[GSS_OUT_X]);
+}
+
+/* Saturation marks the cycle's bound as not guaranteed; the next prediction absorbs the
+ * deficit (DEGRADED(INFLATED), guaranteed again). */
+static void test_saturation(void)
+{
+    gss_flight_output_t o;
+    const double z_big[6] = {40.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    long long k;
+    cfg.ctrl.umax_kmps2 = 1e-7; /* |K z| ~ 4e-6 km/s^2 at 40 km */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    for (k = 0; k < 3; ++k) {
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_big, 1, 0.0, &o));
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_TRUE((o.degraded & GSS_DEG_SATURATED) != 0U);
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12 * 1e-7, 1e-7, cmd_norm(&o));
+    TEST_ASSERT_TRUE(fl.pending_extra_kmps2 > 0.0);
+    {
+        const double z_small[6] = {0.1, 0.0, 0.0, 0.0, 0.0, 0.0}; /* |K z| ~ 1e-8: not saturated */
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_small, 1, 0.0, &o));
+    }
+    TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.saturated_steps);
+}
+
+/* Time not increasing (same or earlier step, time going back, time not one period per step):
+ * GSS_ETIME, nothing changes, the held command is repeated. */
+static void test_time_rejects(void)
+{
+    gss_flight_output_t o;
+    gss_flight_output_t last;
+    gss_flight_input_t in;
+    const long long k = reach_nominal();
+    const unsigned long steps = fl.steps;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_in, 1, 0.0, &last));
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, step_z(k, z_in, 1, 0.0, &o));       /* duplicate */
+    TEST_ASSERT_EQUAL_DOUBLE(last.accel_cmd_kmps2.v[0], o.accel_cmd_kmps2.v[0]);
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, step_z(k - 1, z_in, 1, 0.0, &o));   /* older */
+    in = input(k + 1, z_in, 1, 0.0);
+    in.t_s = in.t_s - cfg.ctrl.period_s;                                 /* time did not move */
+    in.fix_t_s = in.t_s;
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, gss_flight_step(&fl, &in, &o));
+    in = input(k + 1, z_in, 1, 0.0);
+    in.t_s += 0.5 * cfg.ctrl.period_s;                                   /* not one period */
+    in.fix_t_s = in.t_s;
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, gss_flight_step(&fl, &in, &o));
+    in = input(k + 1, z_in, 1, 0.0);
+    in.t_s = INFINITY;
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, gss_flight_step(&fl, &in, &o));
+    in = input(-5, z_in, 1, 0.0);
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_UINT32((uint32_t)steps + 1U, (uint32_t)fl.steps);
+    TEST_ASSERT_EQUAL_UINT32(6U, (uint32_t)fl.time_rejects);
+    TEST_ASSERT_EQUAL_UINT32(6U, (uint32_t)fl.status_counts[GSS_ETIME]);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k + 1, z_in, 1, 0.0, &o)); /* and it continues */
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+}
+
+/* A numerical fault of the bound update (here a shape corrupted to NaN, as a memory upset
+ * would) sends the step to SAFE with zero thrust. */
+static void test_bound_fault_goes_safe(void)
+{
+    gss_flight_output_t o;
+    const long long k = reach_nominal();
+    fl.bound.h.m[0][0] = NAN;
+    fl.bound.transient.m[0][0] = NAN;
+    TEST_ASSERT_NOT_EQUAL(GSS_OK, step_z(k, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, cmd_norm(&o));
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+}
+
+/* Garbage in (random bit patterns, NaN, infinities, huge values, random validity, ages and
+ * steps): the command is always finite and bounded by the thrust limit. */
+static void test_command_always_finite(void)
+{
+    uint64_t s = 0x9e3779b97f4a7c15ULL;
+    long long k = 0;
+    unsigned int n;
+    for (n = 0U; n < 20000U; ++n) {
+        gss_flight_output_t o;
+        gss_flight_input_t in;
+        double z[6];
+        size_t i;
+        for (i = 0U; i < 6U; ++i) {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            switch (s % 6U) {
+            case 0U: memcpy(&z[i], &s, sizeof z[i]); break; /* any bit pattern */
+            case 1U: z[i] = NAN; break;
+            case 2U: z[i] = ((s & 1U) != 0U) ? (double)INFINITY : -1e300; break;
+            default: z[i] = ((double)(s % 2001U) - 1000.0) * ((i < 3U) ? 0.05 : 1e-4); break;
+            }
+        }
+        k += (long long)(1U + ((s >> 8) % 3U)) - ((s % 17U == 0U) ? 3 : 0);
+        in = input(k, z, (int)((s >> 3) % 4U != 0U), (s % 11U == 0U) ? 1e9 : 0.0);
+        (void)gss_flight_step(&fl, &in, &o);
+        assert_finite_command(&o);
+        TEST_ASSERT_TRUE(cmd_norm(&o) <= cfg.ctrl.umax_kmps2 * (1.0 + 1e-12));
+    }
+    TEST_ASSERT_TRUE(fl.mode_changes > 0UL);
+}
+
+/* Soundness under faults: whenever bound_valid, the true deviation is in the ellipsoid. */
+static void test_bound_sound_under_faults(void)
+{
+    uint64_t s = 12345U;
+    double z[6] = {3.0, -4.0, 2.0, 2e-4, -1e-4, 0.0};
+    gss_vec3_t u = {{0.0, 0.0, 0.0}};
+    const double q = cfg.ctrl.q_kmps2;
+    double worst = 0.0;
+    double worst_predicted = 0.0;
+    unsigned long checked = 0UL;
+    long long k;
+    for (k = 0; k < 4000; ++k) {
+        double znext[6];
+        double f[3];
+        double zm[6];
+        size_t i;
+        size_t j;
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        if (s % 20U != 0U) { /* 5 % of the cycles are missed entirely: the command is held */
+            gss_flight_output_t o;
+            const int drop = (s % 10U == 1U);
+            const double age = (s % 20U == 3U) ? 3.0 * cfg.ctrl.period_s : 0.0;
+            for (i = 0U; i < 6U; ++i) { /* navigation error, |e_pos| <= e, |e_vel| <= e_v */
+                const double sign = (((s >> (i + 5U)) & 1U) != 0U) ? 1.0 : -1.0;
+                zm[i] = z[i] + sign * ((i < 3U) ? cfg.nav_pos_err_km : cfg.nav_vel_err_kmps) / sqrt(3.0);
+            }
+            (void)step_z(k, zm, drop ? 0 : 1, age, &o);
+            u = o.accel_cmd_kmps2;
+            if (o.bound_valid) {
+                gss_vec6_t zt;
+                double level;
+                for (i = 0U; i < 6U; ++i) {
+                    zt.v[i] = z[i];
+                }
+                TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_level(&fl.bound, NULL, &zt, &level));
+                worst = (level > worst) ? level : worst;
+                if (fl.bound.steps > 0UL) { /* predicted, not just started from a fix */
+                    worst_predicted = (level > worst_predicted) ? level : worst_predicted;
+                }
+                ++checked;
+            }
+        }
+        /* Plant: |f| = q, direction changing every period. */
+        {
+            const double a = (double)(s % 6283U) / 1000.0;
+            const double b = (double)((s >> 16) % 3141U) / 1000.0;
+            f[0] = q * sin(b) * cos(a);
+            f[1] = q * sin(b) * sin(a);
+            f[2] = q * cos(b);
+        }
+        for (i = 0U; i < 6U; ++i) {
+            double sum = 0.0;
+            for (j = 0U; j < 6U; ++j) {
+                sum += fl.ctrl.e_at.m[i][j] * z[j];
+            }
+            for (j = 0U; j < 3U; ++j) {
+                sum += fl.ctrl.int_e_as.m[i][j + 3U] * (u.v[j] + f[j]);
+            }
+            znext[i] = sum;
+        }
+        memcpy(z, znext, sizeof z);
+    }
+    printf("flight soundness: %lu guaranteed cycles checked, worst level %.9f (1 at a start from a "
+           "worst-case navigation error), worst on predicted bounds %.6f\n", checked, worst, worst_predicted);
+    TEST_ASSERT_TRUE(checked > 3000UL);
+    TEST_ASSERT_TRUE(fl.propagated_cycles > 100UL);
+    TEST_ASSERT_TRUE(fl.gaps > 100UL);
+    /* level = (Z - c)^T H^-1 (Z - c); 1e-9 covers the rounding of H^-1 (the shapes are already
+     * inflated by 1e-12 per step for rounding). */
+    TEST_ASSERT_TRUE(worst <= 1.0 + 1e-9);
+}
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_init_is_safe_and_validates_config);
+    RUN_TEST(test_bad_arguments);
+    RUN_TEST(test_safe_exit_to_nominal);
+    RUN_TEST(test_outside_region);
+    RUN_TEST(test_propagated_then_back);
+    RUN_TEST(test_propagated_too_long_goes_safe);
+    RUN_TEST(test_gap_propagated_and_long_gap);
+    RUN_TEST(test_saturation);
+    RUN_TEST(test_time_rejects);
+    RUN_TEST(test_bound_fault_goes_safe);
+    RUN_TEST(test_command_always_finite);
+    RUN_TEST(test_bound_sound_under_faults);
+    return UNITY_END();
+}
