@@ -64,7 +64,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds lyapunov clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds lyapunov test-sanitize fuzz valgrind clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
@@ -190,7 +190,7 @@ HAVE_CROSS := $(shell command -v arm-none-eabi-gcc >/dev/null && command -v risc
                 command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && echo yes)
 
 # ---- static analysis ----
-LINT_C := $(FSW_SRC) sil/node/gss_node.c $(CLI_SRC) $(wildcard tools/gss_design/*.c) tools/bench/bench_step.c
+LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) tools/bench/bench_step.c
 LINT_INC := -Ifsw/include -Itools/cli -Itools/gss_design -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include
 # cppcheck: every check on our C (not the tests: Unity's macros defeat its data flow), then
 # "unused function" over the whole project, tests included, so that it means unused anywhere.
@@ -219,13 +219,69 @@ misra-report:
 	@echo "inline deviations in fsw/ (rule: count):"
 	@grep -rhoE 'cppcheck-suppress misra-c2012-[0-9.]+ ; D[0-9]+' fsw | sort | uniq -c | sort -rn
 
+# ---- bug hunting: sanitizers, fuzzing, valgrind ----
+# make test-sanitize: the Unity suites and the flight node built with AddressSanitizer and
+# UndefinedBehaviorSanitizer (gcc); the node then flies a short faults_1d SIL run.
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN_DIR := $(BUILD)/sanitize
+SAN_FSW_OBJ := $(patsubst fsw/src/%.c,$(SAN_DIR)/obj/%.o,$(FSW_SRC))
+SAN_TESTS := $(patsubst tests/unit/%.c,$(SAN_DIR)/%,$(TEST_SRC))
+$(SAN_DIR)/obj/%.o: fsw/src/%.c $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -O1 -g $(SAN_FLAGS) -fno-math-errno -Ifsw/include -c $< -o $@
+$(SAN_DIR)/unity.o: $(BOOTSTRAP_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(UNITY_FLAGS) $(SAN_FLAGS) -c $(UNITY_DIR)/src/unity.c -o $@
+$(SAN_DIR)/test_%: tests/unit/test_%.c $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) $(TEST_HDR) $(FSW_HDR)
+	$(CC) $(TEST_FLAGS) $(SAN_FLAGS) $< $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) -lm -o $@
+$(SAN_DIR)/gss-node: $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(SAN_FSW_OBJ) $(FSW_HDR) $(LCMGEN_OBJ)
+	$(CC) $(HOST_FLAGS) $(SAN_FLAGS) -D_POSIX_C_SOURCE=200809L -Itools/cli -isystem $(LCMGEN_DIR)/c \
+	    -isystem $(LCM_SP)/include $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(SAN_FSW_OBJ) \
+	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
+test-sanitize: $(SAN_TESTS) $(SAN_DIR)/gss-node sil-build
+	tools/run_tests.sh --no-pytest $(SAN_TESTS) \
+	    --check "sanitized node in the SIL=tools/sil_check.sh sanitize $(SAN_DIR)/gss-node"
+
+# make fuzz [FUZZ_SECONDS=N]: libFuzzer (clang) with ASan+UBSan on the node's decode-and-step
+# path and on the flag parser, N seconds each (seed corpora in tests/fuzz/corpus/, new inputs
+# kept in build/fuzz/). Fails on any crash, sanitizer report or broken invariant.
+CLANG := $(shell command -v clang-14 || command -v clang)
+FUZZ_SECONDS ?= 30
+FUZZ_DIR := $(BUILD)/fuzz
+FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+              -fno-math-errno -Ifsw/include
+$(FUZZ_DIR)/fuzz_node: tests/fuzz/fuzz_node.c $(NODE_SRC) sil/node/node_core.h $(FSW_SRC) $(FSW_HDR) $(LCMGEN_STAMP)
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) -Isil/node -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include \
+	    tests/fuzz/fuzz_node.c sil/node/node_core.c $(FSW_SRC) $(LCMGEN_DIR)/c/gss/*.c \
+	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
+$(FUZZ_DIR)/fuzz_cli: tests/fuzz/fuzz_cli.c $(CLI_SRC) $(CLI_HDR) $(FSW_SRC) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) -Itools/cli tests/fuzz/fuzz_cli.c $(CLI_SRC) $(FSW_SRC) -lm -o $@
+fuzz: $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli
+	@mkdir -p $(FUZZ_DIR)/corpus-node $(FUZZ_DIR)/corpus-cli
+	$(FUZZ_DIR)/fuzz_node -max_total_time=$(FUZZ_SECONDS) -close_fd_mask=2 -print_final_stats=1 \
+	    $(FUZZ_DIR)/corpus-node tests/fuzz/corpus/node
+	$(FUZZ_DIR)/fuzz_cli -max_total_time=$(FUZZ_SECONDS) -close_fd_mask=2 -print_final_stats=1 \
+	    $(FUZZ_DIR)/corpus-cli tests/fuzz/corpus/cli
+
+# make valgrind: memcheck on the flight node over a short faults_1d SIL run; zero errors.
+valgrind: sil-build
+	tools/sil_check.sh valgrind $(GSS_NODE)
+
 # Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
 check-symbols: $(FSW_OBJ)
 	tools/check_symbols.sh nm $(FSW_OBJ)
 
+# libFuzzer needs clang and its runtime (libclang-rt-14-dev): probed only when make test runs.
+HAVE_FUZZ = $(shell test -n "$(CLANG)" && printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n) { (void)d; (void)n; return 0; }\n' | \
+              $(CLANG) -x c -fsanitize=fuzzer - -o /dev/null 2>/dev/null && echo yes)
 test: all $(if $(HAVE_CROSS),$(XTEST_BINS))
 	tools/run_tests.sh $(TEST_BIN) $(if $(HAVE_CROSS),$(XTEST_RUN) --check "make cross=$(MAKE) --no-print-directory cross" \
-	    --check "make lint=$(MAKE) --no-print-directory lint")
+	    --check "make lint=$(MAKE) --no-print-directory lint") \
+	    --check "make test-sanitize=$(MAKE) --no-print-directory test-sanitize" \
+	    --check "make valgrind=$(MAKE) --no-print-directory valgrind" \
+	    $(if $(HAVE_FUZZ),--check "make fuzz (30 s per harness)=$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=30")
 
 design: $(GSS_DESIGN)
 	$(GSS_DESIGN)

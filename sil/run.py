@@ -41,7 +41,10 @@ from sil.plant import Plant  # noqa: E402
 from sil.scenario import Scenario, ScenarioError, load  # noqa: E402
 from tools.progress import progress  # noqa: E402
 
-NODE = ROOT / "build" / "bin" / "gss-node"
+# GSS_NODE_BIN overrides the node binary (make test-sanitize), GSS_NODE_PREFIX prefixes its
+# command line (make valgrind: "valgrind --log-file=..."); both only for the test targets.
+NODE = Path(os.environ.get("GSS_NODE_BIN", ROOT / "build" / "bin" / "gss-node"))
+NODE_PREFIX = os.environ.get("GSS_NODE_PREFIX", "").split()
 LCM_BIN = ROOT / ".venv" / "lib" / "python3.11" / "site-packages" / "bin"
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_ENV = "GSS_SIL_NETNS"
@@ -132,7 +135,7 @@ class NodeProcess:
         self.proc = None
         self.starts = 0
 
-    def start(self, timeout_s=30.0):
+    def start(self, timeout_s=120.0):
         before = self.log_path.read_text().count("ready") if self.log_path.exists() else 0
         self.proc = subprocess.Popen(self.cmd, stdout=self.log, stderr=self.log)
         self.starts += 1
@@ -144,7 +147,7 @@ class NodeProcess:
                 time.sleep(0.2)  # let the subscription settle
                 return
             time.sleep(0.02)
-        raise Fault("node did not become ready within 30 s")
+        raise Fault(f"node did not become ready within {timeout_s:g} s")
 
     def kill(self):
         if self.proc is not None and self.proc.poll() is None:
@@ -170,7 +173,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     rng = np.random.default_rng(7)
     frng = np.random.default_rng(sc.faults.seed)
     (out / "node.log").write_text("")
-    node_cmd = [str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), "--lcm-url", LCM_URL,
+    node_cmd = [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), "--lcm-url", LCM_URL,
                 "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
                 "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
     node = NodeProcess(node_cmd, out / "node.log")

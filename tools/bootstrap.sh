@@ -45,9 +45,11 @@ if [ ${#missing[@]} -gt 0 ]; then
         die "missing Debian packages; run: sudo apt-get install -y ${missing[*]}"
     fi
 fi
-# Onboard targets (make cross, make cross-test, make lint): optional for a user, always in CI.
+# Onboard targets and bug hunting (make cross, cross-test, lint, fuzz): optional for a user,
+# always in CI.
 cross_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-riscv64-unknown-elf gcc-powerpc-linux-gnu
-            libc6-dev-powerpc-cross gcc-arm-linux-gnueabihf libc6-dev-armhf-cross qemu-user cppcheck clang-tidy)
+            libc6-dev-powerpc-cross gcc-arm-linux-gnueabihf libc6-dev-armhf-cross qemu-user cppcheck clang-tidy
+            clang-14 libclang-rt-14-dev)
 cross_missing=()
 for p in "${cross_pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || cross_missing+=("$p")

@@ -190,6 +190,16 @@ static double gain_spread(const gss_mat36_t *k, const gss_mat6_t *h)
     return gss_sqrt((sum > 0.0) ? sum : 0.0);
 }
 
+/* A step difference (> 0) as a double from two 32-bit halves: no 64-bit integer conversion
+ * helper (__aeabi_l2d, __floatdidf) is needed on the 32-bit targets. */
+static double steps_to_double(long long diff)
+{
+    const unsigned long long u = (unsigned long long)diff;
+    const unsigned long hi = (unsigned long)(u >> 32U);
+    const unsigned long lo = (unsigned long)(u & 0xFFFFFFFFULL);
+    return ((double)hi * 4294967296.0) + (double)lo;
+}
+
 /* Accept a cycle's time: step and time increase by one period per step (1e-3 T slack). */
 static int time_ok(const gss_flight_t *f, const gss_flight_input_t *in)
 {
@@ -197,7 +207,7 @@ static int time_ok(const gss_flight_t *f, const gss_flight_input_t *in)
     if ((ok != 0) && (f->last_step >= 0LL)) {
         const double period = f->cfg.ctrl.period_s;
         const double elapsed = in->t_s - f->last_t_s;
-        const double expected = (double)(in->step - f->last_step) * period;
+        const double expected = steps_to_double(in->step - f->last_step) * period;
         ok = (elapsed > 0.0) && (gss_fabs(elapsed - expected) <= (1e-3 * period));
     }
     return ok;

@@ -104,3 +104,50 @@ def test_bad_scenario_is_rejected_naming_the_field(tmp_path):
     bad.write_text('name = "bad"\n[control]\ntau_s = -3\n')
     proc, _, _ = run_sil(tmp_path, "bad", "--scenario", str(bad))
     assert proc.returncode == 2 and "control.tau_s" in proc.stderr
+
+
+def test_faults_1d_survives_every_fault(tmp_path):
+    """The faults_1d scenario: one day, every force on, every kind of message fault and a node
+    restart. No crash, no hang, no non-finite command; each fault counted and handled."""
+    proc, _, s = run_sil(tmp_path, "faults", "--scenario", "sil/scenarios/faults_1d.toml", timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert s["steps"] == 1440 and s["errors"] == []
+    assert s["crashes"] == 0 and s["nonfinite_commands"] == 0
+    f = s["faults"]
+    for kind in ("drop", "duplicate", "corrupt", "delay", "reorder", "invalid"):
+        assert f[kind]["injected"] > 0, kind  # the scenario's seed exercises every kind
+    assert f["corrupt"]["accepted_by_node"] == 0  # the CRC caught every corrupted message
+    assert f["restart"]["injected"] == 1 and f["restart"]["node_starts"] == 2
+    # Steps without a reply are exactly the drops, corruptions and reorders.
+    assert s["modes"]["no_reply"] == f["drop"]["injected"] + f["corrupt"]["injected"] + f["reorder"]["injected"]
+    # Each node start spends safe_exit_cycles - 1 = 2 steps in SAFE (zero thrust) before NOMINAL.
+    assert s["modes"]["safe"] == 4
+    assert s["degraded_flags"]["propagated"] == f["invalid"]["injected"]
+    # The mode-aware bound: never violated where the node says it is guaranteed.
+    assert s["bound"]["true_state_outside_guaranteed_bound"] == 0
+    assert s["bound"]["guaranteed_steps"] > 1300
+
+
+def test_paper_modes(paper_run):
+    _, _, s = paper_run
+    # 374 km is outside the 50 km validity region: DEGRADED (outside) until the deviation is
+    # inside it, NOMINAL afterwards; the bound is guaranteed only from then on.
+    assert s["modes"]["safe"] == 0 and s["modes"]["no_reply"] == 0
+    assert s["degraded_flags"]["outside"] == s["modes"]["degraded"] > 0
+    assert s["guaranteed_steps"] == s["modes"]["nominal"]
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("[faults]\ndrop = 0.7\n", "faults.drop: a rate per message in [0, 0.5]"),
+    ("[faults]\nrestart_node_at_steps = [-3]\n", "faults.restart_node_at_steps"),
+    ("[faults]\nbogus = 1\n", "faults.bogus: unknown field"),
+    ("[flight]\nsafe_exit_cycles = 0\n", "flight.safe_exit_cycles: expected an integer in 1..1000000"),
+    ("[flight]\nmax_dev_pos_km = -1\n", "flight.max_dev_pos_km: must be > 0"),
+])
+def test_bad_fault_and_flight_sections(tmp_path, text, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text('name = "bad"\n' + text)
+    proc = subprocess.run([sys.executable, "-m", "sil.run", "--scenario", str(path), "--quiet"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert needle in proc.stderr
