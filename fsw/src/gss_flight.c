@@ -203,12 +203,17 @@ static double steps_to_double(long long diff)
 /* Accept a cycle's time: step and time increase by one period per step (1e-3 T slack). */
 static int time_ok(const gss_flight_t *f, const gss_flight_input_t *in)
 {
-    int ok = gss_isfinite(in->t_s) && (in->step >= 0LL) && (in->step > f->last_step);
+    int ok = 0;
+    if (gss_isfinite(in->t_s) && (in->step >= 0LL) && (in->step > f->last_step)) {
+        ok = 1;
+    }
     if ((ok != 0) && (f->last_step >= 0LL)) {
         const double period = f->cfg.ctrl.period_s;
         const double elapsed = in->t_s - f->last_t_s;
         const double expected = steps_to_double(in->step - f->last_step) * period;
-        ok = (elapsed > 0.0) && (gss_fabs(elapsed - expected) <= (1e-3 * period));
+        if (!(elapsed > 0.0) || !(gss_fabs(elapsed - expected) <= (1e-3 * period))) {
+            ok = 0;
+        }
     }
     return ok;
 }
@@ -261,6 +266,68 @@ static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *infl
     return st;
 }
 
+static void count_fix(gss_flight_t *f, gss_status_t fix_st)
+{
+    if (fix_st == GSS_ENONFINITE) {
+        ++f->invalid_fixes;
+    } else if (fix_st == GSS_ESTALE) {
+        ++f->stale_fixes;
+    } else if (fix_st == GSS_ERANGE) {
+        ++f->outside_fixes;
+    } else {
+        /* usable and inside the region */
+    }
+}
+
+/* Mode decision for a cycle whose bound update succeeded. Returns 1 when a command is flown
+ * (0: SAFE, zero thrust); *propagated when it uses the propagated centre (then z_cmd holds it). */
+static int decide(gss_flight_t *f, gss_status_t fix_st, gss_vec6_t *z_cmd, int *propagated,
+                  unsigned int *flags)
+{
+    int command = 1;
+    if (f->mode == GSS_MODE_SAFE) {
+        f->good_run = ((fix_st == GSS_OK) || (fix_st == GSS_ERANGE)) ? (f->good_run + 1U) : 0U;
+        if (f->good_run < f->cfg.safe_exit_good_cycles) {
+            command = 0;
+            f->bound.ready = 0;
+        }
+    } else if ((fix_st == GSS_ENONFINITE) || (fix_st == GSS_ESTALE)) {
+        ++f->propagated_run;
+        if ((f->bound.ready != 1) || (f->propagated_run > f->cfg.max_propagated_cycles)) {
+            command = 0;
+            f->bound.ready = 0;
+            f->good_run = 0U;
+        } else {
+            *z_cmd = f->bound.center;
+            *propagated = 1;
+            ++f->propagated_cycles;
+            *flags |= GSS_DEG_PROPAGATED;
+        }
+    } else {
+        /* a usable fix: the caller starts or keeps the bound */
+    }
+    return command;
+}
+
+/* The command for z_cmd, and what the next prediction must absorb: the saturation deficit and,
+ * for a propagated command, the spread of K over the bound. */
+static gss_status_t fly(gss_flight_t *f, const gss_vec6_t *z_cmd, int propagated, gss_flight_output_t *out,
+                        unsigned int *flags)
+{
+    const gss_status_t st = gss_ctrl_command(&f->ctrl, z_cmd, &out->accel_cmd_kmps2, &out->saturated);
+    if (st == GSS_OK) {
+        if (out->saturated != 0) {
+            ++f->saturated_steps;
+            *flags |= GSS_DEG_SATURATED;
+        }
+        f->pending_extra_kmps2 = command_error(&f->ctrl.k, &out->accel_cmd_kmps2, z_cmd);
+        if ((propagated != 0) && (f->bound.ready == 1)) {
+            f->pending_extra_kmps2 += gain_spread(&f->ctrl.k, &f->bound.h);
+        }
+    }
+    return st;
+}
+
 static void set_mode(gss_flight_t *f, gss_mode_t mode)
 {
     if (mode != f->mode) {
@@ -303,15 +370,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     f->last_t_s = in->t_s;
     ++f->steps;
     fix_st = classify_fix(f, in, &z);
-    if (fix_st == GSS_ENONFINITE) {
-        ++f->invalid_fixes;
-    } else if (fix_st == GSS_ESTALE) {
-        ++f->stale_fixes;
-    } else if (fix_st == GSS_ERANGE) {
-        ++f->outside_fixes;
-    } else {
-        /* usable and inside the region */
-    }
+    count_fix(f, fix_st);
 
     /* 1. The bound, if guaranteed, is brought to this cycle over the elapsed periods; a gap
      * longer than max_propagated_cycles drops it (it restarts from a fix). */
@@ -334,27 +393,8 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         f->good_run = 0U;
         command = 0;
         set_mode(f, GSS_MODE_SAFE);
-    } else if (f->mode == GSS_MODE_SAFE) {
-        f->good_run = ((fix_st == GSS_OK) || (fix_st == GSS_ERANGE)) ? (f->good_run + 1U) : 0U;
-        if (f->good_run < f->cfg.safe_exit_good_cycles) {
-            command = 0;
-            f->bound.ready = 0;
-        }
-    } else if ((fix_st == GSS_ENONFINITE) || (fix_st == GSS_ESTALE)) {
-        ++f->propagated_run;
-        if ((f->bound.ready != 1) || (f->propagated_run > f->cfg.max_propagated_cycles)) {
-            command = 0;
-            f->bound.ready = 0;
-            f->good_run = 0U;
-            set_mode(f, GSS_MODE_SAFE);
-        } else {
-            z_cmd = f->bound.center;
-            propagated = 1;
-            ++f->propagated_cycles;
-            flags |= GSS_DEG_PROPAGATED;
-        }
     } else {
-        /* a usable fix: handled below */
+        command = decide(f, fix_st, &z_cmd, &propagated, &flags);
     }
     if ((command != 0) && (propagated == 0)) {
         f->propagated_run = 0U;
@@ -376,19 +416,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     /* 3. The command, and what the next prediction must absorb. */
     f->pending_extra_kmps2 = 0.0;
     if ((command != 0) && (st == GSS_OK)) {
-        st = gss_ctrl_command(&f->ctrl, &z_cmd, &out->accel_cmd_kmps2, &out->saturated);
-        if ((st == GSS_OK) && (out->saturated != 0)) {
-            ++f->saturated_steps;
-            flags |= GSS_DEG_SATURATED;
-        }
-        if (st == GSS_OK) {
-            f->pending_extra_kmps2 = command_error(&f->ctrl.k, &out->accel_cmd_kmps2, &z_cmd);
-            if ((propagated != 0) && (f->bound.ready == 1)) {
-                f->pending_extra_kmps2 += gain_spread(&f->ctrl.k, &f->bound.h);
-            }
-        } else {
-            command = 0;
-        }
+        st = fly(f, &z_cmd, propagated, out, &flags);
     }
     if ((command == 0) || (st != GSS_OK)) {
         size_t k;

@@ -5,17 +5,17 @@
 
 uint32_t gss_crc32(const uint8_t *data, size_t len)
 {
-    uint32_t crc = 0xFFFFFFFFu;
+    uint32_t crc = 0xFFFFFFFFU;
     size_t i;
     for (i = 0U; i < len; ++i) {
         int bit;
         crc ^= (uint32_t)data[i];
         for (bit = 0; bit < 8; ++bit) {
-            const uint32_t mask = (uint32_t)(-(int32_t)(crc & 1u));
-            crc = (crc >> 1) ^ (0xEDB88320u & mask);
+            const uint32_t mask = (uint32_t)(-(int32_t)(crc & 1U));
+            crc = (crc >> 1) ^ (0xEDB88320U & mask);
         }
     }
-    return crc ^ 0xFFFFFFFFu;
+    return crc ^ 0xFFFFFFFFU;
 }
 
 gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg,

@@ -231,6 +231,7 @@ static void test_gap_propagated_and_long_gap(void)
     gss_flight_output_t ref;
     long long k = reach_nominal();
     unsigned long steps_before;
+    memset(&ref, 0, sizeof ref);
     TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k + 5, z_in, 1, 0.0, &o)); /* 5 missed */
     TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
     TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded);

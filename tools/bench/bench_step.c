@@ -4,20 +4,25 @@
  * by N2 - N1, is the exact cost of one iteration (setup cancels out).
  *
  * Usage: bench_step OP N    OP: control | predict-paper | predict-scaled |
- *                               predict-normalized | outputs | step
- *   step = control command + normalized predict + outputs (one flight cycle's bound work).
+ *                               predict-normalized | outputs | step | flight-step
+ *   step = control command + normalized predict + outputs (one flight cycle's bound work);
+ *   flight-step = gss_flight_step, the whole cycle (validation, modes, command, bound, outputs).
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "gss_bounds.h"
+#include "gss_flight.h"
 
 int main(int argc, char **argv)
 {
     static gss_matfun_work_t work;
     static gss_ctrl_t ctrl;
     static gss_bound_design_t design;
+    static gss_flight_t flight;
+    gss_flight_config_t fcfg;
+    gss_flight_input_t in;
+    gss_flight_output_t fout;
     gss_ctrl_config_t cfg;
     gss_bound_config_t bcfg;
     gss_ellipsoid_t e;
@@ -48,6 +53,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_step: design failed\n");
         return 1;
     }
+    gss_flight_config_default(&fcfg);
+    if (gss_flight_init(&flight, &fcfg, &work) != GSS_OK) {
+        fprintf(stderr, "bench_step: flight design failed\n");
+        return 1;
+    }
+    memset(&in, 0, sizeof in);
+    in.r_km = flight.ctrl.model.r_station_km;
+    in.r_km.v[0] += 1.0; /* 1 km off the station: inside the validity region, NOMINAL */
+    in.valid = 1;
     for (k = 0; k < n; ++k) {
         if (strcmp(op, "control") == 0) {
             (void)gss_ctrl_command(&ctrl, &z, &u, &sat);
@@ -56,6 +70,12 @@ int main(int argc, char **argv)
         } else if (strcmp(op, "outputs") == 0) {
             (void)gss_ellipsoid_outputs(&e, &design, &out);
             checksum += out.half_width[0];
+        } else if (strcmp(op, "flight-step") == 0) {
+            in.step = k;
+            in.t_s = (double)k * fcfg.ctrl.period_s;
+            in.fix_t_s = in.t_s;
+            (void)gss_flight_step(&flight, &in, &fout);
+            checksum += fout.accel_cmd_kmps2.v[0];
         } else if (strcmp(op, "step") == 0) {
             (void)gss_ctrl_command(&ctrl, &z, &u, &sat);
             (void)gss_ellipsoid_predict(&e, &design);
