@@ -12,6 +12,9 @@ from tools.gss_model import sampled_loop
 
 OUT_NAMES = ["x", "y", "z", "vx", "vy", "vz", "longitude", "latitude", "radius"]
 MODE_NAMES = ["nominal", "degraded", "safe"]
+STATUS_NAMES = {0: "ok", 1: "bad_argument", 2: "non_finite", 3: "singular", 4: "not_positive_definite",
+                5: "no_convergence", 6: "unstable", 7: "time_not_increasing", 8: "stale_fix",
+                9: "outside_validity_region"}  # gss_status_name() of fsw/include/gss_types.h
 DEG_FLAGS = {"propagated": 1, "inflated": 2, "outside": 4, "saturated": 8}
 
 
@@ -79,6 +82,7 @@ class Recorder:
             "malformed", "corrupt", "duplicates", "stale", "gaps", "invalid_fixes", "stale_fixes",
             "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes")}
         self.counters["mode_entries"] = dict(zip(MODE_NAMES, tel.mode_entries))
+        self.counters["status_counts"] = {STATUS_NAMES.get(i, str(i)): n for i, n in enumerate(tel.status_counts) if n}
 
     def trimmed(self, name):
         return getattr(self, name)[: self.n]

@@ -3,6 +3,12 @@
 
 #include <string.h>
 
+/* The telemetry's fixed-size arrays must match the flight counters (compile-time check). */
+typedef char gss_status_counts_fit[(sizeof(((gss_telemetry_t *)0)->status_counts) ==
+                                    GSS_STATUS_COUNT * sizeof(int32_t)) ? 1 : -1];
+typedef char gss_mode_entries_fit[(sizeof(((gss_telemetry_t *)0)->mode_entries) ==
+                                   GSS_MODE_COUNT * sizeof(int32_t)) ? 1 : -1];
+
 uint32_t gss_crc32(const uint8_t *data, size_t len)
 {
     uint32_t crc = 0xFFFFFFFFU;
@@ -75,6 +81,9 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
     t->mode_changes = (int32_t)f->mode_changes;
     for (k = 0U; k < GSS_MODE_COUNT; ++k) {
         t->mode_entries[k] = (int32_t)f->mode_entries[k];
+    }
+    for (k = 0U; k < GSS_STATUS_COUNT; ++k) {
+        t->status_counts[k] = (int32_t)f->status_counts[k];
     }
 }
 
