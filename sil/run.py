@@ -1,4 +1,4 @@
-"""SIL runner: the plant (here), the flight node and an LCM logger, in lockstep.
+"""SIL runner: the plant (here) and the flight node in lockstep, with an LCM event log.
 
     python -m sil.run --scenario sil/scenarios/paper.toml [--duration-days D] [--out DIR]
 
@@ -45,7 +45,6 @@ from tools.progress import progress  # noqa: E402
 # command line (make valgrind: "valgrind --log-file=..."); both only for the test targets.
 NODE = Path(os.environ.get("GSS_NODE_BIN", ROOT / "build" / "bin" / "gss-node"))
 NODE_PREFIX = os.environ.get("GSS_NODE_PREFIX", "").split()
-LCM_BIN = ROOT / ".venv" / "lib" / "python3.11" / "site-packages" / "bin"
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_ENV = "GSS_SIL_NETNS"
 MIN_NAV_POS_KM = 1e-6  # the node needs a nonzero initial-knowledge bound: 1 mm
@@ -177,15 +176,22 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
                 "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
                 "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
     node = NodeProcess(node_cmd, out / "node.log")
-    logger = subprocess.Popen([str(LCM_BIN / "lcm-logger"), f"--lcm-url={LCM_URL}", "-f", "-q",
-                               str(out / "sil.lcmlog")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # The event log is written here, by the one process that sees every message (it publishes
+    # the states and waits for the replies), so no message is lost to a lagging UDP receiver.
+    log = lcm.EventLog(str(out / "sil.lcmlog"), "w", overwrite=True)
     lc = lcm.LCM(LCM_URL)
     replies = {"command": None, "telemetry": None}
 
-    def on_command(_ch, data):
+    def publish(channel, data):
+        lc.publish(channel, data)
+        log.write_event(time.time_ns() // 1000, channel, data)
+
+    def on_command(ch, data):
+        log.write_event(time.time_ns() // 1000, ch, data)
         replies["command"] = command_t.decode(data)
 
-    def on_telemetry(_ch, data):
+    def on_telemetry(ch, data):
+        log.write_event(time.time_ns() // 1000, ch, data)
         replies["telemetry"] = telemetry_t.decode(data)
 
     lc.subscribe("GSS_COMMAND", on_command)
@@ -218,7 +224,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     try:
         node.start()
         for _ in range(inject_malformed):
-            lc.publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
+            publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
         for k in range(n_steps):
             if k in restarts:
                 node.kill()
@@ -246,20 +252,20 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             if kind == "drop":
                 expect = False
             elif kind == "corrupt":
-                lc.publish("GSS_STATE", corrupt_bytes(data, frng))
+                publish("GSS_STATE", corrupt_bytes(data, frng))
                 expect = False
             elif kind == "reorder":
                 expect = False
             elif kind == "delay":
                 time.sleep(sc.faults.delay_s)
-                lc.publish("GSS_STATE", data)
+                publish("GSS_STATE", data)
             elif kind == "duplicate":
-                lc.publish("GSS_STATE", data)
-                lc.publish("GSS_STATE", data)
+                publish("GSS_STATE", data)
+                publish("GSS_STATE", data)
             else:
-                lc.publish("GSS_STATE", data)
+                publish("GSS_STATE", data)
             if reordered is not None:  # last step's held-back message arrives after this one
-                lc.publish("GSS_STATE", reordered)
+                publish("GSS_STATE", reordered)
                 reordered = None
             if kind == "reorder":
                 reordered = data
@@ -296,7 +302,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     finally:
         wall = time.monotonic() - wall0
         node_status = node.stop()
-        stop_process(logger)
+        log.close()
     injected = {"faults": fault_log, "crashes": crashes, "nonfinite_commands": nonfinite,
                 "node_starts": node.starts}
     summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected)
