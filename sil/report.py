@@ -302,6 +302,24 @@ def plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level):
     fig.savefig(out / "geographic_bounds.png", dpi=110)
     plt.close(fig)
 
+    mode = rec.trimmed("mode")
+    if np.any(mode != 0):  # a mode timeline whenever the run left NOMINAL
+        fig, axes = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+        axes[0].step(th, mode, where="post", color="tab:blue", lw=0.8)
+        axes[0].set_yticks([-1, 0, 1, 2], ["no reply", "NOMINAL", "DEGRADED", "SAFE"])
+        axes[0].set_title(f"{sc.name}: flight mode per step")
+        axes[0].grid(True, alpha=0.3)
+        axes[1].semilogy(th, np.where(np.isfinite(level) & (level > 0), level, np.nan), color="black", lw=0.8,
+                         label="(Z - c)^T H^-1 (Z - c) on guaranteed steps")
+        axes[1].axhline(1.0, color="tab:red", ls=":", label="bound (1)")
+        axes[1].set_xlabel("time (h)")
+        axes[1].set_ylabel("ellipsoid level")
+        axes[1].grid(True, alpha=0.3)
+        axes[1].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / "modes.png", dpi=110)
+        plt.close(fig)
+
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(th, dv, color="tab:orange")
     ax.set_xlabel("time (h)")
@@ -369,7 +387,8 @@ def write_report(out: Path, s: dict) -> None:
                      f"recorded linearization error (linear_residual.png).")
     if "note" in s:
         lines.append(f"* Note: {s['note']}.")
-    lines += ["", "Plots: transient.png (Figs. 1-4 analogues), geographic_bounds.png, delta_v.png."]
+    lines += ["", "Plots: transient.png (Figs. 1-4 analogues), geographic_bounds.png, delta_v.png"
+              + (", modes.png (mode per step, ellipsoid level)." if s["modes"]["nominal"] != s["steps"] else ".")]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 

@@ -109,8 +109,9 @@ def test_bad_scenario_is_rejected_naming_the_field(tmp_path):
 def test_faults_1d_survives_every_fault(tmp_path):
     """The faults_1d scenario: one day, every force on, every kind of message fault and a node
     restart. No crash, no hang, no non-finite command; each fault counted and handled."""
-    proc, _, s = run_sil(tmp_path, "faults", "--scenario", "sil/scenarios/faults_1d.toml", timeout=600)
+    proc, out, s = run_sil(tmp_path, "faults", "--scenario", "sil/scenarios/faults_1d.toml", timeout=600)
     assert proc.returncode == 0, proc.stderr
+    assert (out / "modes.png").stat().st_size > 10000
     assert s["steps"] == 1440 and s["errors"] == []
     assert s["crashes"] == 0 and s["nonfinite_commands"] == 0
     f = s["faults"]
