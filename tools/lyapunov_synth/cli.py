@@ -90,7 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--integrator", choices=["dop853", "sequential-euler"], default="dop853",
                    help="dop853 (scipy, rtol 1e-10) or the paper's sequential Euler at dt [dop853]")
     c.add_argument("--c-sweep", action="store_true",
-                   help="also run the LP for c from 0 to 1e-11 1/m and report J_st and the margin")
+                   help="also run the LP for c from 0 to 1e-6 1/m and report J_st, the margin and the Table 3 error")
 
     g = sub.add_parser("geo", parents=[common], help="the GEO station-keeping loop of seed 000",
                        description="GEO station keeping (seed 000, eqs. 5, 21-22) in deviation "

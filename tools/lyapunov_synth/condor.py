@@ -15,7 +15,7 @@ paper's orbit (Table 2: perigee 500.9 km, apogee 523.8 km, mass 1150 kg):
     A   = 10 m^2            assumed mean cross-section (bus plus the 6 m SAR reflector seen
                             at a slant; not published)
 giving c = 5.0e-15 1/m (drag 3.3e-7 m/s^2 at 8.1 km/s). `--c` overrides it and the report
-sweeps it from 0 to 1e-11 1/m.
+sweeps it from 0 to 1e-6 1/m.
 
 Uncontrolled factors (the paper): omega = (xi0, r0, V0, w0), uniform on
 0.15..0.25 m/s, 6870000..6874000 m, 8100..8150 m/s, 0.0010..0.0012 rad/s; the state starts at
