@@ -21,8 +21,9 @@
  * Modes (out->mode) and what each does:
  *  - SAFE: zero thrust, bound not guaranteed. The initial mode; entered after more than
  *    max_propagated_cycles consecutive cycles without a usable fix, or when the bound update
- *    fails (a numerical fault). Left for NOMINAL after safe_exit_good_cycles consecutive
- *    usable fixes; the bound then restarts from the last fix (gss_ellipsoid_init_nav).
+ *    fails (a numerical fault). Left after safe_exit_good_cycles consecutive usable fixes
+ *    (finite, fresh; inside the region or not): for NOMINAL, the bound restarting from the
+ *    last fix (gss_ellipsoid_init_nav), or for DEGRADED (OUTSIDE) when that fix is outside.
  *  - NOMINAL: a usable fix, the command K Z, the bound predicted and guaranteed.
  *  - DEGRADED: running with a flag in out->degraded (GSS_DEG_*), which says why:
  *      PROPAGATED  no usable fix (flag, age or finiteness): the command is K Z^ from the
