@@ -436,6 +436,80 @@ static void test_bound_sound_under_faults(void)
     TEST_ASSERT_TRUE(worst <= 1.0 + 1e-9);
 }
 
+/* One period of the exact sampled plant with the command u flown and the disturbance f. */
+static void plant_step(double z[6], const gss_vec3_t *u, const double f[3])
+{
+    double next[6];
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        double sum = 0.0;
+        for (j = 0U; j < 6U; ++j) {
+            sum += fl.ctrl.e_at.m[i][j] * z[j];
+        }
+        for (j = 0U; j < 3U; ++j) {
+            sum += fl.ctrl.int_e_as.m[i][j + 3U] * (u->v[j] + f[j]);
+        }
+        next[i] = sum;
+    }
+    memcpy(z, next, sizeof next);
+}
+
+static double level_of(const double z[6])
+{
+    gss_vec6_t zt;
+    double level = INFINITY;
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        zt.v[i] = z[i];
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_level(&fl.bound, NULL, &zt, &level));
+    return level;
+}
+
+/* Targeted: a transient from 40 km, then the actuator holds one command over a gap of
+ * max_propagated_cycles missed cycles, then fixes flagged invalid (commands from the propagated
+ * centre). The disturbance pushes along the velocity error the held command causes (|f| = q).
+ * The true state must stay in the guaranteed bound at every cycle: this is what the gap and
+ * propagation inflation (gss_ellipsoid_predict_extra) pays for. */
+static void test_bound_sound_over_held_command_gap(void)
+{
+    double z[6] = {40.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double q = cfg.ctrl.q_kmps2;
+    gss_vec3_t u = {{0.0, 0.0, 0.0}};
+    gss_flight_output_t o;
+    double worst = 0.0;
+    long long k;
+    for (k = 0; k < 60; ++k) {
+        const double zero[3] = {0.0, 0.0, 0.0};
+        const int missing = (k >= 20) && (k < 20 + (long long)cfg.max_propagated_cycles);
+        const int invalid = (k >= 40) && (k < 40 + (long long)cfg.max_propagated_cycles);
+        if (!missing) {
+            (void)step_z(k, z, invalid ? 0 : 1, 0.0, &o);
+            u = o.accel_cmd_kmps2;
+            if (o.bound_valid) {
+                const double lv = level_of(z);
+                worst = (lv > worst) ? lv : worst;
+            }
+        }
+        {
+            /* f along the velocity error of the held command (the direction it grows in). */
+            double f[3];
+            const double vx = z[3];
+            const double vy = z[4];
+            const double vn = sqrt(vx * vx + vy * vy);
+            f[0] = (vn > 0.0) ? -q * vx / vn : q;
+            f[1] = (vn > 0.0) ? -q * vy / vn : 0.0;
+            f[2] = 0.0;
+            plant_step(z, &u, (k < 20) ? zero : f);
+        }
+    }
+    printf("held-command gap: worst level %.6f\n", worst);
+    TEST_ASSERT_EQUAL_UINT32((uint32_t)cfg.max_propagated_cycles, (uint32_t)fl.gaps);
+    TEST_ASSERT_TRUE(fl.propagated_cycles >= (unsigned long)cfg.max_propagated_cycles);
+    TEST_ASSERT_TRUE(worst <= 1.0 + 1e-9);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -451,5 +525,6 @@ int main(void)
     RUN_TEST(test_bound_fault_goes_safe);
     RUN_TEST(test_command_always_finite);
     RUN_TEST(test_bound_sound_under_faults);
+    RUN_TEST(test_bound_sound_over_held_command_gap);
     return UNITY_END();
 }
