@@ -160,6 +160,16 @@ static gss_status_t finish_sum(gss_bound_design_t *d, unsigned long n, double si
     return st;
 }
 
+/* Consecutive-steps counter of the limit iterations' stopping tests: one more when calm. */
+static unsigned int calm_count(unsigned int quiet, int calm)
+{
+    unsigned int next = 0U;
+    if (calm != 0) {
+        next = quiet + 1U;
+    }
+    return next;
+}
+
 /* Accumulation-form sums: for each k < count, shapes[k] = sum_j D_j / s_kj and
  * sigma[k] = sum_j s_kj, D_j = Phi^j Q_d Phi^jT, with s_kj = sqrt(dirs[k]^T D_j dirs[k])
  * (direction-tight) or, when dirs is NULL, s_kj = sqrt(sum_i w_i (D_j)_ii). Stops when every
@@ -191,11 +201,7 @@ static gss_status_t accumulate(const gss_bound_design_t *d, size_t count, const 
                 negligible = 0;
             }
         }
-        if (negligible != 0) {
-            ++quiet;
-        } else {
-            quiet = 0U;
-        }
+        quiet = calm_count(quiet, negligible);
         if (quiet >= GSS_LIMIT_CONSECUTIVE) {
             *steps = j + 1UL;
             return GSS_OK; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
@@ -267,11 +273,7 @@ static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_
             }
         }
         h = f;
-        if (change <= GSS_LIMIT_CHANGE_TOL) {
-            ++quiet;
-        } else {
-            quiet = 0U;
-        }
+        quiet = calm_count(quiet, (change <= GSS_LIMIT_CHANGE_TOL) ? 1 : 0);
         if (quiet >= GSS_LIMIT_CONSECUTIVE) {
             break;
         }
@@ -510,12 +512,11 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
     if ((extra_kmps2 > 0.0) && (d->cfg.rule == GSS_BOUND_NORMALIZED)) {
         /* The extra one-step set (extra/q)^2 Q_d joins the transient, which then decays with
          * Phi like the initial uncertainty; the limit keeps covering |f| <= q. */
-        const double ratio = extra_kmps2 / d->q_kmps2;
+        const double r2 = (extra_kmps2 / d->q_kmps2) * (extra_kmps2 / d->q_kmps2);
         gss_mat6_t q_extra;
-        combine(ratio * ratio, &d->q_d, 0.0, &d->q_d, &q_extra);
+        combine(r2, &d->q_d, 0.0, &d->q_d, &q_extra);
         st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &q_extra,
-                                  weighted_trace(d->weight[GSS_BOUND_NORMALIZED], &q_extra),
-                                  &e->transient);
+                                  r2 * d->qd_trace[GSS_BOUND_NORMALIZED], &e->transient);
         if (st != GSS_OK) {
             e->ready = 0;
             return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */

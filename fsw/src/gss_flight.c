@@ -316,11 +316,11 @@ static gss_status_t fly(gss_flight_t *f, const gss_vec6_t *z_cmd, int propagated
 {
     const gss_status_t st = gss_ctrl_command(&f->ctrl, z_cmd, &out->accel_cmd_kmps2, &out->saturated);
     if (st == GSS_OK) {
-        if (out->saturated != 0) {
+        if (out->saturated != 0) { /* unsaturated, the command is K z_cmd exactly */
             ++f->saturated_steps;
             *flags |= GSS_DEG_SATURATED;
+            f->pending_extra_kmps2 = command_error(&f->ctrl.k, &out->accel_cmd_kmps2, z_cmd);
         }
-        f->pending_extra_kmps2 = command_error(&f->ctrl.k, &out->accel_cmd_kmps2, z_cmd);
         if ((propagated != 0) && (f->bound.ready == 1)) {
             f->pending_extra_kmps2 += gain_spread(&f->ctrl.k, &f->bound.h);
         }
