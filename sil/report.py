@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -12,9 +13,17 @@ from tools.gss_model import sampled_loop
 
 OUT_NAMES = ["x", "y", "z", "vx", "vy", "vz", "longitude", "latitude", "radius"]
 MODE_NAMES = ["nominal", "degraded", "safe"]
-STATUS_NAMES = {0: "ok", 1: "bad_argument", 2: "non_finite", 3: "singular", 4: "not_positive_definite",
-                5: "no_convergence", 6: "unstable", 7: "time_not_increasing", 8: "stale_fix",
-                9: "outside_validity_region"}  # gss_status_name() of fsw/include/gss_types.h
+
+
+def _status_names() -> dict:
+    """Status value -> gss_status_name(), read from the flight code itself (no copy to drift)."""
+    root = Path(__file__).resolve().parents[1]
+    values = re.findall(r"\b(GSS_\w+)\s*=\s*(\d+)", (root / "fsw/include/gss_types.h").read_text())
+    names = dict(re.findall(r'case (GSS_\w+):\s*name = "(\w+)";', (root / "fsw/src/gss_linalg.c").read_text()))
+    return {int(v): names[k] for k, v in values if k in names}
+
+
+STATUS_NAMES = _status_names()
 DEG_FLAGS = {"propagated": 1, "inflated": 2, "outside": 4, "saturated": 8}
 
 
@@ -40,7 +49,6 @@ class Recorder:
         self.lyap = np.zeros(n)
         self.mode = np.full(n, -1, dtype=int)        # -1: no reply this step
         self.degraded = np.zeros(n, dtype=int)
-        self.bound_valid = np.zeros(n, dtype=bool)
         self.q_eff = 0.0
         self.counters = {}
 
@@ -61,7 +69,6 @@ class Recorder:
             return
         self.mode[k] = cmd.mode
         self.degraded[k] = cmd.degraded
-        self.bound_valid[k] = bool(tel.bound_valid)
         self.center[k] = tel.center
         self.half[k] = tel.half_width
         self.tight[k] = tel.tight_half_width

@@ -38,7 +38,7 @@ sys.path.insert(0, str(ROOT / "build" / "lcmgen" / "python"))
 
 from sil import report  # noqa: E402
 from sil.plant import Plant  # noqa: E402
-from sil.scenario import Scenario, ScenarioError, load  # noqa: E402
+from sil.scenario import Faults, Scenario, ScenarioError, load  # noqa: E402
 from tools.progress import progress  # noqa: E402
 
 # GSS_NODE_BIN overrides the node binary (make test-sanitize), GSS_NODE_PREFIX prefixes its
@@ -94,7 +94,7 @@ def stop_process(proc: subprocess.Popen | None, timeout_s: float = 5.0) -> int |
         return proc.wait(timeout=timeout_s)
 
 
-FAULT_KINDS = ("drop", "duplicate", "corrupt", "delay", "reorder", "invalid")
+FAULT_KINDS = Faults.KINDS
 
 
 def encode_state(state_t, k, t, fix_t, r, v, valid):

@@ -65,9 +65,11 @@ class Faults:
     delay_s: float = 0.05
     restart_node_at_steps: list = field(default_factory=list)
 
+    # The per-message kinds, in the order the runner draws them.
+    KINDS = ("drop", "duplicate", "corrupt", "delay", "reorder", "invalid")
+
     def any(self) -> bool:
-        return bool(self.drop or self.duplicate or self.corrupt or self.delay or self.reorder
-                    or self.invalid or self.restart_node_at_steps)
+        return any(getattr(self, k) for k in self.KINDS) or bool(self.restart_node_at_steps)
 
 
 @dataclass
@@ -208,7 +210,7 @@ def _flight(t: dict) -> Flight:
 
 
 def _faults(t: dict) -> Faults:
-    rates = ("drop", "duplicate", "corrupt", "delay", "reorder", "invalid")
+    rates = Faults.KINDS
     _known(t, "faults", set(rates) | {"seed", "delay_s", "restart_node_at_steps"})
     vals = {}
     for k in rates:

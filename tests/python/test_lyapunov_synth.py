@@ -13,8 +13,8 @@ import scipy.linalg
 
 from conftest import ROOT, design_json
 from tools.lyapunov_synth import condor, geo
-from tools.lyapunov_synth.problem import (Factor, Problem, ProblemError, design_matrices, form_matrix,
-                                          j_st, sample, sequential_euler)
+from tools.lyapunov_synth.problem import (Factor, Problem, ProblemError, coefficients_of, design_matrices,
+                                          form_matrix, j_st, sample, sequential_euler)
 from tools.lyapunov_synth.synth import lp_margin, synth_lp, synth_statistical
 
 
@@ -206,7 +206,7 @@ def test_flight_p_solves_lyapunov_and_certifies_geo_samples():
     prob = geo.problem(trajectories=8)
     des = design_matrices(prob, sample(prob, seed=5, quiet=True))
     p_hat = geo.flight_p_nondimensional(d)
-    a_p = np.array([p_hat[i, i] if i == j else 2.0 * p_hat[i, j] for i, j in des.pairs])
+    a_p = coefficients_of(p_hat, des.pairs)
     assert j_st(des, a_p) == 0.0
     lp = synth_lp(des)
     assert j_st(des, lp["coefficients"]) == 0.0
@@ -222,3 +222,18 @@ def test_report_quick(tmp_path):
     for name in ("condor_lp", "condor_statistical", "geo_lp", "geo_statistical_pd"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10000
         assert json.loads((tmp_path / f"{name}.json").read_text())["problem"] in ("condor", "geo")
+
+
+def test_form_matrix_and_coefficients_round_trip():
+    """v = x^T B x for the coefficient vector, and back: an independent evaluation at random x."""
+    rng = np.random.default_rng(9)
+    prob = geo.problem()
+    pairs = prob.monomials()
+    a = rng.normal(size=len(pairs))
+    b = form_matrix(a, pairs, 6)
+    assert np.allclose(b, b.T)
+    assert np.allclose(coefficients_of(b, pairs), a, rtol=0, atol=1e-15)
+    for _ in range(5):
+        x = rng.normal(size=6)
+        direct = sum(c * x[i] * x[j] for c, (i, j) in zip(a, pairs))
+        assert x @ b @ x == pytest.approx(direct, rel=1e-12)

@@ -152,3 +152,15 @@ def test_bad_fault_and_flight_sections(tmp_path, text, needle):
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert needle in proc.stderr
+
+
+def test_status_names_read_from_the_flight_code():
+    import re
+
+    from sil.report import STATUS_NAMES
+
+    count = int(re.search(r"GSS_STATUS_COUNT (\d+)U", (ROOT / "fsw/include/gss_types.h").read_text()).group(1))
+    # One name per status value 0 .. GSS_STATUS_COUNT - 1, as gss_status_name() spells them.
+    assert sorted(STATUS_NAMES) == list(range(count))
+    assert STATUS_NAMES[0] == "ok" and STATUS_NAMES[7] == "time_not_increasing"
+    assert STATUS_NAMES[9] == "outside_validity_region" and STATUS_NAMES[16] == "bad_umax"

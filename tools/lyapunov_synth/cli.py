@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from tools.lyapunov_synth import condor, geo
-from tools.lyapunov_synth.problem import (ProblemError, Samples, design_matrices, form_matrix,
-                                          j_st, sample, sequential_euler)
+from tools.lyapunov_synth.problem import (ProblemError, Samples, coefficients_of, design_matrices,
+                                          form_matrix, j_st, sample, trajectory)
 from tools.lyapunov_synth.synth import CAVEAT, evaluate, lp_margin, synth_lp, synth_statistical
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_USAGE = 0, 1, 2
@@ -187,17 +187,10 @@ def run(args) -> tuple[dict, int]:
 def condor_comparison(prob, design) -> dict:
     """The published coefficients and Table 3 against this model."""
     paper_a = np.array(condor.PAPER_COEFFICIENTS)
-    rows = condor.PAPER_TABLE3
-    t = np.array([r[0] for r in rows]) - rows[0][0]
-    x0 = np.array(rows[0][1:5])
-    steps = int(round(t[-1] / prob.dt_s))
-    grid = prob.dt_s * np.arange(steps + 1)
-    euler = sequential_euler(prob, x0, x0, grid)
     reproduced = []
-    for r, tt in zip(rows, t):
-        n = int(round(tt / prob.dt_s))
+    for r, state in zip(condor.PAPER_TABLE3, condor.table3_run(prob)):
         reproduced.append({"t_table_s": r[0], "paper_state": list(r[1:5]),
-                           "sequential_euler_state": euler[n].tolist(),
+                           "sequential_euler_state": state.tolist(),
                            "paper_v": r[5], "v_of_paper_coefficients": condor.v_of(paper_a, r[1:5])})
     return {"J_initial": condor.PAPER_J_INITIAL, "J_final": condor.PAPER_J_FINAL,
             "coefficients": paper_a.tolist(),
@@ -208,11 +201,7 @@ def condor_comparison(prob, design) -> dict:
 
 def table3_error(prob) -> list:
     """Sequential Euler from Table 3's first row to its last, minus the last row (xi, r, V, w)."""
-    rows = condor.PAPER_TABLE3
-    x0 = np.array(rows[0][1:5])
-    steps = int(round((rows[-1][0] - rows[0][0]) / prob.dt_s))
-    end = sequential_euler(prob, x0, x0, prob.dt_s * np.arange(steps + 1))[-1]
-    return (end - np.array(rows[-1][1:5])).tolist()
+    return (condor.table3_run(prob)[-1] - np.array(condor.PAPER_TABLE3[-1][1:5])).tolist()
 
 
 C_SWEEP = [0.0, 1e-15, condor.C_DEFAULT_PER_M, 1e-13, 1e-11, 1e-9, 1e-8, 1e-7, 1e-6]
@@ -238,8 +227,7 @@ def geo_comparison(design, val_design, coeffs) -> dict:
     from tools.gss_model import run_design
 
     dj = run_design()
-    p_hat = geo.flight_p_nondimensional(dj)
-    a_p = np.array([p_hat[i, i] if i == j else 2.0 * p_hat[i, j] for i, j in design.pairs])
+    a_p = coefficients_of(geo.flight_p_nondimensional(dj), design.pairs)
     a_p = a_p / np.abs(a_p).max()
     fit = evaluate(design, a_p)
     val = evaluate(val_design, a_p)
@@ -274,9 +262,8 @@ def plot(args, prob, samples: Samples, coeffs, out) -> None:
     highlight = None
     if prob.name == "condor":  # the trajectory of Table 3, from its first row
         x0 = np.array(condor.PAPER_TABLE3[0][1:5])
-        one = sample_one(prob, x0, t)
-        d1 = design_matrices(prob, Samples(omega=x0[None], t=t, x=one[None],
-                                           dxdt=np.array([[prob.rhs(tt, xx, x0) for tt, xx in zip(t, one)]])))
+        one, f_one = trajectory(prob, x0, x0, t, label="Table 3 trajectory")
+        d1 = design_matrices(prob, Samples(omega=x0[None], t=t, x=one[None], dxdt=f_one[None]))
         highlight = (one, d1.phi[0] @ coeffs, d1.psi[0] @ coeffs)
     for i in range(k):
         ax = axes[i]
@@ -313,15 +300,6 @@ def plot(args, prob, samples: Samples, coeffs, out) -> None:
     args.png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.png, dpi=110)
     plt.close(fig)
-
-
-def sample_one(prob, x0, t):
-    if prob.integrator == "sequential-euler":
-        return sequential_euler(prob, x0, x0, t)
-    import scipy.integrate
-    sol = scipy.integrate.solve_ivp(lambda tt, xx: prob.rhs(tt, xx, x0), (0.0, t[-1]), x0, method="DOP853",
-                                    t_eval=t, rtol=prob.rtol, atol=prob.rtol * 1e-2 * np.asarray(prob.x_bar))
-    return sol.y.T
 
 
 def summary_lines(out: dict) -> list[str]:

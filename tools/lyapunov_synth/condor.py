@@ -90,6 +90,16 @@ def problem(c_per_m: float = C_DEFAULT_PER_M, trajectories: int = 50, duration_s
     )
 
 
+def table3_run(prob: Problem) -> np.ndarray:
+    """eq. (8) by sequential Euler (the paper's integrator) from Table 3's first row, at each of
+    its rows: (rows, 4) states xi, r, V, w."""
+    from tools.lyapunov_synth.problem import sequential_euler
+
+    x0 = np.array(PAPER_TABLE3[0][1:5])
+    idx = [int(round((r[0] - PAPER_TABLE3[0][0]) / prob.dt_s)) for r in PAPER_TABLE3]
+    return sequential_euler(prob, x0, x0, prob.dt_s * np.arange(idx[-1] + 1))[idx]
+
+
 def v_of(coefficients, x) -> float:
     """v of eq. (9) at a physical state x = (xi, r, V, w)."""
     xh = np.asarray(x, dtype=float) / np.asarray(X_BAR)

@@ -152,29 +152,33 @@ def sample(problem: Problem, seed: int, trajectories: int | None = None,
     lo = np.array([f.low for f in problem.factors])
     hi = np.array([f.high for f in problem.factors])
     t = problem.times()
-    x_bar = np.asarray(problem.x_bar, dtype=float)
     omega = lo + (hi - lo) * rng.random((count, lo.size))
     xs = np.empty((count, t.size, problem.k))
     fs = np.empty_like(xs)
     for ell in range(count):
         x0 = np.asarray(problem.initial_state(omega[ell]), dtype=float)
-        if problem.integrator == "sequential-euler":
-            xs[ell] = sequential_euler(problem, x0, omega[ell], t)
-        else:
-            sol = scipy.integrate.solve_ivp(lambda tt, xx, w=omega[ell]: problem.rhs(tt, xx, w),
-                                            (0.0, t[-1]), x0, method="DOP853", t_eval=t,
-                                            rtol=problem.rtol, atol=problem.rtol * 1e-2 * x_bar)
-            if not sol.success or sol.y.shape[1] != t.size:
-                raise ProblemError(f"{problem.name}: trajectory {ell} (omega = {omega[ell].tolist()}) "
-                                   f"failed to integrate: {sol.message}")
-            xs[ell] = sol.y.T
-        for n in range(t.size):
-            fs[ell, n] = problem.rhs(t[n], xs[ell, n], omega[ell])
+        xs[ell], fs[ell] = trajectory(problem, x0, omega[ell], t, label=f"trajectory {ell}")
         if not quiet:
             progress(label or f"{problem.name}: trajectories", ell + 1, count)
     if not (np.all(np.isfinite(xs)) and np.all(np.isfinite(fs))):
         raise ProblemError(f"{problem.name}: non-finite state or derivative along a trajectory")
     return Samples(omega=omega, t=t, x=xs, dxdt=fs)
+
+
+def trajectory(problem: Problem, x0: np.ndarray, omega: np.ndarray, t: np.ndarray,
+               label: str = "trajectory") -> tuple[np.ndarray, np.ndarray]:
+    """x(t_n) from x0 with the problem's integrator, and f at each sample: (N, k) each."""
+    if problem.integrator == "sequential-euler":
+        x = sequential_euler(problem, x0, omega, t)
+    else:
+        sol = scipy.integrate.solve_ivp(lambda tt, xx: problem.rhs(tt, xx, omega), (0.0, t[-1]), x0,
+                                        method="DOP853", t_eval=t, rtol=problem.rtol,
+                                        atol=problem.rtol * 1e-2 * np.asarray(problem.x_bar, dtype=float))
+        if not sol.success or sol.y.shape[1] != t.size:
+            raise ProblemError(f"{problem.name}: {label} (omega = {np.asarray(omega).tolist()}) failed to "
+                               f"integrate: {sol.message}")
+        x = sol.y.T
+    return x, np.array([problem.rhs(tn, xn, omega) for tn, xn in zip(t, x)])
 
 
 def sequential_euler(problem: Problem, x0: np.ndarray, omega: np.ndarray, t: np.ndarray) -> np.ndarray:
