@@ -193,6 +193,7 @@ def condor_comparison(prob, design) -> dict:
                            "sequential_euler_state": state.tolist(),
                            "paper_v": r[5], "v_of_paper_coefficients": condor.v_of(paper_a, r[1:5])})
     return {"J_initial": condor.PAPER_J_INITIAL, "J_final": condor.PAPER_J_FINAL,
+            "checks": condor.paper_checks(prob),
             "coefficients": paper_a.tolist(),
             "J_st_of_paper_coefficients_on_our_samples": float(j_st(design, paper_a)),
             "paper_form_eigenvalues": np.linalg.eigvalsh(form_matrix(paper_a, design.pairs, 4)).tolist(),

@@ -100,6 +100,52 @@ def table3_run(prob: Problem) -> np.ndarray:
     return sequential_euler(prob, x0, x0, prob.dt_s * np.arange(idx[-1] + 1))[idx]
 
 
+def paper_checks(prob: Problem) -> dict:
+    """The figures behind the comparison with the paper (all computed here, none typed in):
+    * rounding_spread: how far Table 3's last row can move when its first row moves by half a
+      unit of each printed digit (max over the 16 corners), per component;
+    * table3_error: sequential Euler from the first row, minus the printed last row;
+    * dop853_minus_euler: the adaptive solution minus the Euler one at the last row;
+    * best_reordering_v_error: the paper's a_p under every assignment of the 4 squares and the
+      6 cross terms to the monomials, the smallest max |v - v_printed| over Table 3's rows;
+    * radial_accel_range_mps2: r w^2 - a / r^2 at t = 0 over the corners of the factor box;
+    * drag_accel_mps2: c V^2 at the mid-range V."""
+    import itertools
+
+    import scipy.integrate
+
+    from tools.lyapunov_synth.problem import sequential_euler
+
+    rows = PAPER_TABLE3
+    x0 = np.array(rows[0][1:5])
+    half = np.array([0.5e-4, 0.5, 0.5e-3, 0.5e-9])
+    steps = int(round((rows[-1][0] - rows[0][0]) / prob.dt_s))
+    grid = prob.dt_s * np.arange(steps + 1)
+    end = sequential_euler(prob, x0, x0, grid)[-1]
+    spread = np.zeros(4)
+    for signs in itertools.product((-1.0, 1.0), repeat=4):
+        x = x0 + np.array(signs) * half
+        spread = np.maximum(spread, np.abs(sequential_euler(prob, x, x, grid)[-1] - end))
+    sol = scipy.integrate.solve_ivp(lambda t, x: prob.rhs(t, x, x0), (0.0, grid[-1]), x0, method="DOP853",
+                                    rtol=1e-12, atol=1e-12 * np.asarray(X_BAR))
+    xh = np.array([r[1:5] for r in rows]) / np.asarray(X_BAR)
+    v_printed = np.array([r[5] for r in rows])
+    best = np.inf
+    cross = PAIRS[4:]
+    for sq in itertools.permutations(range(4)):
+        for perm in itertools.permutations(range(6)):
+            mono = [(sq[p], sq[p]) for p in range(4)] + [cross[perm[p]] for p in range(6)]
+            v = sum(a * xh[:, i] * xh[:, j] for a, (i, j) in zip(PAPER_COEFFICIENTS, mono))
+            best = min(best, float(np.abs(v - v_printed).max()))
+    lo = np.array([f.low for f in prob.factors])
+    hi = np.array([f.high for f in prob.factors])
+    radial = [c[1] * c[3] ** 2 - A_M3PS2 / c[1] ** 2 for c in itertools.product(*zip(lo, hi))]
+    return {"rounding_spread": spread.tolist(), "table3_error": (end - np.array(rows[-1][1:5])).tolist(),
+            "dop853_minus_euler": (sol.y[:, -1] - end).tolist(), "best_reordering_v_error": best,
+            "radial_accel_range_mps2": [float(min(radial)), float(max(radial))],
+            "drag_accel_mps2": float(prob.extra["c_per_m"] * X_BAR[2] ** 2)}
+
+
 def v_of(coefficients, x) -> float:
     """v of eq. (9) at a physical state x = (xi, r, V, w)."""
     xh = np.asarray(x, dtype=float) / np.asarray(X_BAR)

@@ -149,8 +149,9 @@ def condor_section(r):
               f"indefinite (eigenvalues {', '.join(fmt(e) for e in pap['paper_form_eigenvalues'])}) and negative "
               f"along Table 3's own trajectory (v = {fmt(t3[0]['v_of_paper_coefficients'], 4)} at its first row, "
               f"where the paper prints {t3[0]['paper_v']}), so they cannot be the coefficients behind "
-              "Table 3's v column (a misprint of signs or of the monomial order is likely; no reordering "
-              "of the cross terms reproduces the column either). Table 3's states, on the other hand, "
+              "Table 3's v column (a misprint of signs or of the monomial order is likely, but no "
+              "assignment of the ten coefficients to the monomials reproduces the column either: the "
+              f"best misses v by {fmt(pap['checks']['best_reordering_v_error'])}). Table 3's states, on the other hand, "
               "are reproduced by eq. (8) integrated with a sequential Euler scheme at the 14 s step "
               "(ξ updated first, each component using the latest values):", "",
               "| t (Table 3) | paper ξ, r, V, w | sequential Euler from row 1 |", "|---|---|---|"]
@@ -159,16 +160,19 @@ def condor_section(r):
         es = row["sequential_euler_state"]
         lines.append(f"| {row['t_table_s']:g} s | {ps[0]:.4f}; {ps[1]:.0f}; {ps[2]:.3f}; {ps[3] * 1e3:.6f}e-3 | "
                      f"{es[0]:.4f}; {es[1]:.0f}; {es[2]:.3f}; {es[3] * 1e3:.6f}e-3 |")
-    lines += ["", "The remaining ξ difference at 1302 s (≈ 1e-3 m/s) is within what the rounding of the printed "
-              "initial w (±5e-10 rad/s) produces. The adaptive DOP853 solution differs from the Euler one by "
-              "tens of metres after 1300 s; the synthesis uses DOP853 by default (`--integrator "
-              "sequential-euler` reproduces the paper's sampling).", "",
+    chk = pap["checks"]
+    lines += ["", f"At 1302 s the Euler run misses the printed row by {', '.join(fmt(e) for e in chk['table3_error'])} "
+              f"(ξ, r, V, w), within what half a unit of each printed digit of the first row moves it "
+              f"({', '.join(fmt(e) for e in chk['rounding_spread'])}). The adaptive DOP853 solution differs from "
+              f"the Euler one by {fmt(chk['dop853_minus_euler'][1])} m in r at that time; the synthesis uses DOP853 "
+              "by default (`--integrator sequential-euler` reproduces the paper's sampling).", "",
               "**Drag factor.** c is not given in the paper. Table 3 constrains it only weakly: "
-              f"the ξ error at its last row stays below 0.01 m/s (the rounding level) up to c = "
-              f"{max(row['c_per_m'] for row in lp['c_sweep'] if abs(row['table3_last_row_state_error'][0]) < 0.01):.3g} "
-              "1/m in the sweep and grows past it. J_st hardly depends on c over the physical range: the factor box makes r w² − a/r² "
-              "reach ±1.5 m/s², against 3e-7 m/s² of drag, so the trajectories are shaped by the "
-              "inconsistent initial (r, V, w), not by drag:", "",
+              f"the ξ error at its last row stays within the rounding spread ({fmt(chk['rounding_spread'][0])} m/s) "
+              f"up to c = {max(row['c_per_m'] for row in lp['c_sweep'] if abs(row['table3_last_row_state_error'][0]) <= chk['rounding_spread'][0]):.3g} "
+              "1/m in the sweep and grows past it. J_st hardly depends on c over the physical range: over the "
+              f"factor box r w² − a/r² starts anywhere in {fmt(chk['radial_accel_range_mps2'][0])} … "
+              f"{fmt(chk['radial_accel_range_mps2'][1])} m/s², against {fmt(chk['drag_accel_mps2'])} m/s² of drag, so "
+              "the trajectories are shaped by the inconsistent initial (r, V, w), not by drag:", "",
               "| c (1/m) | LP J_st | LP margin δ | J_st of the c = 5e-15 form | ξ error at Table 3's end (m/s) |",
               "|---|---|---|---|---|"]
     for row in lp["c_sweep"]:
