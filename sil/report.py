@@ -174,6 +174,18 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
     f_ok_so_far = np.cumprod(fnorm <= rec.q_eff) > 0 if n else np.zeros(0, dtype=bool)
     outside = int(np.sum(level[valid] > 1.0))
     outside_while_ok = int(np.sum((level > 1.0) & valid & f_ok_so_far))
+    # Every reported interval against the true outputs (the geographic ones exact, not linearized):
+    # |g - c| <= h on guaranteed steps, for the single ellipsoid and the tight family. 1e-9
+    # relative is the rounding of the reported numbers (the flight inflates its shapes for its own).
+    outside_intervals = {"single": 0, "tight": 0}
+    max_interval_use = {"single": None, "tight": None}
+    if n and np.any(valid):
+        true_out = np.column_stack([z[:, :6], lon, lat, rad - np.linalg.norm(plant.r_station)])[valid]
+        dev = np.abs(true_out - rec.trimmed("center")[valid])
+        for fam, name in (("single", "half"), ("tight", "tight")):
+            use = dev / rec.trimmed(name)[valid]
+            outside_intervals[fam] = int(np.sum(np.any(use > 1.0 + 1e-9, axis=1)))
+            max_interval_use[fam] = {o: float(x) for o, x in zip(OUT_NAMES, use.max(axis=0))}
     mode = rec.trimmed("mode")
     deg = rec.trimmed("degraded")
     modes = {name: int(np.sum(mode == i)) for i, name in enumerate(MODE_NAMES)}
@@ -220,11 +232,14 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "guaranteed_steps": int(np.sum(valid)),
         "bound": {"guaranteed_steps": int(np.sum(valid)), "steps": n,
                   "true_state_outside_guaranteed_bound": outside,
+                  "true_state_outside_guaranteed_intervals": outside_intervals,
+                  "max_interval_use": max_interval_use,
                   "explanation": "the true deviation is tested against the onboard ellipsoid only on steps "
                                  "whose telemetry says the bound is guaranteed (mode-aware)"},
     }
     if sc.control.zero_thrust:
-        summary["note"] = "free drift: the node commanded zero thrust; its bounds do not apply"
+        summary["note"] = ("free drift: the thrusters were inhibited, so the flight software flew no law "
+                           "and reported no guaranteed bound")
     if n > 1 and sc.forces.gravity_degree == 0 and not (sc.forces.sun or sc.forces.moon or sc.forces.srp):
         z_lin, z_drv = linear_prediction(sc, alpha, rec)
         res = np.linalg.norm(z[:, :3] - z_lin[:, :3], axis=1)
@@ -379,6 +394,9 @@ def write_report(out: Path, s: dict) -> None:
         f"({s['steps_with_f_above_q']} steps above q).",
         f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} steps "
         f"({s['outside_onboard_ellipsoid_while_f_le_q']} while |f| <= q had held), max level {s['max_ellipsoid_level']}.",
+        f"* True state outside a guaranteed interval (true longitude, latitude, radius; single ellipsoid / "
+        f"tight family): {s['bound']['true_state_outside_guaranteed_intervals']['single']} / "
+        f"{s['bound']['true_state_outside_guaranteed_intervals']['tight']} steps.",
         f"* Modes (steps): {s['modes']}; degraded flags: {s['degraded_flags']}; bound guaranteed on "
         f"{s['guaranteed_steps']} steps.",
         f"* Node counters: {s['node_counters']}. Errors: {s['errors'] or 'none'}; crashes {s['crashes']}, "

@@ -220,6 +220,10 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     reordered = None
     restarts = set(sc.faults.restart_node_at_steps)
     t = 0.0
+    # Navigation latency: each fix is the state `latency` before the cycle that receives it (the
+    # first cycle's fix is current: there is no earlier state).
+    latency = sc.nav_latency_s
+    fix_t, r_fix, v_fix = t, r, v
     wall0 = time.monotonic()
     try:
         node.start()
@@ -243,7 +247,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
                     if draw < edge:
                         kind = name
                         break
-            data = encode_state(state_t, k, t, t, r + noise_r, v + noise_v, kind != "invalid")
+            data = encode_state(state_t, k, t, fix_t, r_fix + noise_r, v_fix + noise_v, kind != "invalid")
             replies["command"] = None
             replies["telemetry"] = None
             expect = True
@@ -292,7 +296,13 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
                 held = u
             f_dist, held_small = plant.period_start(t, r, v, held)
             rec.add(k, t, r, v, held, f_dist, cmd, tel, plant.r_station)
-            r, v = plant.step(t, r, v, held, period, held_small)
+            if latency > 0.0:  # the period in two parts: the next fix is taken in between
+                r_fix, v_fix = plant.step(t, r, v, held, period - latency, held_small)  # latency < T
+                fix_t = t + period - latency
+                r, v = plant.step(fix_t, r_fix, v_fix, held, latency, held_small)
+            else:
+                r, v = plant.step(t, r, v, held, period, held_small)
+                r_fix, v_fix, fix_t = r, v, t + period
             t += period
             if not quiet:
                 progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)

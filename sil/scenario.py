@@ -84,6 +84,7 @@ class Scenario:
     velocity_kmps: list
     nav_pos_err_km: float = 0.0
     nav_vel_err_kmps: float = 0.0
+    nav_latency_s: float = 0.0       # age of each fix when it reaches the flight software, s
     rtol: float = 1e-11
     flight: Flight = field(default_factory=Flight)
     faults: Faults = field(default_factory=Faults)
@@ -168,6 +169,11 @@ def load(path: str | Path) -> Scenario:
                              area_to_mass_m2pkg=_number(f, "area_to_mass_m2pkg", "forces", 0.02, nonneg=True))
     ini = data.get("initial", {})
     nav = data.get("navigation", {})
+    _known(nav, "navigation", {"pos_err_km", "vel_err_kmps", "latency_s"})
+    latency = _number(nav, "latency_s", "navigation", 0.0, nonneg=True)
+    if not latency < control.period_s:
+        raise ScenarioError(f"navigation.latency_s: less than one control period ({control.period_s:g} s), "
+                            f"got {latency!r}")
     integ = data.get("integrator", {})
     flight = _flight(data.get("flight", {}))
     faults = _faults(data.get("faults", {}))
@@ -179,6 +185,7 @@ def load(path: str | Path) -> Scenario:
         velocity_kmps=_vector(ini, "velocity_kmps", "initial", [0.0, 0.0, 0.0]),
         nav_pos_err_km=_number(nav, "pos_err_km", "navigation", 0.0, nonneg=True),
         nav_vel_err_kmps=_number(nav, "vel_err_kmps", "navigation", 0.0, nonneg=True),
+        nav_latency_s=latency,
         rtol=_number(integ, "rtol", "integrator", 1e-11, positive=True), flight=flight, faults=faults,
         path=path)
 

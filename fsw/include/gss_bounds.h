@@ -113,6 +113,7 @@ typedef struct {
     unsigned long limit_steps[GSS_BOUND_RULES];  /**< steps each limit took */
     unsigned long tight_steps;                   /**< steps of the direction-tight pass */
     double tail_eps_max;                     /**< largest tail factor eps applied */
+    double r_s_km;                           /**< station radius (geographic outputs), km */
     int ready;                               /**< 1 after a successful design */
 } gss_bound_design_t;
 
@@ -187,9 +188,34 @@ typedef struct {
     double tight_half_width[GSS_BOUND_OUTPUTS]; /**< tight family: sqrt(l^T M l) + sqrt(l^T S_l l) */
 } gss_bound_outputs_t;
 
-/** Fill every output (units: km, km/s, deg, deg, km). @return GSS_OK; GSS_EBADARG. */
+/**
+ * Fill every output (units: km, km/s, deg, deg, km). The coordinate outputs are the exact
+ * projections of the ellipsoids. The geographic ones hold for the true longitude, latitude and
+ * radius, not only for their linearizations: each interval is the linear projection widened by
+ * a sound bound of the nonlinear remainder over the set (gss_bound_geo_remainder), evaluated
+ * with the tighter of the two families' extents (the true state is in both).
+ * @return GSS_OK; GSS_EBADARG; GSS_ERANGE (the set reaches r_S / 2 from the station: no
+ *         geographic bound; the geographic half-widths are then DBL_MAX).
+ */
 gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
                                    gss_bound_outputs_t *out);
+
+/**
+ * Nonlinear remainder of the geographic outputs. In the station frame a deviation X has the
+ * radial, tangential and normal components (a, b, z) with |a| <= radial_km, |b| <= along_km,
+ * |z| <= normal_km (all >= 0, and |X| <= sqrt of their squares < r_S / 2). The true values are
+ *   dlon = atan2(b, r_S + a),  dlat = asin(z / |r|),  dr = |r| - r_S,  |r| = |r_S e_r + X|,
+ * and their linearizations b / r_S, z / r_S and a. With A, Bt, Zm the three extents,
+ * Xm = sqrt(A^2 + Bt^2 + Zm^2), U = Bt / (r_S - A) and S0 = Zm / (r_S - Xm):
+ *   |dlon - b/r_S| <= Bt A / (r_S (r_S - A)) + U^3 / 3                 (|atan u - u| <= |u|^3/3)
+ *   |dlat - z/r_S| <= Zm Xm / (r_S (r_S - Xm)) + S0^3 / (6 (1 - S0^2))  (asin series, |s| < 1)
+ *   0 <= dr - a <= (Bt^2 + Zm^2) / (2 (r_S - A))       ((b^2 + z^2) / (|r| + r_S + a))
+ * rem[0], rem[1] in deg (two-sided), rem[2] in km (one-sided: the radius interval is
+ * [c - h, c + h + rem[2]]). @return GSS_OK; GSS_EBADARG (NULL, not ready, negative or
+ * non-finite extents); GSS_ERANGE (Xm >= r_S / 2).
+ */
+gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km,
+                                     double normal_km, double rem[3]);
 
 /**
  * Half-width of the single ellipsoid along any direction l: sqrt(l^T h l); the interval is

@@ -104,8 +104,13 @@ typedef struct {
     gss_bound_design_t design;
     gss_ellipsoid_t bound;        /**< bound.ready = 0 while not guaranteed */
     gss_mat6_t lyap_p;            /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
-    double q_eff_kmps2;           /**< q + navigation + linearization terms */
-    double q_lin_kmps2;           /**< the linearization term of q_eff */
+    double q_eff_kmps2;           /**< q + navigation + linearization + fix-age terms */
+    double q_lin_kmps2;           /**< the linearization term of q_eff (taken at x_reach_km) */
+    double x_reach_km;            /**< |X| bound over one period started inside the region */
+    double v_reach_kmps;          /**< |V| bound over one period started inside the region */
+    double u_bound_kmps2;         /**< |u| bound of any command flown from inside the region */
+    double q_age_kmps2;           /**< the fix-age term of q_eff (0 when max_fix_age_s = 0) */
+    unsigned int age_terms;       /**< Taylor terms of the fix propagation (0: ages not allowed) */
     gss_mode_t mode;              /**< mode of the last cycle (SAFE before the first) */
     gss_vec3_t last_cmd_kmps2;    /**< command of the last cycle (held by the actuator) */
     double pending_extra_kmps2;   /**< extra disturbance of the period after the last cycle */
@@ -121,6 +126,9 @@ typedef struct {
     unsigned long outside_fixes;  /**< fixes outside the validity region */
     unsigned long time_rejects;   /**< cycles rejected for time not increasing */
     unsigned long propagated_cycles; /**< cycles flown on the propagated estimate */
+    unsigned long aged_fixes;     /**< usable fixes propagated over a non-zero age */
+    unsigned long timing_restarts; /**< bounds restarted for a period off by more than rounding */
+    unsigned long inhibited_cycles; /**< cycles with the thrusters inhibited */
     unsigned long mode_changes;   /**< cycles whose mode differs from the previous one */
     unsigned long mode_entries[GSS_MODE_COUNT];   /**< entries into each mode */
     unsigned long status_counts[GSS_STATUS_COUNT]; /**< cycles by returned status */
@@ -147,6 +155,8 @@ typedef struct {
     gss_vec3_t r_km;              /**< position fix, Greenwich frame, km */
     gss_vec3_t v_kmps;            /**< velocity fix, km/s */
     int valid;                    /**< the navigation's own validity flag (0: no fix) */
+    int thrust_inhibited;         /**< 1: the actuator will not fly this cycle's command
+                                       (thrusters inhibited): SAFE, no guarantee */
 } gss_flight_input_t;
 
 /**

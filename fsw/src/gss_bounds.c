@@ -321,6 +321,7 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     }
     d->cfg = *cfg;
     d->q_kmps2 = q;
+    d->r_s_km = ctrl->model.r_s_km;
     d->period_s = ctrl->cfg.period_s;
     d->phi = ctrl->phi;
 
@@ -509,9 +510,10 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
     }
     gss_mat6_mul_vec(&d->phi, &e->center, &e->center);
     gss_sym6_congruence(&d->phi, &e->transient, &e->transient);
-    if ((extra_kmps2 > 0.0) && (d->cfg.rule == GSS_BOUND_NORMALIZED)) {
+    if (extra_kmps2 > 0.0) {
         /* The extra one-step set (extra/q)^2 Q_d joins the transient, which then decays with
-         * Phi like the initial uncertainty; the limit keeps covering |f| <= q. */
+         * Phi like the initial uncertainty; the limits keep covering |f| <= q. Every rule does
+         * this: the direction-tight family reads the transient whatever the single rule is. */
         const double r2 = (extra_kmps2 / d->q_kmps2) * (extra_kmps2 / d->q_kmps2);
         gss_mat6_t q_extra;
         combine(r2, &d->q_d, 0.0, &d->q_d, &q_extra);
@@ -570,6 +572,73 @@ gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l
     return GSS_OK;
 }
 
+/* The rounding of the remainder formulas (a few flops on positive terms) is covered by this. */
+#define GSS_GEO_REM_INFLATE (1.0 + 1e-12)
+#define GSS_DEG_PER_RAD 57.295779513082320877
+
+gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km,
+                                     double normal_km, double rem[3])
+{
+    double r_s;
+    double xm;
+    double u;
+    double s0;
+    if ((d == NULL) || (rem == NULL) || (d->ready != 1) || !gss_isfinite(radial_km) ||
+        !gss_isfinite(along_km) || !gss_isfinite(normal_km) || (radial_km < 0.0) ||
+        (along_km < 0.0) || (normal_km < 0.0)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    r_s = d->r_s_km;
+    xm = gss_sqrt((radial_km * radial_km) + (along_km * along_km) + (normal_km * normal_km));
+    if (!(xm < (0.5 * r_s))) {
+        return GSS_ERANGE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    u = along_km / (r_s - radial_km);
+    s0 = normal_km / (r_s - xm);
+    rem[0] = GSS_DEG_PER_RAD * GSS_GEO_REM_INFLATE *
+             (((along_km * radial_km) / (r_s * (r_s - radial_km))) + ((u * u * u) / 3.0));
+    rem[1] = GSS_DEG_PER_RAD * GSS_GEO_REM_INFLATE *
+             (((normal_km * xm) / (r_s * (r_s - xm))) + ((s0 * s0 * s0) / (6.0 * (1.0 - (s0 * s0)))));
+    rem[2] = GSS_GEO_REM_INFLATE * ((along_km * along_km) + (normal_km * normal_km)) /
+             (2.0 * (r_s - radial_km));
+    return GSS_OK;
+}
+
+/* Extent of output k over both families: |l^T Z| <= |c| + min(h, h_tight). */
+static double extent(const gss_bound_outputs_t *out, size_t k)
+{
+    const double h = out->half_width[k];
+    const double ht = out->tight_half_width[k];
+    return gss_fabs(out->center[k]) + ((ht < h) ? ht : h);
+}
+
+/* Widen the geographic outputs by the nonlinear remainder (gss_bound_geo_remainder). */
+static gss_status_t widen_geography(const gss_bound_design_t *d, gss_bound_outputs_t *out)
+{
+    double rem[3];
+    const double km_per_deg = d->r_s_km / GSS_DEG_PER_RAD;
+    const gss_status_t st = gss_bound_geo_remainder(d, extent(out, GSS_OUT_RADIUS),
+                                                    extent(out, GSS_OUT_LON) * km_per_deg,
+                                                    extent(out, GSS_OUT_Z), rem);
+    if (st != GSS_OK) {
+        size_t k;
+        for (k = GSS_OUT_LON; k <= GSS_OUT_RADIUS; ++k) {
+            out->half_width[k] = DBL_MAX;
+            out->tight_half_width[k] = DBL_MAX;
+        }
+        return GSS_ERANGE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    out->half_width[GSS_OUT_LON] += rem[0];
+    out->tight_half_width[GSS_OUT_LON] += rem[0];
+    out->half_width[GSS_OUT_LAT] += rem[1];
+    out->tight_half_width[GSS_OUT_LAT] += rem[1];
+    /* [c - h, c + h + rem]: centre moved up by rem / 2, both half-widths widened by rem / 2. */
+    out->center[GSS_OUT_RADIUS] += 0.5 * rem[2];
+    out->half_width[GSS_OUT_RADIUS] += 0.5 * rem[2];
+    out->tight_half_width[GSS_OUT_RADIUS] += 0.5 * rem[2];
+    return GSS_OK;
+}
+
 gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
                                    gss_bound_outputs_t *out)
 {
@@ -587,7 +656,7 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
         out->tight_half_width[k] =
             (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
     }
-    return GSS_OK;
+    return widen_geography(d, out);
 }
 
 gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,

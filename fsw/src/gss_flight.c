@@ -1,6 +1,18 @@
 /* The flight step; see gss_flight.h. */
 #include "gss_flight.h"
 
+#include <float.h>
+
+/* Fix propagation: Taylor terms of phi1 until the remainder is below this (scaled norm) ... */
+#define GSS_AGE_REMAINDER_TOL 1e-20
+/* ... with at most this many terms (an age with a larger scaled norm is rejected at init). */
+#define GSS_AGE_MAX_TERMS 30U
+/* Reach of one period: fixed-point iterations, and the margin of the accepted post-fixed point. */
+#define GSS_REACH_ITERATIONS 64U
+#define GSS_REACH_MARGIN 1.001
+/* A cycle spacing within this many ulps of whole periods is rounding, not slack. */
+#define GSS_TIME_ROUNDING_ULPS 64.0
+
 void gss_flight_config_default(gss_flight_config_t *cfg)
 {
     if (cfg != NULL) {
@@ -39,6 +51,246 @@ static double linearization_bound(double mu_km3ps2, double r_s_km, double x_max_
     return (3.0 * mu_km3ps2 * x_max_km * x_max_km) / (rho2 * rho2);
 }
 
+/* sqrt(tr K H K^T) >= max |K (Z - Z^)| over the ellipsoid E(Z^, H): the command error of
+ * flying K Z^ instead of K Z (Frobenius, so an upper bound of the spectral norm). */
+static double gain_spread(const gss_mat36_t *k, const gss_mat6_t *h)
+{
+    double sum = 0.0;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 3U; ++i) {
+        gss_vec6_t row;
+        for (j = 0U; j < 6U; ++j) {
+            row.v[j] = k->m[i][j];
+        }
+        sum += gss_sym6_quad(h, &row);
+    }
+    return gss_sqrt((sum > 0.0) ? sum : 0.0);
+}
+
+/* Frobenius norm of a 3x3 matrix (bounds its spectral norm). */
+static double mat3_frobenius(const gss_mat3_t *a)
+{
+    double sum = 0.0;
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 3U; ++i) {
+        for (j = 0U; j < 3U; ++j) {
+            sum += a->m[i][j] * a->m[i][j];
+        }
+    }
+    return gss_sqrt(sum);
+}
+
+/* One period's reach from inside the region (|X| <= X0 = max_dev_pos + nav_pos_err,
+ * |V| <= V0 = max_dev_vel + nav_vel_err, either at a fix or for every state of a bound that lies
+ * inside the region). With |dV/dt| <= a = ||A~|| X* + ||A_|| V* + u_b + q + q_lin(X*) while
+ * |X| <= X*, |V| <= V* (eq. 5 about r_S: the remainder of the gravity is q_lin), over s <= T:
+ *   |V(s)| <= V0 + T a,   |X(s)| <= X0 + T V0 + T^2 a / 2.
+ * A point (X*, V*) mapped strictly inside itself bounds the whole period (first-exit argument):
+ * iterate from (X0, V0), add a 0.1 % margin, and check. q_lin is then taken at X*. */
+static gss_status_t reach_region(gss_flight_t *f)
+{
+    const double t = f->cfg.ctrl.period_s;
+    const double x0 = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
+    const double v0 = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
+    const double at = mat3_frobenius(&f->ctrl.model.a_tilde);
+    const double au = mat3_frobenius(&f->ctrl.model.a_under);
+    const double mu = f->ctrl.model.mu_km3ps2;
+    const double r_s = f->ctrl.model.r_s_km;
+    const double k_bound = (block_frobenius(&f->ctrl.k, 0U) * f->cfg.max_dev_pos_km) +
+                           (block_frobenius(&f->ctrl.k, 3U) * f->cfg.max_dev_vel_kmps);
+    double x = x0;
+    double v = v0;
+    double acc;
+    unsigned int i;
+    f->u_bound_kmps2 = (k_bound < f->cfg.ctrl.umax_kmps2) ? k_bound : f->cfg.ctrl.umax_kmps2;
+    for (i = 0U; (i < GSS_REACH_ITERATIONS) && (x < (0.5 * r_s)); ++i) {
+        acc = (at * x) + (au * v) + f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 + linearization_bound(mu, r_s, x);
+        v = v0 + (t * acc);
+        x = x0 + (t * v0) + (0.5 * t * t * acc);
+    }
+    x *= GSS_REACH_MARGIN;
+    v *= GSS_REACH_MARGIN;
+    if (!(x < (0.5 * r_s))) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    acc = (at * x) + (au * v) + f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 + linearization_bound(mu, r_s, x);
+    if (!((v0 + (t * acc)) < v) || !((x0 + (t * v0) + (0.5 * t * t * acc)) < x)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    f->x_reach_km = x;
+    f->v_reach_kmps = v;
+    f->q_lin_kmps2 = linearization_bound(mu, r_s, x);
+    return GSS_OK;
+}
+
+/* Scaled norms of A: D A D^-1 with velocities in km per 1/eps (D = diag(1, 1, 1, 1/eps, ...)),
+ * norm_1 (largest column sum) and norm_inf (largest row sum). */
+static void scaled_norms(const gss_geo_model_t *m, double *norm_1, double *norm_inf)
+{
+    const double w = m->rate_radps;
+    double col[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double row[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            double scale = 1.0;
+            if ((i >= 3U) && (j < 3U)) {
+                scale = 1.0 / w;
+            } else if ((i < 3U) && (j >= 3U)) {
+                scale = w;
+            } else {
+                /* same units: unscaled */
+            }
+            col[j] += gss_fabs(m->a.m[i][j]) * scale;
+            row[i] += gss_fabs(m->a.m[i][j]) * scale;
+        }
+    }
+    *norm_1 = 0.0;
+    *norm_inf = 0.0;
+    for (i = 0U; i < 6U; ++i) {
+        *norm_1 = (col[i] > *norm_1) ? col[i] : *norm_1;
+        *norm_inf = (row[i] > *norm_inf) ? row[i] : *norm_inf;
+    }
+}
+
+/* Taylor terms N of phi1(A a) = sum_n (A a)^n / (n+1)! for ages a <= age_max: the remainder
+ * is at most theta^(N+1) / (N+2)! e^theta, theta = age_max ||D A D^-1||_1. 0 when ages are not
+ * allowed; GSS_AGE_MAX_TERMS + 1 when the series needs too many terms. */
+static unsigned int age_series_terms(const gss_geo_model_t *m, double age_max)
+{
+    double norm_1;
+    double norm_inf;
+    double theta;
+    double term;
+    unsigned int n;
+    scaled_norms(m, &norm_1, &norm_inf);
+    theta = age_max * norm_1;
+    if (!(theta > 0.0)) {
+        return 0U; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    if (!(theta < 1.0)) {
+        return GSS_AGE_MAX_TERMS + 1U; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    term = theta / 2.0; /* theta^(N+1) / (N+2)! at N = 0 */
+    for (n = 0U; n < GSS_AGE_MAX_TERMS; ++n) {
+        if ((term * 2.72) <= GSS_AGE_REMAINDER_TOL) { /* e^theta < 2.72 for theta < 1 */
+            break;
+        }
+        term *= theta / (double)(n + 3U);
+    }
+    return (n < GSS_AGE_MAX_TERMS) ? (n + 1U) : (GSS_AGE_MAX_TERMS + 1U);
+}
+
+/* The command error an aged fix adds, for any age a <= age_max, as an acceleration bound (it
+ * joins q_eff). The fix brought to the cycle (propagate_fix) is z^ = e^{Aa} (Z_f + e) + held
+ * command, the truth Z = e^{Aa} Z_f + held command + w, so z^ - Z = e^{Aa} e - w and
+ *   |K (z^ - Z)| <= |K e| (already in q_eff) + |K (e^{Aa} - I) e| + |K w|.
+ * With the scaling D of scaled_norms, K (e^{Aa} - I) e = (K D^-1)(e^{D A D^-1 a} - I)(D e), and
+ * ||e^X - I||_2 <= e^||X||_2 - 1 <= theta / (1 - theta), theta = a sqrt(norm_1 norm_inf) >=
+ * a ||D A D^-1||_2 (theta < 1). w is the effect of |f| <= q + q_lin over the age: in
+ * E(q_phys^2 a G_a), G_a <= G_T (a <= T), so |K w| <= q_phys sqrt(a tr(K G_T K^T)). Both terms
+ * grow with a: evaluated at age_max. */
+static gss_status_t age_bound(gss_flight_t *f, double age_max, gss_matfun_work_t *work, double *out)
+{
+    const gss_geo_model_t *m = &f->ctrl.model;
+    const double w = m->rate_radps;
+    const double q_phys = f->cfg.ctrl.q_kmps2 + f->q_lin_kmps2;
+    gss_mat6_t bbt;
+    gss_mat6_t g_t;
+    gss_mat36_t k_scaled;
+    double norm_1;
+    double norm_inf;
+    double theta;
+    double de;
+    size_t i;
+    size_t j;
+    gss_status_t st;
+    *out = 0.0;
+    if (!(age_max > 0.0)) {
+        return GSS_OK; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    scaled_norms(m, &norm_1, &norm_inf);
+    theta = age_max * gss_sqrt(norm_1 * norm_inf);
+    if (!(theta < 1.0)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    for (i = 0U; i < 3U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            k_scaled.m[i][j] = f->ctrl.k.m[i][j] * ((j < 3U) ? 1.0 : w);
+        }
+    }
+    de = gss_sqrt((f->cfg.nav_pos_err_km * f->cfg.nav_pos_err_km) +
+                  ((f->cfg.nav_vel_err_kmps / w) * (f->cfg.nav_vel_err_kmps / w)));
+    gss_mat6_zero(&bbt);
+    for (i = 3U; i < 6U; ++i) {
+        bbt.m[i][i] = 1.0;
+    }
+    st = gss_gramian(&m->a, &bbt, f->cfg.ctrl.period_s, &g_t, work);
+    if (st != GSS_OK) {
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    *out = (gss_sqrt((block_frobenius(&k_scaled, 0U) * block_frobenius(&k_scaled, 0U)) +
+                     (block_frobenius(&k_scaled, 3U) * block_frobenius(&k_scaled, 3U))) *
+            (theta / (1.0 - theta)) * de) +
+           (q_phys * gss_sqrt(age_max) * gain_spread(&f->ctrl.k, &g_t));
+    return GSS_OK;
+}
+
+/* v = phi1(A a) g by Horner: v <- g + a / (n + 1) A v for n = N .. 1. */
+static void phi1_apply(const gss_mat6_t *a_mat, double age, unsigned int terms, const gss_vec6_t *g,
+                       gss_vec6_t *v)
+{
+    unsigned int i;
+    size_t k;
+    *v = *g;
+    for (i = 0U; i < terms; ++i) {
+        const unsigned int n = terms - i;
+        gss_vec6_t av;
+        gss_mat6_mul_vec(a_mat, v, &av);
+        for (k = 0U; k < 6U; ++k) {
+            v->v[k] = g->v[k] + ((age / (double)(n + 1U)) * av.v[k]);
+        }
+    }
+}
+
+/* The state a fix z (taken `age` ago) has reached now under the held command u, without the
+ * disturbance: e^{A a} z + int_0^a e^{As} ds B u = z + a phi1(A a) (A z + B u). */
+static void propagate_fix(const gss_flight_t *f, double age, const gss_vec3_t *u, gss_vec6_t *z)
+{
+    gss_vec6_t g;
+    gss_vec6_t v;
+    size_t k;
+    gss_mat6_mul_vec(&f->ctrl.model.a, z, &g);
+    for (k = 0U; k < 3U; ++k) {
+        g.v[k + 3U] += u->v[k];
+    }
+    phi1_apply(&f->ctrl.model.a, age, f->age_terms, &g, &v);
+    for (k = 0U; k < 6U; ++k) {
+        z->v[k] += age * v.v[k];
+    }
+}
+
+/* e^{A a} - I = a A phi1(A a), column by column (not formed as a difference). */
+static void transition_delta(const gss_flight_t *f, double age, gss_mat6_t *delta)
+{
+    size_t i;
+    size_t j;
+    for (j = 0U; j < 6U; ++j) {
+        gss_vec6_t unit = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        gss_vec6_t v;
+        gss_vec6_t av;
+        unit.v[j] = 1.0;
+        phi1_apply(&f->ctrl.model.a, age, f->age_terms, &unit, &v);
+        gss_mat6_mul_vec(&f->ctrl.model.a, &v, &av);
+        for (i = 0U; i < 6U; ++i) {
+            delta->m[i][j] = age * av.v[i];
+        }
+    }
+}
+
 static int config_valid(const gss_flight_config_t *cfg)
 {
     return gss_isfinite(cfg->nav_pos_err_km) && gss_isfinite(cfg->nav_vel_err_kmps) &&
@@ -46,6 +298,7 @@ static int config_valid(const gss_flight_config_t *cfg)
            gss_isfinite(cfg->max_dev_pos_km) && (cfg->max_dev_pos_km > 0.0) &&
            gss_isfinite(cfg->max_dev_vel_kmps) && (cfg->max_dev_vel_kmps > 0.0) &&
            gss_isfinite(cfg->max_fix_age_s) && (cfg->max_fix_age_s >= 0.0) &&
+           (cfg->max_fix_age_s <= cfg->ctrl.period_s) &&
            (cfg->max_propagated_cycles >= 1U) &&
            (cfg->max_propagated_cycles <= GSS_FLIGHT_MAX_PROPAGATED) &&
            (cfg->safe_exit_good_cycles >= 1U);
@@ -73,11 +326,23 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     /* The navigation error enters as the held acceleration K e, the linearization error as
-     * its bound over the validity region (see the header). */
-    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, f->ctrl.model.r_s_km,
-                                         cfg->max_dev_pos_km);
+     * its bound over what one period can reach from inside the validity region (see the
+     * header). Fix ages need the propagation series. */
+    st = reach_region(f);
+    if (st != GSS_OK) {
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    f->age_terms = age_series_terms(&f->ctrl.model, cfg->max_fix_age_s);
+    if (f->age_terms > GSS_AGE_MAX_TERMS) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    st = age_bound(f, cfg->max_fix_age_s, work, &f->q_age_kmps2);
+    if (st != GSS_OK) {
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
     f->q_eff_kmps2 = cfg->ctrl.q_kmps2 + (block_frobenius(&f->ctrl.k, 0U) * cfg->nav_pos_err_km) +
-                     (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps) + f->q_lin_kmps2;
+                     (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps) + f->q_lin_kmps2 +
+                     f->q_age_kmps2;
     ctrl_cfg = cfg->ctrl;
     ctrl_cfg.q_kmps2 = f->q_eff_kmps2;
     st = gss_ctrl_init(&f->ctrl, &ctrl_cfg, work);
@@ -111,6 +376,9 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     f->outside_fixes = 0UL;
     f->time_rejects = 0UL;
     f->propagated_cycles = 0UL;
+    f->aged_fixes = 0UL;
+    f->timing_restarts = 0UL;
+    f->inhibited_cycles = 0UL;
     f->mode_changes = 0UL;
     for (k = 0U; k < GSS_MODE_COUNT; ++k) {
         f->mode_entries[k] = 0UL;
@@ -134,6 +402,23 @@ gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS]
         const double quad = gss_sym6_quad(&f->design.limit[f->design.cfg.rule], &f->design.out_dir[k]);
         box[k] = gss_sqrt((quad > 0.0) ? quad : 0.0);
         box_tight[k] = f->design.tight_support[k];
+    }
+    /* The geographic box holds for the true geography (gss_bound_geo_remainder), centred on the
+     * station: the radius half-width takes the whole one-sided remainder. */
+    {
+        double rem[3];
+        const double km_per_deg = f->design.r_s_km / 57.295779513082320877;
+        const double radial = (box_tight[GSS_OUT_RADIUS] < box[GSS_OUT_RADIUS]) ? box_tight[GSS_OUT_RADIUS] : box[GSS_OUT_RADIUS];
+        const double along = (box_tight[GSS_OUT_LON] < box[GSS_OUT_LON]) ? box_tight[GSS_OUT_LON] : box[GSS_OUT_LON];
+        const double normal = (box_tight[GSS_OUT_Z] < box[GSS_OUT_Z]) ? box_tight[GSS_OUT_Z] : box[GSS_OUT_Z];
+        const gss_status_t st = gss_bound_geo_remainder(&f->design, radial, along * km_per_deg, normal, rem);
+        if (st != GSS_OK) {
+            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        }
+        for (k = 0U; k < 3U; ++k) {
+            box[GSS_OUT_LON + k] += rem[k];
+            box_tight[GSS_OUT_LON + k] += rem[k];
+        }
     }
     return GSS_OK;
 }
@@ -173,23 +458,6 @@ static double command_error(const gss_mat36_t *k, const gss_vec3_t *u, const gss
     return gss_sqrt(sum);
 }
 
-/* sqrt(tr K H K^T) >= max |K (Z - Z^)| over the ellipsoid E(Z^, H): the command error of
- * flying K Z^ instead of K Z (Frobenius, so an upper bound of the spectral norm). */
-static double gain_spread(const gss_mat36_t *k, const gss_mat6_t *h)
-{
-    double sum = 0.0;
-    size_t i;
-    size_t j;
-    for (i = 0U; i < 3U; ++i) {
-        gss_vec6_t row;
-        for (j = 0U; j < 6U; ++j) {
-            row.v[j] = k->m[i][j];
-        }
-        sum += gss_sym6_quad(h, &row);
-    }
-    return gss_sqrt((sum > 0.0) ? sum : 0.0);
-}
-
 /* A step difference (> 0) as a double from two 32-bit halves: no 64-bit integer conversion
  * helper (__aeabi_l2d, __floatdidf) is needed on the 32-bit targets. */
 static double steps_to_double(long long diff)
@@ -200,8 +468,10 @@ static double steps_to_double(long long diff)
     return ((double)hi * 4294967296.0) + (double)lo;
 }
 
-/* Accept a cycle's time: step and time increase by one period per step (1e-3 T slack). */
-static int time_ok(const gss_flight_t *f, const gss_flight_input_t *in)
+/* A cycle's time: step and time increase by one period per step. 0: rejected (off by more than
+ * 1e-3 T); 1: whole periods to rounding; 2: accepted, but off by more than rounding (the
+ * guaranteed bound cannot be propagated over a period it does not model: it restarts). */
+static int time_check(const gss_flight_t *f, const gss_flight_input_t *in)
 {
     int ok = 0;
     if (gss_isfinite(in->t_s) && (in->step >= 0LL) && (in->step > f->last_step)) {
@@ -211,40 +481,129 @@ static int time_ok(const gss_flight_t *f, const gss_flight_input_t *in)
         const double period = f->cfg.ctrl.period_s;
         const double elapsed = in->t_s - f->last_t_s;
         const double expected = steps_to_double(in->step - f->last_step) * period;
-        if (!(elapsed > 0.0) || !(gss_fabs(elapsed - expected) <= (1e-3 * period))) {
+        const double slack = gss_fabs(elapsed - expected);
+        const double rounding = GSS_TIME_ROUNDING_ULPS * DBL_EPSILON *
+                                (gss_fabs(in->t_s) + gss_fabs(f->last_t_s) + expected);
+        if (!(elapsed > 0.0) || !(slack <= (1e-3 * period))) {
             ok = 0;
+        } else if (slack > rounding) {
+            ok = 2;
+        } else {
+            /* whole periods */
         }
     }
     return ok;
 }
 
+static double vec3_norm_of(const double *x)
+{
+    return gss_sqrt((x[0] * x[0]) + (x[1] * x[1]) + (x[2] * x[2]));
+}
+
 /* Classify the fix: GSS_OK (usable, inside the region), GSS_ERANGE (usable, outside),
- * GSS_ENONFINITE (flagged invalid or not finite), GSS_ESTALE (too old or from the future). */
-static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t *in, gss_vec6_t *z)
+ * GSS_ENONFINITE (flagged invalid or not finite), GSS_ESTALE (too old or from the future).
+ * A usable fix is brought to the cycle time (propagate_fix) over its age (*age_out); it must be
+ * inside the region both when taken and now, and the command held meanwhile within the bound
+ * the region's reach assumes. */
+static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t *in, gss_vec6_t *z,
+                                 double *age_out)
 {
     gss_status_t st = GSS_ENONFINITE;
+    double age = 0.0;
     if (in->valid != 0) {
         st = gss_geo_deviation(&f->ctrl.model, &in->r_km, &in->v_kmps, z);
     }
     if (st == GSS_OK) {
-        const double age = in->t_s - in->fix_t_s;
+        age = in->t_s - in->fix_t_s;
         if (!gss_isfinite(in->fix_t_s) || !(age >= 0.0) || (age > f->cfg.max_fix_age_s)) {
             st = GSS_ESTALE;
         }
     }
     if (st == GSS_OK) {
-        const double pos = gss_sqrt((z->v[0] * z->v[0]) + (z->v[1] * z->v[1]) + (z->v[2] * z->v[2]));
-        const double vel = gss_sqrt((z->v[3] * z->v[3]) + (z->v[4] * z->v[4]) + (z->v[5] * z->v[5]));
-        if ((pos > f->cfg.max_dev_pos_km) || (vel > f->cfg.max_dev_vel_kmps)) {
+        if ((vec3_norm_of(&z->v[0]) > f->cfg.max_dev_pos_km) || (vec3_norm_of(&z->v[3]) > f->cfg.max_dev_vel_kmps)) {
             st = GSS_ERANGE;
+        } else if (age > 0.0) {
+            propagate_fix(f, age, &f->last_cmd_kmps2, z);
+            if ((vec3_norm_of(&z->v[0]) > f->cfg.max_dev_pos_km) ||
+                (vec3_norm_of(&z->v[3]) > f->cfg.max_dev_vel_kmps) ||
+                (gss_vec3_norm(&f->last_cmd_kmps2) > f->u_bound_kmps2)) {
+                st = GSS_ERANGE;
+            }
+        } else {
+            /* a fix of this instant */
         }
     } else {
         size_t k;
         for (k = 0U; k < 6U; ++k) {
             z->v[k] = 0.0;
         }
+        age = 0.0;
     }
+    *age_out = age;
     return st;
+}
+
+/* Start the bound from a fix propagated over `age`: Z is in e^{Aa} E_nav (+) E((a/T) Q_d),
+ * E_nav the navigation error set (gss_ellipsoid_init_nav's shape) and (a/T) Q_d the disturbance
+ * over the age (age_extra). Trace-weighted Minkowski sum (any p is sound). */
+static gss_status_t start_bound(gss_flight_t *f, const gss_vec6_t *z, double age)
+{
+    gss_mat6_t nav;
+    gss_mat6_t e_a;
+    gss_mat6_t moved;
+    gss_mat6_t shape;
+    const double *w = f->design.weight[GSS_BOUND_NORMALIZED];
+    double t_moved = 0.0;
+    double t_dist;
+    double p;
+    size_t i;
+    size_t j;
+    /* The deviation is r - r_S of two ~r_S vectors: its rounding (a few ulps of r_S) joins the
+     * position error, so that a fix at its error bound is inside, not on the rounding's edge. */
+    const double e_pos = f->cfg.nav_pos_err_km + (8.0 * DBL_EPSILON * f->ctrl.model.r_s_km);
+    const double e_vel = f->cfg.nav_vel_err_kmps * (1.0 + (8.0 * DBL_EPSILON));
+    if (!(age > 0.0)) {
+        return gss_ellipsoid_init_nav(&f->bound, &f->design, z, e_pos, e_vel); /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    gss_mat6_zero(&nav);
+    for (i = 0U; i < 3U; ++i) {
+        nav.m[i][i] = 2.0 * e_pos * e_pos;
+        nav.m[i + 3U][i + 3U] = 2.0 * e_vel * e_vel;
+    }
+    transition_delta(f, age, &e_a);
+    for (i = 0U; i < 6U; ++i) {
+        e_a.m[i][i] += 1.0;
+    }
+    gss_sym6_congruence(&e_a, &nav, &moved);
+    t_dist = (age / f->cfg.ctrl.period_s) * f->design.qd_trace[GSS_BOUND_NORMALIZED];
+    for (i = 0U; i < 6U; ++i) {
+        t_moved += w[i] * moved.m[i][i];
+    }
+    p = gss_sqrt(t_dist / t_moved);
+    if (!gss_isfinite(p) || !(p > 0.0)) {
+        f->bound.ready = 0;
+        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            shape.m[i][j] = ((1.0 + p) * moved.m[i][j]) +
+                            ((1.0 + (1.0 / p)) * (age / f->cfg.ctrl.period_s) * f->design.q_d.m[i][j]);
+        }
+    }
+    return gss_ellipsoid_init(&f->bound, &f->design, z, &shape);
+}
+
+/* The whole ellipsoid (hence the true state) inside the validity region: |c_X| + sqrt(tr H_XX)
+ * bounds |X| over it (and the same for V). Outside, the linearization term does not cover the
+ * coming period. */
+static int bound_in_region(const gss_flight_t *f)
+{
+    const gss_ellipsoid_t *e = &f->bound;
+    const double hx = e->h.m[0][0] + e->h.m[1][1] + e->h.m[2][2];
+    const double hv = e->h.m[3][3] + e->h.m[4][4] + e->h.m[5][5];
+    const double x = vec3_norm_of(&e->center.v[0]) + gss_sqrt((hx > 0.0) ? hx : 0.0);
+    const double v = vec3_norm_of(&e->center.v[3]) + gss_sqrt((hv > 0.0) ? hv : 0.0);
+    return ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps)) ? 1 : 0;
 }
 
 /* Bring a guaranteed bound from the last cycle to this one: the period after the last cycle
@@ -347,6 +706,8 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     int inflated = 0;
     int command = 1;
     int propagated = 0;
+    int timing;
+    double fix_age_s = 0.0;
     long long missed;
     if (out == NULL) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
@@ -356,7 +717,8 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         out->status = GSS_EBADARG;
         return out->status; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    if (time_ok(f, in) == 0) {
+    timing = time_check(f, in);
+    if (timing == 0) {
         /* Nothing changes: the actuator keeps the last command. */
         ++f->time_rejects;
         ++f->status_counts[GSS_ETIME];
@@ -369,8 +731,11 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     f->last_step = in->step;
     f->last_t_s = in->t_s;
     ++f->steps;
-    fix_st = classify_fix(f, in, &z);
+    fix_st = classify_fix(f, in, &z, &fix_age_s);
     count_fix(f, fix_st);
+    if ((fix_st == GSS_OK) && (fix_age_s > 0.0)) {
+        ++f->aged_fixes;
+    }
 
     /* 1. The bound, if guaranteed, is brought to this cycle over the elapsed periods; a gap
      * longer than max_propagated_cycles drops it (it restarts from a fix). */
@@ -380,8 +745,15 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     if (f->bound.ready == 1) {
         if (missed > (long long)f->cfg.max_propagated_cycles) {
             f->bound.ready = 0;
+        } else if (timing == 2) {
+            f->bound.ready = 0; /* restarts from this cycle's fix, if it has one */
+            ++f->timing_restarts;
         } else {
             st = propagate_bound(f, missed, &inflated);
+            if ((st == GSS_OK) && (bound_in_region(f) == 0)) {
+                f->bound.ready = 0; /* the coming period is not covered: restarts from a fix */
+                flags |= GSS_DEG_OUTSIDE;
+            }
         }
     }
 
@@ -393,6 +765,12 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         f->good_run = 0U;
         command = 0;
         set_mode(f, GSS_MODE_SAFE);
+    } else if (in->thrust_inhibited != 0) {
+        /* The command will not be flown: the law the bound assumes is not flying. */
+        ++f->inhibited_cycles;
+        f->bound.ready = 0;
+        f->good_run = 0U;
+        command = 0;
     } else {
         command = decide(f, fix_st, &z_cmd, &propagated, &flags);
     }
@@ -402,9 +780,13 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
             f->bound.ready = 0; /* not guaranteed outside the region; restarts back inside */
             flags |= GSS_DEG_OUTSIDE;
         } else if (f->bound.ready != 1) {
-            st = gss_ellipsoid_init_nav(&f->bound, &f->design, &z, f->cfg.nav_pos_err_km,
-                                        f->cfg.nav_vel_err_kmps);
+            st = start_bound(f, &z, fix_age_s);
             inflated = 0;
+            flags &= ~GSS_DEG_OUTSIDE;
+            if ((st == GSS_OK) && (bound_in_region(f) == 0)) {
+                f->bound.ready = 0; /* a fix at the region's edge with its error set */
+                flags |= GSS_DEG_OUTSIDE;
+            }
         } else {
             /* the propagated bound continues */
         }

@@ -51,6 +51,64 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     }
 }
 
+/* --pipe: the same flight step over stdin/stdout text, one cycle per line, for replaying a
+ * navigation log and for tests that drive the flight software from an independent plant.
+ * Out, first: "gss-node-pipe 1" and the design (q_eff, q_lin, q_age, x_reach, v_reach, u_bound, r_station[3],
+ * phi[36], k[18], box[9], box_tight[9]). In, per cycle: step t_s fix_t_s rx ry rz vx vy vz
+ * valid thrust_inhibited (km, km/s, s). Out, per cycle: step status mode degraded bound_valid
+ * saturated accel[3] center[9] half_width[9] tight_half_width[9] z_center[6] h[36]. */
+static void print_numbers(const double *x, size_t n)
+{
+    size_t k;
+    for (k = 0U; k < n; ++k) {
+        printf(" %.17g", x[k]);
+    }
+}
+
+static int run_pipe(gss_node_core_t *core, int zero_thrust)
+{
+    gss_flight_t *f = &core->flight;
+    char line[1024];
+    unsigned long lineno = 0UL;
+    printf("gss-node-pipe 1 %.17g %.17g %.17g %.17g %.17g %.17g", f->q_eff_kmps2, f->q_lin_kmps2, f->q_age_kmps2,
+           f->x_reach_km, f->v_reach_kmps, f->u_bound_kmps2);
+    print_numbers(f->ctrl.model.r_station_km.v, 3U);
+    print_numbers(&f->ctrl.phi.m[0][0], 36U);
+    print_numbers(&f->ctrl.k.m[0][0], 18U);
+    print_numbers(core->box, GSS_BOUND_OUTPUTS);
+    print_numbers(core->box_tight, GSS_BOUND_OUTPUTS);
+    printf("\n");
+    fflush(stdout);
+    while (fgets(line, sizeof line, stdin) != NULL) {
+        gss_flight_input_t in;
+        gss_flight_output_t o;
+        int valid = 0;
+        int inhibited = 0;
+        ++lineno;
+        if (sscanf(line, "%lld %lf %lf %lf %lf %lf %lf %lf %lf %d %d", &in.step, &in.t_s, &in.fix_t_s,
+                   &in.r_km.v[0], &in.r_km.v[1], &in.r_km.v[2], &in.v_kmps.v[0], &in.v_kmps.v[1],
+                   &in.v_kmps.v[2], &valid, &inhibited) != 11) {
+            fprintf(stderr, "gss-node: --pipe: line %lu: expected 11 fields "
+                    "(step t_s fix_t_s rx ry rz vx vy vz valid thrust_inhibited)\n", lineno);
+            return GSS_EXIT_USAGE;
+        }
+        in.valid = valid ? 1 : 0;
+        in.thrust_inhibited = (inhibited || zero_thrust) ? 1 : 0;
+        (void)gss_flight_step(f, &in, &o);
+        printf("%lld %d %d %u %d %d", in.step, (int)o.status, (int)o.mode, o.degraded, o.bound_valid,
+               o.saturated);
+        print_numbers(o.accel_cmd_kmps2.v, 3U);
+        print_numbers(o.bounds.center, GSS_BOUND_OUTPUTS);
+        print_numbers(o.bounds.half_width, GSS_BOUND_OUTPUTS);
+        print_numbers(o.bounds.tight_half_width, GSS_BOUND_OUTPUTS);
+        print_numbers(f->bound.center.v, 6U);
+        print_numbers(&f->bound.h.m[0][0], 36U);
+        printf("\n");
+        fflush(stdout);
+    }
+    return 0;
+}
+
 static void print_help(void)
 {
     gss_ctrl_config_t d;
@@ -75,7 +133,10 @@ static void print_help(void)
            "  --safe-exit-cycles N  consecutive usable fixes to leave SAFE, >= 1 [%u]\n"
            "  --lcm-url URL         LCM provider (only inside a private network namespace,\n"
            "                        or memq://)                              [udpm://239.255.76.67:7667?ttl=0]\n"
-           "  --zero-thrust         run the flight step but command zero thrust (free drift)\n"
+           "  --zero-thrust         thrusters inhibited: zero thrust, no guarantee (free drift)\n"
+           "  --pipe                no LCM: read one cycle per line on stdin (step t_s fix_t_s\n"
+           "                        rx ry rz vx vy vz valid thrust_inhibited), write the\n"
+           "                        command and bounds per line on stdout (see gss_node.c)\n"
            "  --verbose             print a line per 1000 steps on stderr\n"
            "  --help                print this help and exit\n"
            "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n",
@@ -126,6 +187,7 @@ int main(int argc, char **argv)
     const char *safe_exit = NULL;
     int verbose = 0;
     int zero_thrust = 0;
+    int pipe_mode = 0;
     int help = 0;
     int rc;
     gss_status_t st;
@@ -141,6 +203,7 @@ int main(int argc, char **argv)
         {"--safe-exit-cycles", 0, &safe_exit, NULL},
         {"--verbose", 1, NULL, &verbose},
         {"--zero-thrust", 1, NULL, &zero_thrust},
+        {"--pipe", 1, NULL, &pipe_mode},
     };
     gss_flight_config_default(&cfg);
     rc = gss_cli_parse("gss-node", argc, argv, &cfg.ctrl, &cfg.bound, extra,
@@ -170,8 +233,12 @@ int main(int argc, char **argv)
     st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
     if (st != GSS_OK) {
         fprintf(stderr, "gss-node: flight software design failed (status %s)%s\n", gss_status_name(st),
-                (st == GSS_EBADARG) ? ": --max-dev-pos-km must be below r_S / 2" : "");
+                (st == GSS_EBADARG) ? ": --max-dev-pos-km below r_S / 2, --max-fix-age-s at most one "
+                                      "period, and the region's one-period reach below r_S / 2" : "");
         return (st == GSS_EBADARG) ? GSS_EXIT_USAGE : GSS_EXIT_REJECTED;
+    }
+    if (pipe_mode) {
+        return run_pipe(&node.core, zero_thrust);
     }
     node.lcm = lcm_create(url);
     if (node.lcm == NULL) {

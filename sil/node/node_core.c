@@ -120,6 +120,7 @@ gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data,
         in.v_kmps.v[k] = s.v_kmps[k];
     }
     in.valid = s.valid ? 1 : 0;
+    in.thrust_inhibited = n->zero_thrust ? 1 : 0; /* the flight software knows the law is not flown */
     (void)gss_flight_step(&n->flight, &in, &o);
     n->last_step = s.step;
     memset(&n->last_command, 0, sizeof n->last_command);

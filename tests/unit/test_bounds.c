@@ -320,15 +320,21 @@ static void test_normalized_converges_to_its_limit(void)
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_outputs(&e, &design, &out));
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         const double lim = sqrt(gss_sym6_quad(&design.limit[GSS_BOUND_NORMALIZED], &design.out_dir[k]));
-        TEST_ASSERT_DOUBLE_WITHIN(1e-9 * lim, lim, out.half_width[k]);
-        TEST_ASSERT_DOUBLE_WITHIN(1e-9 * design.tight_support[k], design.tight_support[k],
+        /* Geographic outputs add their nonlinear remainder: at a box of ~0.5 km it is below
+         * 2e-5 relative (radius: (b^2 + z^2) / 2 r_S ~ 8 mm on 0.39 km), so 1e-4 bounds it. */
+        const double geo = (k >= GSS_OUT_LON) ? 1e-4 : 1e-9;
+        TEST_ASSERT_TRUE(out.half_width[k] >= lim * (1.0 - 1e-9));
+        TEST_ASSERT_DOUBLE_WITHIN(geo * lim, lim, out.half_width[k]);
+        TEST_ASSERT_TRUE(out.tight_half_width[k] >= design.tight_support[k] * (1.0 - 1e-9));
+        TEST_ASSERT_DOUBLE_WITHIN(geo * design.tight_support[k], design.tight_support[k],
                                   out.tight_half_width[k]);
         TEST_ASSERT_TRUE(out.tight_half_width[k] <= out.half_width[k]);
-        TEST_ASSERT_DOUBLE_WITHIN(1e-6 * lim, 0.0, out.center[k]); /* centre decays to 0 */
+        TEST_ASSERT_DOUBLE_WITHIN(geo * lim, 0.0, out.center[k]); /* centre decays to 0 */
     }
     TEST_ASSERT_EQUAL_UINT32(3000U, (uint32_t)e.steps);
-    /* Projection along an arbitrary direction agrees with the output projections. */
-    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+    /* Projection along a coordinate direction agrees with the output projections (the
+     * geographic outputs are widened: see test_geographic_remainder). */
+    for (k = 0U; k < GSS_OUT_LON; ++k) {
         double cp;
         double hw;
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_support(&e, &design.out_dir[k], &cp, &hw));
@@ -348,6 +354,101 @@ static void test_geographic_directions(void)
     TEST_ASSERT_DOUBLE_WITHIN(1e-15, 1.0 / sqrt(2.0), design.out_dir[GSS_OUT_RADIUS].v[0]);
     TEST_ASSERT_DOUBLE_WITHIN(1e-15, 1.0 / sqrt(2.0), design.out_dir[GSS_OUT_RADIUS].v[1]);
     TEST_ASSERT_EQUAL_DOUBLE(0.0, design.out_dir[GSS_OUT_RADIUS].v[3]);
+}
+
+/* The geographic remainder bounds the true (atan2, asin, norm) minus the linearized value over
+ * the whole box, at every corner and edge midpoint and at random interior points (libm's
+ * atan2/asin/sqrt: an independent evaluation), and is not loose by more than 3x there. */
+static void test_geographic_remainder(void)
+{
+    static const double boxes[3][3] = {{50.0, 50.0, 50.0}, {0.4, 0.5, 0.7}, {10.0, 30.0, 0.0}};
+    const double deg = 180.0 / TEST_PI;
+    unsigned long long seed = 99U;
+    size_t b;
+    design_for(1.0, 60.0);
+    for (b = 0U; b < 3U; ++b) {
+        double rem[3];
+        double worst[3] = {0.0, 0.0, 0.0};
+        const double r_s = ctrl.model.r_s_km;
+        int n;
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_geo_remainder(&design, boxes[b][0], boxes[b][1], boxes[b][2], rem));
+        for (n = 0; n < 2000; ++n) {
+            double p[3];
+            size_t i;
+            for (i = 0U; i < 3U; ++i) { /* 27 grid points (corners, edges, centre), then random */
+                const double frac = (n < 27) ? (double)((n / (int)(i == 0U ? 1 : (i == 1U ? 3 : 9))) % 3) - 1.0
+                                             : rnd(&seed);
+                p[i] = frac * boxes[b][i];
+            }
+            {
+                const double a = p[0];
+                const double t = p[1];
+                const double z = p[2];
+                const double rn = sqrt((r_s + a) * (r_s + a) + t * t + z * z);
+                const double e_lon = fabs(deg * atan2(t, r_s + a) - deg * t / r_s);
+                const double e_lat = fabs(deg * asin(z / rn) - deg * z / r_s);
+                const double e_rad = (rn - r_s) - a;
+                TEST_ASSERT_TRUE(e_lon <= rem[0]);
+                TEST_ASSERT_TRUE(e_lat <= rem[1]);
+                TEST_ASSERT_TRUE(e_rad >= -1e-12 * r_s && e_rad <= rem[2]); /* one-sided */
+                worst[0] = (e_lon > worst[0]) ? e_lon : worst[0];
+                worst[1] = (e_lat > worst[1]) ? e_lat : worst[1];
+                worst[2] = (e_rad > worst[2]) ? e_rad : worst[2];
+            }
+        }
+        printf("  geo remainder box (%g, %g, %g) km: lon %.3e deg (bound %.3e), lat %.3e (%.3e), "
+               "radius %.3e km (%.3e)\n", boxes[b][0], boxes[b][1], boxes[b][2], worst[0], rem[0],
+               worst[1], rem[1], worst[2], rem[2]);
+        for (n = 0; n < 3; ++n) {
+            TEST_ASSERT_TRUE((rem[n] == 0.0) || (worst[n] >= rem[n] / 3.0));
+        }
+    }
+    {
+        double rem[3];
+        TEST_ASSERT_EQUAL_INT(GSS_ERANGE, gss_bound_geo_remainder(&design, 30000.0, 0.0, 0.0, rem));
+        TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_bound_geo_remainder(&design, -1.0, 0.0, 0.0, rem));
+    }
+}
+
+/* An extra acceleration (gap, held or propagated command, saturation deficit) must grow the
+ * direction-tight family under every rule: it reads the transient, whatever the single rule is.
+ * 20 periods of 50 q from the same start give the same tight half-widths under all three rules,
+ * and larger ones than without the extra. */
+static void test_tight_family_absorbs_extras_under_every_rule(void)
+{
+    gss_bound_outputs_t out[GSS_BOUND_RULES];
+    gss_bound_outputs_t calm;
+    gss_vec6_t c = {{1.0, 2.0, 0.5, 0.0, 0.0, 0.0}};
+    size_t r;
+    size_t k;
+    int n;
+    design_for(1.0, 60.0);
+    for (r = 0U; r < (size_t)GSS_BOUND_RULES; ++r) {
+        gss_ellipsoid_t e;
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_select_rule(&design, (gss_bound_rule_t)r));
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_init_nav(&e, &design, &c, 1e-3, 1e-6));
+        for (n = 0; n < 20; ++n) {
+            TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_predict_extra(&e, &design, 50.0 * design.q_kmps2));
+        }
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_outputs(&e, &design, &out[r]));
+        if (r == (size_t)GSS_BOUND_NORMALIZED) {
+            TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_init_nav(&e, &design, &c, 1e-3, 1e-6));
+            for (n = 0; n < 20; ++n) {
+                TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_predict(&e, &design));
+            }
+            TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_outputs(&e, &design, &calm));
+        }
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_select_rule(&design, GSS_BOUND_NORMALIZED));
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        /* The geographic remainder uses the tighter of both families' extents, so it differs a
+         * little between rules (~4e-5 relative here): 1e-3 for those, rounding for the rest. */
+        const double ref = out[GSS_BOUND_NORMALIZED].tight_half_width[k];
+        const double tol = ((k >= GSS_OUT_LON) ? 1e-3 : 1e-9) * ref;
+        TEST_ASSERT_DOUBLE_WITHIN(tol, ref, out[GSS_BOUND_PAPER].tight_half_width[k]);
+        TEST_ASSERT_DOUBLE_WITHIN(tol, ref, out[GSS_BOUND_SCALED_TRACE].tight_half_width[k]);
+        TEST_ASSERT_TRUE(ref > 2.0 * calm.tight_half_width[k]);
+    }
 }
 
 static void test_lyapunov_limit_paper(void)
@@ -461,6 +562,8 @@ int main(void)
     RUN_TEST(test_forward_predict_formula);
     RUN_TEST(test_normalized_converges_to_its_limit);
     RUN_TEST(test_geographic_directions);
+    RUN_TEST(test_geographic_remainder);
+    RUN_TEST(test_tight_family_absorbs_extras_under_every_rule);
     RUN_TEST(test_lyapunov_limit_paper);
     RUN_TEST(test_bad_input_and_loss_of_definiteness);
     RUN_TEST(test_soundness_under_adversarial_disturbances);

@@ -5,6 +5,7 @@
  * The plant is the sampled linear model itself, Z+ = e^{AT} Z + (int_0^T e^{As} ds) B (u + f),
  * with u the command actually flown (held over missed cycles) and f constant over each period,
  * |f| = q: exactly realizable disturbances, so a containment failure would be a real bug. */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -38,6 +39,7 @@ static gss_flight_input_t input(long long k, const double z[6], int valid, doubl
         in.v_kmps.v[i] = z[i + 3U];
     }
     in.valid = valid;
+    in.thrust_inhibited = 0;
     return in;
 }
 
@@ -82,10 +84,19 @@ static void test_init_is_safe_and_validates_config(void)
     gss_flight_config_t bad;
     TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, fl.mode);
     TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.mode_entries[GSS_MODE_SAFE]);
-    /* q_eff includes the linearization term 3 mu X^2 / (r_S - X)^4 at X = 50 km. */
-    TEST_ASSERT_DOUBLE_WITHIN(1e-3 * fl.q_lin_kmps2,
-                              3.0 * 398600.4418 * 2500.0 / pow(fl.ctrl.model.r_s_km - 50.0, 4.0),
+    /* q_eff includes the linearization term 3 mu X^2 / (r_S - X)^4 at the reach X* of one
+     * period from the 50 km, 0.1 km/s region: at least 50 km + T * 0.1 km/s (coasting), and at
+     * most that plus T^2 / 2 times a generous 1e-3 km/s^2 acceleration bound. */
+    TEST_ASSERT_TRUE(fl.x_reach_km >= 50.0 + 60.0 * 0.1);
+    TEST_ASSERT_TRUE(fl.x_reach_km <= 50.0 + 60.0 * 0.1 + 0.5 * 3600.0 * 1e-3);
+    TEST_ASSERT_TRUE(fl.v_reach_kmps >= 0.1);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12 * fl.q_lin_kmps2,
+                              3.0 * 398600.4418 * fl.x_reach_km * fl.x_reach_km /
+                                  pow(fl.ctrl.model.r_s_km - fl.x_reach_km, 4.0),
                               fl.q_lin_kmps2);
+    bad = cfg;
+    bad.max_fix_age_s = 1.5 * cfg.ctrl.period_s; /* a fix older than one period is stale */
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
     bad = cfg;
     bad.max_dev_pos_km = 0.0;
     TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
@@ -142,7 +153,9 @@ static void test_safe_exit_to_nominal(void)
     TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0);
     /* The bound starts from the navigation set around the fix: x within sqrt(2) e_pos. */
     TEST_ASSERT_DOUBLE_WITHIN(1e-12, z_in[0], o.bounds.center[GSS_OUT_X]);
-    TEST_ASSERT_DOUBLE_WITHIN(1e-12, sqrt(2.0) * cfg.nav_pos_err_km, o.bounds.half_width[GSS_OUT_X]);
+    /* sqrt(2) e_pos, e_pos widened by 8 ulps of r_S for the rounding of r - r_S (7.5e-11 km) */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-14, sqrt(2.0) * (cfg.nav_pos_err_km + 8.0 * DBL_EPSILON * fl.ctrl.model.r_s_km),
+                              o.bounds.half_width[GSS_OUT_X]);
     TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.mode_entries[GSS_MODE_NOMINAL]);
     TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.mode_changes);
 }
@@ -254,7 +267,9 @@ static void test_gap_propagated_and_long_gap(void)
     TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k + 5 + 1 + (long long)cfg.max_propagated_cycles + 1, z_in, 1, 0.0, &o));
     TEST_ASSERT_EQUAL_UINT32((uint32_t)steps_before + 1U, (uint32_t)fl.steps);
     TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode); /* restarted from the fix */
-    TEST_ASSERT_DOUBLE_WITHIN(1e-12, sqrt(2.0) * cfg.nav_pos_err_km, o.bounds.half_width[GSS_OUT_X]);
+    /* sqrt(2) e_pos, e_pos widened by 8 ulps of r_S for the rounding of r - r_S (7.5e-11 km) */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-14, sqrt(2.0) * (cfg.nav_pos_err_km + 8.0 * DBL_EPSILON * fl.ctrl.model.r_s_km),
+                              o.bounds.half_width[GSS_OUT_X]);
 }
 
 /* Saturation marks the cycle's bound as not guaranteed; the next prediction absorbs the
@@ -510,6 +525,128 @@ static void test_bound_sound_over_held_command_gap(void)
     TEST_ASSERT_TRUE(worst <= 1.0 + 1e-9);
 }
 
+/* An aged fix is brought to the cycle time before it is used: the command of a fix taken one
+ * period ago is K (e^{AT} z_f + int_0^T e^{As} ds B u_held). The reference uses the
+ * controller's Pade/Van Loan matrices (gss_discretize), not the flight's Taylor series; 1e-12
+ * relative is far above both methods' rounding (~1e-15) and far below the effect of ignoring
+ * the age (~1e-2 of the command here). */
+static void test_aged_fix_is_propagated(void)
+{
+    gss_flight_output_t o;
+    gss_vec3_t u_held;
+    double zp[6];
+    size_t i;
+    size_t j;
+    long long k = reach_nominal();
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, 0.0, &o));
+    u_held = o.accel_cmd_kmps2;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, cfg.ctrl.period_s, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.aged_fixes);
+    for (i = 0U; i < 6U; ++i) {
+        double sum = 0.0;
+        for (j = 0U; j < 6U; ++j) {
+            sum += fl.ctrl.e_at.m[i][j] * z_in[j];
+        }
+        for (j = 0U; j < 3U; ++j) {
+            sum += fl.ctrl.int_e_as.m[i][j + 3U] * u_held.v[j];
+        }
+        zp[i] = sum;
+    }
+    for (i = 0U; i < 3U; ++i) {
+        double expect = 0.0;
+        double unaged = 0.0;
+        for (j = 0U; j < 6U; ++j) {
+            expect += fl.ctrl.k.m[i][j] * zp[j];
+            unaged += fl.ctrl.k.m[i][j] * z_in[j];
+        }
+        TEST_ASSERT_DOUBLE_WITHIN(1e-12 * cmd_norm(&o), expect, o.accel_cmd_kmps2.v[i]);
+        TEST_ASSERT_TRUE(fabs(expect - unaged) > 1e-4 * cmd_norm(&o)); /* the age matters here */
+    }
+    /* The age's cost is in q_eff (it grows with max_fix_age_s; zero when ages are refused). */
+    TEST_ASSERT_TRUE(fl.q_age_kmps2 > 0.0);
+    cfg.max_fix_age_s = 0.0;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, fl.q_age_kmps2);
+    TEST_ASSERT_EQUAL_INT(GSS_ESTALE, step_z(0, z_in, 1, 1.0, &o));
+}
+
+/* A cycle spacing off whole periods by more than rounding (but within the 1e-3 T accepted)
+ * restarts the bound from the cycle's fix: the bound models whole periods only. Rounding-level
+ * differences do not. */
+static void test_timing_slack_restarts_the_bound(void)
+{
+    gss_flight_output_t o;
+    gss_flight_input_t in;
+    long long k = reach_nominal();
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, 0.0, &o));
+    TEST_ASSERT_TRUE(fl.bound.steps > 0UL);
+    in = input(k++, z_in, 1, 0.0);
+    in.t_s *= 1.0 + 4.0 * DBL_EPSILON; /* rounding of t = k T */
+    in.fix_t_s = in.t_s;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_UINT32(0U, (uint32_t)fl.timing_restarts);
+    TEST_ASSERT_TRUE(fl.bound.steps > 0UL);
+    in = input(k++, z_in, 1, 0.0);
+    in.t_s += 1e-5 * cfg.ctrl.period_s; /* 0.6 ms late: accepted, not modelled */
+    in.fix_t_s = in.t_s;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.timing_restarts);
+    TEST_ASSERT_EQUAL_UINT32(0U, (uint32_t)fl.bound.steps); /* started from this fix */
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    in = input(k++, z_in, 0, 0.0); /* slack again, and no fix: nothing to restart from */
+    in.t_s += 2e-5 * cfg.ctrl.period_s;
+    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+}
+
+/* Thrusters inhibited: the command is not flown, so nothing is guaranteed; SAFE, zero thrust,
+ * and SAFE is left only after safe_exit_good_cycles usable fixes with thrust enabled. */
+static void test_thrust_inhibited_is_safe(void)
+{
+    gss_flight_output_t o;
+    gss_flight_input_t in;
+    unsigned int n;
+    long long k = reach_nominal();
+    in = input(k++, z_in, 1, 0.0);
+    in.thrust_inhibited = 1;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, cmd_norm(&o));
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.inhibited_cycles);
+    for (n = 1U; n < cfg.safe_exit_good_cycles; ++n) {
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, 0.0, &o));
+        TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
+        TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k++, z_in, 1, 0.0, &o));
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_NOMINAL, o.mode);
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+}
+
+/* The whole guaranteed set must lie in the validity region, not only the fix: a fix 4.8 km
+ * off in a 5 km region with a 0.2 km navigation error has states 5.1 km off in its set. */
+static void test_bound_set_outside_the_region(void)
+{
+    const double z_edge[6] = {4.8, 0.0, 0.0, 0.0, 0.0, 0.0};
+    gss_flight_output_t o;
+    long long k;
+    cfg.max_dev_pos_km = 5.0;
+    cfg.nav_pos_err_km = 0.2;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    for (k = 0; k < (long long)cfg.safe_exit_good_cycles; ++k) {
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_edge, 1, 0.0, &o));
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
+    TEST_ASSERT_TRUE((o.degraded & GSS_DEG_OUTSIDE) != 0U);
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+    TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0); /* the law still flies */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_in, 1, 0.0, &o)); /* 2.3 km: set inside */
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -526,5 +663,9 @@ int main(void)
     RUN_TEST(test_command_always_finite);
     RUN_TEST(test_bound_sound_under_faults);
     RUN_TEST(test_bound_sound_over_held_command_gap);
+    RUN_TEST(test_aged_fix_is_propagated);
+    RUN_TEST(test_timing_slack_restarts_the_bound);
+    RUN_TEST(test_thrust_inhibited_is_safe);
+    RUN_TEST(test_bound_set_outside_the_region);
     return UNITY_END();
 }

@@ -62,6 +62,7 @@ int main(int argc, char **argv)
     in.r_km = flight.ctrl.model.r_station_km;
     in.r_km.v[0] += 1.0; /* 1 km off the station: inside the validity region, NOMINAL */
     in.valid = 1;
+    in.thrust_inhibited = 0;
     for (k = 0; k < n; ++k) {
         if (strcmp(op, "control") == 0) {
             (void)gss_ctrl_command(&ctrl, &z, &u, &sat);
