@@ -3,6 +3,8 @@
 #   make test       build and run every test suite; ends with "N passed, N failed"
 #   make design     print the paper's design and bounds (gss-design with defaults)
 #   make report-bounds  bounds table and projection plots in build/report/bounds/
+#   make report-bounds-grid  tightness of every method over a grid of configurations
+#   make audit          adversarial audit of the onboard guarantee (gss-node --pipe)
 #   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
 #   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
@@ -64,7 +66,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds lyapunov test-sanitize fuzz valgrind clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds report-bounds-grid audit lyapunov test-sanitize fuzz valgrind clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
@@ -305,6 +307,15 @@ sil: all
 REPORT_FLAGS ?=
 report-bounds: all
 	$(PY) -m tools.bounds_report --out $(BUILD)/report/bounds $(REPORT_FLAGS)
+
+# Bound tightness over a grid of configurations (a few minutes): build/report/bounds-grid/grid.md
+report-bounds-grid: all
+	$(PY) -m tools.bounds_grid --out $(BUILD)/report/bounds-grid
+
+# The adversarial audit of the onboard guarantee on the real flight step (gss-node --pipe):
+# every configuration of tools/flight_audit.py's grid x adversaries x fix ages, 600 cycles each.
+audit: all
+	$(PY) -m tools.flight_audit --steps 600 --out $(BUILD)/report/audit/audit.json
 
 lyapunov: all
 	$(PY) -m tools.lyapunov_synth.report --out $(BUILD)/report/lyapunov

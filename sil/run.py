@@ -172,7 +172,12 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     rng = np.random.default_rng(7)
     frng = np.random.default_rng(sc.faults.seed)
     (out / "node.log").write_text("")
-    node_cmd = [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), "--lcm-url", LCM_URL,
+    # The oldest fix the flight software accepts defaults to the scenario's navigation latency
+    # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
+    fix_age = [] if sc.flight.max_fix_age_s is not None else \
+        ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
+    node_cmd = [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), *fix_age,
+                "--lcm-url", LCM_URL,
                 "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
                 "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
     node = NodeProcess(node_cmd, out / "node.log")

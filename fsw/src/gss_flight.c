@@ -7,6 +7,8 @@
 #define GSS_AGE_REMAINDER_TOL 1e-20
 /* ... with at most this many terms (an age with a larger scaled norm is rejected at init). */
 #define GSS_AGE_MAX_TERMS 30U
+/* ... and this marks a configuration that would need more (GSS_AGE_MAX_TERMS + 1). */
+#define GSS_AGE_TERMS_REJECTED 31U
 /* Reach of one period: fixed-point iterations, and the margin of the accepted post-fixed point. */
 #define GSS_REACH_ITERATIONS 64U
 #define GSS_REACH_MARGIN 1.001
@@ -105,7 +107,10 @@ static gss_status_t reach_region(gss_flight_t *f)
     double acc;
     unsigned int i;
     f->u_bound_kmps2 = (k_bound < f->cfg.ctrl.umax_kmps2) ? k_bound : f->cfg.ctrl.umax_kmps2;
-    for (i = 0U; (i < GSS_REACH_ITERATIONS) && (x < (0.5 * r_s)); ++i) {
+    for (i = 0U; i < GSS_REACH_ITERATIONS; ++i) {
+        if (!(x < (0.5 * r_s))) {
+            break;
+        }
         acc = (at * x) + (au * v) + f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 + linearization_bound(mu, r_s, x);
         v = v0 + (t * acc);
         x = x0 + (t * v0) + (0.5 * t * t * acc);
@@ -158,7 +163,7 @@ static void scaled_norms(const gss_geo_model_t *m, double *norm_1, double *norm_
 
 /* Taylor terms N of phi1(A a) = sum_n (A a)^n / (n+1)! for ages a <= age_max: the remainder
  * is at most theta^(N+1) / (N+2)! e^theta, theta = age_max ||D A D^-1||_1. 0 when ages are not
- * allowed; GSS_AGE_MAX_TERMS + 1 when the series needs too many terms. */
+ * allowed; GSS_AGE_TERMS_REJECTED when the series needs too many terms. */
 static unsigned int age_series_terms(const gss_geo_model_t *m, double age_max)
 {
     double norm_1;
@@ -172,16 +177,22 @@ static unsigned int age_series_terms(const gss_geo_model_t *m, double age_max)
         return 0U; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!(theta < 1.0)) {
-        return GSS_AGE_MAX_TERMS + 1U; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_AGE_TERMS_REJECTED; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     term = theta / 2.0; /* theta^(N+1) / (N+2)! at N = 0 */
     for (n = 0U; n < GSS_AGE_MAX_TERMS; ++n) {
         if ((term * 2.72) <= GSS_AGE_REMAINDER_TOL) { /* e^theta < 2.72 for theta < 1 */
             break;
         }
-        term *= theta / (double)(n + 3U);
+        const unsigned int next = n + 3U;
+        term *= theta / (double)next;
     }
-    return (n < GSS_AGE_MAX_TERMS) ? (n + 1U) : (GSS_AGE_MAX_TERMS + 1U);
+    if (n < GSS_AGE_MAX_TERMS) {
+        n += 1U; /* terms used */
+    } else {
+        n = GSS_AGE_TERMS_REJECTED;
+    }
+    return n;
 }
 
 /* The command error an aged fix adds, for any age a <= age_max, as an acceleration bound (it
@@ -247,11 +258,11 @@ static void phi1_apply(const gss_mat6_t *a_mat, double age, unsigned int terms, 
     size_t k;
     *v = *g;
     for (i = 0U; i < terms; ++i) {
-        const unsigned int n = terms - i;
+        const unsigned int np1 = (terms - i) + 1U; /* n + 1 for n = N .. 1 */
         gss_vec6_t av;
         gss_mat6_mul_vec(a_mat, v, &av);
         for (k = 0U; k < 6U; ++k) {
-            v->v[k] = g->v[k] + ((age / (double)(n + 1U)) * av.v[k]);
+            v->v[k] = g->v[k] + ((age / (double)np1) * av.v[k]);
         }
     }
 }
@@ -333,7 +344,7 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
         return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     f->age_terms = age_series_terms(&f->ctrl.model, cfg->max_fix_age_s);
-    if (f->age_terms > GSS_AGE_MAX_TERMS) {
+    if (f->age_terms == GSS_AGE_TERMS_REJECTED) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     st = age_bound(f, cfg->max_fix_age_s, work, &f->q_age_kmps2);

@@ -65,6 +65,44 @@ static void print_numbers(const double *x, size_t n)
     }
 }
 
+/* One input line: an integer, eight numbers, two flags (strtoll / strtod, every field checked). */
+static int parse_cycle(const char *line, gss_flight_input_t *in, int *valid, int *inhibited)
+{
+    double *const nums[8] = {&in->t_s, &in->fix_t_s, &in->r_km.v[0], &in->r_km.v[1], &in->r_km.v[2],
+                             &in->v_kmps.v[0], &in->v_kmps.v[1], &in->v_kmps.v[2]};
+    const char *p = line;
+    char *end = NULL;
+    long long flag;
+    size_t k;
+    in->step = strtoll(p, &end, 10);
+    if (end == p) {
+        return 1;
+    }
+    for (k = 0U; k < 8U; ++k) {
+        p = end;
+        *nums[k] = strtod(p, &end);
+        if (end == p) {
+            return 1;
+        }
+    }
+    p = end;
+    flag = strtoll(p, &end, 10);
+    if (end == p) {
+        return 1;
+    }
+    *valid = (flag != 0) ? 1 : 0;
+    p = end;
+    flag = strtoll(p, &end, 10);
+    if (end == p) {
+        return 1;
+    }
+    *inhibited = (flag != 0) ? 1 : 0;
+    while (*end == ' ' || *end == '\t' || *end == '\r' || *end == '\n') {
+        ++end;
+    }
+    return (*end == '\0') ? 0 : 1;
+}
+
 static int run_pipe(gss_node_core_t *core, int zero_thrust)
 {
     gss_flight_t *f = &core->flight;
@@ -83,11 +121,10 @@ static int run_pipe(gss_node_core_t *core, int zero_thrust)
         gss_flight_input_t in;
         gss_flight_output_t o;
         int valid = 0;
+        memset(&in, 0, sizeof in);
         int inhibited = 0;
         ++lineno;
-        if (sscanf(line, "%lld %lf %lf %lf %lf %lf %lf %lf %lf %d %d", &in.step, &in.t_s, &in.fix_t_s,
-                   &in.r_km.v[0], &in.r_km.v[1], &in.r_km.v[2], &in.v_kmps.v[0], &in.v_kmps.v[1],
-                   &in.v_kmps.v[2], &valid, &inhibited) != 11) {
+        if (parse_cycle(line, &in, &valid, &inhibited) != 0) {
             fprintf(stderr, "gss-node: --pipe: line %lu: expected 11 fields "
                     "(step t_s fix_t_s rx ry rz vx vy vz valid thrust_inhibited)\n", lineno);
             return GSS_EXIT_USAGE;

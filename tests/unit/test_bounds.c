@@ -356,9 +356,38 @@ static void test_geographic_directions(void)
     TEST_ASSERT_EQUAL_DOUBLE(0.0, design.out_dir[GSS_OUT_RADIUS].v[3]);
 }
 
+/* atan and asin of small arguments (|x| <= 0.01 here) by their series to 14 terms: the omitted
+ * term is below 1e-58, so these are the functions to rounding. Written out rather than taken
+ * from libm because Debian's powerpc libm executes an instruction qemu-ppc rejects. */
+static double atan_small(double x)
+{
+    double sum = 0.0;
+    double p = x;
+    int k;
+    for (k = 0; k < 14; ++k) {
+        sum += p / (double)(2 * k + 1);
+        p *= -x * x;
+    }
+    return sum;
+}
+
+static double asin_small(double x)
+{
+    double sum = 0.0;
+    double c = 1.0; /* (2k)! / (4^k (k!)^2) */
+    double p = x;
+    int k;
+    for (k = 0; k < 14; ++k) {
+        sum += c * p / (double)(2 * k + 1);
+        c *= (double)(2 * k + 1) / (double)(2 * k + 2);
+        p *= x * x;
+    }
+    return sum;
+}
+
 /* The geographic remainder bounds the true (atan2, asin, norm) minus the linearized value over
- * the whole box, at every corner and edge midpoint and at random interior points (libm's
- * atan2/asin/sqrt: an independent evaluation), and is not loose by more than 3x there. */
+ * the whole box, at every corner and edge midpoint and at random interior points (series for
+ * atan and asin, libm's sqrt: an independent evaluation), and is not loose by more than 3x. */
 static void test_geographic_remainder(void)
 {
     static const double boxes[3][3] = {{50.0, 50.0, 50.0}, {0.4, 0.5, 0.7}, {10.0, 30.0, 0.0}};
@@ -385,8 +414,8 @@ static void test_geographic_remainder(void)
                 const double t = p[1];
                 const double z = p[2];
                 const double rn = sqrt((r_s + a) * (r_s + a) + t * t + z * z);
-                const double e_lon = fabs(deg * atan2(t, r_s + a) - deg * t / r_s);
-                const double e_lat = fabs(deg * asin(z / rn) - deg * z / r_s);
+                const double e_lon = fabs(deg * atan_small(t / (r_s + a)) - deg * t / r_s);
+                const double e_lat = fabs(deg * asin_small(z / rn) - deg * z / r_s);
                 const double e_rad = (rn - r_s) - a;
                 TEST_ASSERT_TRUE(e_lon <= rem[0]);
                 TEST_ASSERT_TRUE(e_lat <= rem[1]);
@@ -422,6 +451,7 @@ static void test_tight_family_absorbs_extras_under_every_rule(void)
     size_t r;
     size_t k;
     int n;
+    memset(&calm, 0, sizeof calm);
     design_for(1.0, 60.0);
     for (r = 0U; r < (size_t)GSS_BOUND_RULES; ++r) {
         gss_ellipsoid_t e;

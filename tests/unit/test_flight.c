@@ -633,6 +633,7 @@ static void test_bound_set_outside_the_region(void)
     const double z_edge[6] = {4.8, 0.0, 0.0, 0.0, 0.0, 0.0};
     gss_flight_output_t o;
     long long k;
+    memset(&o, 0, sizeof o);
     cfg.max_dev_pos_km = 5.0;
     cfg.nav_pos_err_km = 0.2;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));

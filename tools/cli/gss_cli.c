@@ -21,7 +21,7 @@ void gss_cli_print_common_help(FILE *out, const gss_ctrl_config_t *cfg, const gs
             "  --tau-s X         dynamic-loop time constant tau, s, > 0      [%g]\n"
             "  --alpha X         model-knowledge factor, %.1f..%.1f             [%g]\n"
             "  --period-s X      control period T (zero-order hold), s, > 0  [%g]\n"
-            "  --q-kmps2 X       disturbance acceleration bound, km/s^2, >= 0 [%g]\n"
+            "  --q-kmps2 X       disturbance acceleration bound, km/s^2, > 0 [%g]\n"
             "  --umax-kmps2 X    thrust acceleration limit, km/s^2, > 0     [%g]\n"
             "  --method NAME     onboard bound rule: normalized, scaled_trace, paper [%s]\n",
             cfg->lambda_deg, cfg->s_per_s[0], cfg->s_per_s[1], cfg->s_per_s[2], cfg->tau_s,
@@ -196,10 +196,12 @@ int gss_cli_validate(const char *prog, const gss_ctrl_config_t *cfg)
         {GSS_ECFG_TAU, "--tau-s", "must be > 0"},
         {GSS_ECFG_ALPHA, "--alpha", "must be within [0.8, 1.2]"},
         {GSS_ECFG_PERIOD, "--period-s", "must be > 0"},
-        {GSS_ECFG_Q, "--q-kmps2", "must be >= 0"},
+        {GSS_ECFG_Q, "--q-kmps2", "must be > 0 (a zero bound has no ellipsoid)"},
         {GSS_ECFG_UMAX, "--umax-kmps2", "must be > 0"},
     };
-    const gss_status_t st = gss_ctrl_config_validate(cfg);
+    /* The bounds need q > 0 (gss_bound_design); the control law alone would accept 0. */
+    const gss_status_t st = (gss_ctrl_config_validate(cfg) == GSS_OK) && !(cfg->q_kmps2 > 0.0)
+                                ? GSS_ECFG_Q : gss_ctrl_config_validate(cfg);
     size_t k;
     if (st == GSS_OK) {
         return 0;
