@@ -164,3 +164,25 @@ def test_status_names_read_from_the_flight_code():
     assert sorted(STATUS_NAMES) == list(range(count))
     assert STATUS_NAMES[0] == "ok" and STATUS_NAMES[7] == "time_not_increasing"
     assert STATUS_NAMES[9] == "outside_validity_region" and STATUS_NAMES[16] == "bad_umax"
+
+
+def test_navigation_latency_is_guaranteed(tmp_path):
+    """Fixes half a period old (latency_1d): the flight software brings each to the cycle time and
+    its bound holds for the true state and the true geography on every guaranteed step."""
+    proc, _, s = run_sil(tmp_path, "latency", "--scenario", "sil/scenarios/latency_1d.toml",
+                         "--duration-days", "0.15")
+    assert proc.returncode == 0, proc.stderr
+    b = s["bound"]
+    assert b["guaranteed_steps"] >= 0.95 * s["steps"]
+    assert b["true_state_outside_guaranteed_bound"] == 0
+    assert b["true_state_outside_guaranteed_intervals"] == {"single": 0, "tight": 0}
+    assert s["node_counters"]["stale_fixes"] == 0  # every fix was accepted at its age
+    assert s["modes"]["nominal"] >= 0.9 * s["steps"]  # an aged fix is normal operation, not DEGRADED
+
+
+def test_free_drift_claims_no_guarantee(tmp_path):
+    """Thrusters inhibited (free_drift): no step may be reported as guaranteed."""
+    proc, _, s = run_sil(tmp_path, "drift", "--scenario", "sil/scenarios/free_drift.toml", "--duration-days", "0.2")
+    assert proc.returncode == 0, proc.stderr
+    assert s["guaranteed_steps"] == 0
+    assert s["modes"]["safe"] == s["steps"]
