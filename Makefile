@@ -308,9 +308,10 @@ REPORT_FLAGS ?=
 report-bounds: all
 	$(PY) -m tools.bounds_report --out $(BUILD)/report/bounds $(REPORT_FLAGS)
 
-# Bound tightness over a grid of configurations (a few minutes): build/report/bounds-grid/grid.md
+# Bound tightness over a grid of configurations (about a minute on 2 cores): the table in
+# docs/bounds-grid.md, every design's ratios in build/report/bounds-grid/grid.json
 report-bounds-grid: all
-	$(PY) -m tools.bounds_grid --out $(BUILD)/report/bounds-grid
+	$(PY) -m tools.bounds_grid --out $(BUILD)/report/bounds-grid --doc docs/bounds-grid.md
 
 # The adversarial audit of the onboard guarantee on the real flight step (gss-node --pipe):
 # every configuration of tools/flight_audit.py's grid x adversaries x fix ages, 600 cycles each.

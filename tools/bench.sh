@@ -13,7 +13,7 @@ count() { # OP N -> total instructions executed
     valgrind --tool=callgrind --callgrind-out-file="$f" "$bin" "$1" "$2" >/dev/null 2>"$f.log"
     awk '/^summary:/ {print $2}' "$f"
 }
-ops=(control predict-normalized predict-scaled predict-paper outputs step flight-step)
+ops=(control predict-normalized predict-scaled predict-paper outputs step flight-step flight-step-aged)
 json="{\"instructions_per_call\": {"
 md="| operation | instructions per call |\n|---|---|\n"
 for op in "${ops[@]}"; do
@@ -65,6 +65,7 @@ echo "$json" > "$out/report.json"
     echo
     echo "step = control command + normalized predict + outputs (the bound work of one cycle);"
     echo "flight-step = gss_flight_step in NOMINAL: validation, mode logic, command, bound update, outputs."
+    echo "flight-step-aged = the same with fixes half a period old (brought to the cycle time)."
     echo
     echo "SIL throughput, perturbed_30d (EGM96 4x4, Sun, Moon, SRP) at T = 10 s over half a day,"
     echo "lockstep over LCM in a private network namespace: $thr simulated seconds per wall second."

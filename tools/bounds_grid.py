@@ -114,6 +114,17 @@ def write_report(out: Path, results: list[dict], table: dict, command: str, wall
     for m in METHODS:
         cells = [fmt(*table[m][g]) if g in table[m] else "—" for g in GROUPS]
         lines.append(f"| `{m}` | " + " | ".join(cells) + " |")
+    periods = sorted({r["point"]["period_s"] for r in ok})
+    lines += ["", "Largest bound / exact over all outputs, by control period:", "",
+              "| method | " + " | ".join(f"T = {p:g} s" for p in periods) + " |",
+              "|---|" + "---|" * len(periods)]
+    for m in ("discrete_default", "discrete_tight", "discrete_scaled_trace"):
+        cells = []
+        for p in periods:
+            vals = [x for r in ok if r["point"]["period_s"] == p and m in r["ratios"]
+                    for g in GROUPS for x in r["ratios"][m][g]]
+            cells.append(f"{max(vals):.4g}" if vals else "—")
+        lines.append(f"| `{m}` | " + " | ".join(cells) + " |")
     if rej:
         lines += ["", "Rejected designs:", ""]
         lines += [f"* λ {r['point']['lambda_deg']:g}°, α {r['point']['alpha']:g}, s ×{r['point']['s_scale']:g}, "
@@ -130,6 +141,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="output folder (grid.md, grid.json)")
     ap.add_argument("--quick", action="store_true", help="two configurations only (a smoke test)")
     ap.add_argument("--workers", type=int, default=2, help="parallel gss-design runs (default 2)")
+    ap.add_argument("--doc", type=Path, default=None, help="also write the table here (docs/bounds-grid.md)")
     args = ap.parse_args(argv)
     if args.workers < 1:
         ap.error("--workers: at least 1")
@@ -148,6 +160,9 @@ def main(argv=None) -> int:
     table = summarize(results)
     command = "make report-bounds-grid" if not args.quick else "python -m tools.bounds_grid --quick"
     write_report(args.out, results, table, command, time.monotonic() - t0)
+    if args.doc is not None:
+        args.doc.parent.mkdir(parents=True, exist_ok=True)
+        args.doc.write_text((args.out / "grid.md").read_text())
     print((args.out / "grid.md").read_text())
     return 0
 

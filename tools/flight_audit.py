@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from tools.gss_model import MU_KM3PS2, OUTPUT_NAMES, RATE_RADPS, geo_model  # noqa: E402
+from tools.gss_model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions  # noqa: E402
 
 GSS_NODE = ROOT / "build" / "bin" / "gss-node"
 N_SUB = 8  # sub-intervals per period on which the adversary may change f (realizable exactly)
@@ -224,7 +224,7 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
         _, g = lin.maps(dt)
         subs.append(e_rest @ g)
     _, gamma_t = lin.maps(period)
-    l_rows = _output_rows(case.lambda_deg, float(np.linalg.norm(node.r_station)))
+    l_rows = output_directions(case.lambda_deg)
     n = case.steps
     adj = [None] * n
     if case.adversary in WORST_OUTPUT:
@@ -293,16 +293,6 @@ def _nav_error(case: Case, node: PipeNode, gamma_t, adj_k, rng) -> np.ndarray:
     else:
         er, ev = _unit(rng.normal(size=3)), _unit(rng.normal(size=3))
     return np.concatenate([case.nav_pos_err_km * er, case.nav_vel_err_kmps * ev])
-
-
-def _output_rows(lambda_deg: float, r_s: float) -> np.ndarray:
-    lam = math.radians(lambda_deg)
-    rows = np.zeros((9, 6))
-    rows[:6, :6] = np.eye(6)
-    rows[6, :2] = np.array([-math.sin(lam), math.cos(lam)]) * math.degrees(1.0) / r_s
-    rows[7, 2] = math.degrees(1.0) / r_s
-    rows[8, :2] = [math.cos(lam), math.sin(lam)]
-    return rows
 
 
 def _check(out: dict, z: np.ndarray, r_station: np.ndarray, worst: dict) -> None:

@@ -173,9 +173,11 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
  * acts on top of the |f| <= q the design covers (a command that differs from K Z by a known
  * bound: a held or propagated command, a saturation deficit). The one-step set of the extra
  * part is (extra / q)^2 Q_d (the Cauchy-Schwarz set scales with the square of the bound).
- * NORMALIZED: it joins the transient, M+ = Phi M Phi^T (+) (extra/q)^2 Q_d (trace-weighted
- * Minkowski sum), which then decays with Phi; the limit is unchanged. Forward rules: Q_d is
- * replaced by (1 + extra/q)^2 Q_d for this step. extra_kmps2 = 0 is gss_ellipsoid_predict.
+ * Every rule: it joins the transient, M+ = Phi M Phi^T (+) (extra/q)^2 Q_d (trace-weighted
+ * Minkowski sum), which then decays with Phi; the limits are unchanged. The direction-tight
+ * family reads that transient whatever the single rule is, so it stays sound under every rule.
+ * NORMALIZED builds its single ellipsoid from the same transient; the forward rules grow theirs
+ * with (1 + extra/q)^2 Q_d for this step. extra_kmps2 = 0 is gss_ellipsoid_predict.
  * @return as gss_ellipsoid_predict; GSS_EBADARG for extra not finite or < 0.
  */
 gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d,

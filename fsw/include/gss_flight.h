@@ -11,17 +11,30 @@
  * (never reset), with the actuator assumed to hold the last command (see "Bound").
  *
  * Fix validation, each cycle, in this order: the navigation's own flag and finiteness
- * (GSS_ENONFINITE), the fix's age t_s - fix_t_s in [0, max_fix_age_s] (GSS_ESTALE), the
+ * (GSS_ENONFINITE), the fix's age a = t_s - fix_t_s in [0, max_fix_age_s] (GSS_ESTALE), the
  * deviation inside the validity region |X| <= max_dev_pos_km, |V| <= max_dev_vel_kmps
- * (GSS_ERANGE). The region bounds the linearization error of eq. (7): for |X| <= X_max the
- * remainder of the point-mass gravity is at most 3 mu X_max^2 / (r_S - X_max)^4 (the third
- * derivative of 1/rho is bounded by 6 / rho^4), and that acceleration is added to the
- * disturbance bound, so the bound holds for the true nonlinear motion inside the region.
+ * (GSS_ERANGE). An aged fix is then brought to the cycle time under the command the actuator
+ * held meanwhile, z^ = e^{Aa} z_f + int_0^a e^{As} ds B u_held (Taylor series of phi1 with the
+ * remainder below 1e-20), and must be inside the region after that too. What the age adds to
+ * the command error (the navigation error moved by e^{Aa}, the disturbance over the age) is
+ * bounded at max_fix_age_s and added to the disturbance bound (q_age).
+ *
+ * Validity region. For |X| <= X* the remainder of the point-mass gravity about r_S is at most
+ * 3 mu X*^2 / (r_S - X*)^4 (the third derivative of 1/rho is bounded by 6 / rho^4); that
+ * acceleration (q_lin) is added to the disturbance bound. X* is the reach of one period from
+ * the region (x_reach_km: started inside with the largest velocity, command and disturbance, see
+ * docs/guarantee.md), so q_lin covers every state between two cycles. The region is checked on
+ * the fix and, every cycle, on the whole guaranteed ellipsoid (centre plus sqrt(tr H) per block).
+ *
+ * Timing. Step and time must advance by one period per step: within rounding (64 ulps) the
+ * bound is propagated; off by more but within 1e-3 T it restarts from the cycle's fix (the bound
+ * models whole periods only); further off is GSS_ETIME.
  *
  * Modes (out->mode) and what each does:
  *  - SAFE: zero thrust, bound not guaranteed. The initial mode; entered after more than
- *    max_propagated_cycles consecutive cycles without a usable fix, or when the bound update
- *    fails (a numerical fault). Left after safe_exit_good_cycles consecutive usable fixes
+ *    max_propagated_cycles consecutive cycles without a usable fix, when the bound update
+ *    fails (a numerical fault), or on any cycle with in->thrust_inhibited (the law is not
+ *    flown, so nothing is guaranteed). Left after safe_exit_good_cycles consecutive usable fixes
  *    (finite, fresh; inside the region or not): for NOMINAL, the bound restarting from the
  *    last fix (gss_ellipsoid_init_nav), or for DEGRADED (OUTSIDE) when that fix is outside.
  *  - NOMINAL: a usable fix, the command K Z, the bound predicted and guaranteed.
@@ -32,19 +45,21 @@
  *      INFLATED    the bound absorbed an extra disturbance this cycle (a propagated command,
  *                  a gap flown on the held command, or last cycle's thrust saturation):
  *                  guaranteed, but larger than the nominal bound until the transient decays;
- *      OUTSIDE     the fix is outside the validity region: the command K Z is flown (the law
- *                  brings the satellite back) but the bound is not guaranteed; it restarts
- *                  from the first fix back inside;
+ *      OUTSIDE     the fix, or the guaranteed set, is outside the validity region: the command
+ *                  K Z is flown (the law brings the satellite back) but the bound is not
+ *                  guaranteed; it restarts from the first fix back inside;
  *      SATURATED   the thrust limit was applied: this cycle's bound is reported as not
  *                  guaranteed (the law the bound assumes is not flown), and the next
  *                  prediction absorbs the deficit |u_applied - K Z_meas| so the bound is
  *                  guaranteed again from the next cycle.
  *    A cycle with no flag is NOMINAL. The command is finite in every mode (zero otherwise).
  *
- * Bound: while guaranteed, the ellipsoid contains the true deviation provided |f| <= q held
- * (plus the navigation and linearization terms in q_eff). With a navigation error e the command
- * K (Z + e) differs from K Z by K e, an acceleration held over the period: it is added to the
- * disturbance bound, q_eff = q + ||K_x||_F e_pos + ||K_v||_F e_vel + linearization term.
+ * Bound: while guaranteed (out->bound_valid), at the cycle instant the true deviation is in the
+ * ellipsoid and in every interval of both families, the geographic ones for the true longitude,
+ * latitude and radius, provided |f| <= q held (docs/guarantee.md lists every assumption). With a
+ * navigation error e the command K (Z + e) differs from K Z by K e, an acceleration held over the
+ * period: it is added to the disturbance bound,
+ *   q_eff = q + ||K_x||_F e_pos + ||K_v||_F e_vel + q_lin + q_age.
  *
  * Counters (gss_flight_t): fixes by outcome, saturated cycles, missed periods, mode entries,
  * mode changes and one count per status code.
@@ -84,16 +99,17 @@ typedef struct {
     double nav_vel_err_kmps;      /**< bound on the navigation velocity error, km/s, > 0 */
     double max_dev_pos_km;        /**< validity region: |X| <= this, km, in (0, r_S / 2) */
     double max_dev_vel_kmps;      /**< validity region: |V| <= this, km/s, > 0 */
-    double max_fix_age_s;         /**< oldest usable fix, s, >= 0 */
+    double max_fix_age_s;         /**< oldest usable fix, s, in [0, T] (its cost is q_age) */
     unsigned int max_propagated_cycles;  /**< cycles without a usable fix before SAFE, >= 1 */
     unsigned int safe_exit_good_cycles;  /**< consecutive usable fixes to leave SAFE, >= 1 */
 } gss_flight_config_t;
 
 /**
  * Defaults: the paper's scenario (gss_ctrl_config_default), default bound rule, 1 m / 1 mm/s
- * navigation; validity region 50 km and 0.1 km/s (the linearization term is then 9.5e-10
- * km/s^2, 5 % of the default q); fixes up to one period old; SAFE after 10 cycles without a
- * usable fix, left after 3 usable ones.
+ * navigation; validity region 50 km and 0.1 km/s (one period reaches 56.3 km: the linearization
+ * term is 1.20e-9 km/s^2, 6 % of the default q); fixes up to one period old (q_age 1.19e-9;
+ * set max_fix_age_s to the navigation's latency, 0 for current fixes); SAFE after 10 cycles
+ * without a usable fix, left after 3 usable ones.
  */
 void gss_flight_config_default(gss_flight_config_t *cfg);
 
@@ -162,11 +178,13 @@ typedef struct {
 /**
  * Design everything (controller, bound limits, Lyapunov P) and start in SAFE.
  * @return GSS_OK; configuration and design statuses of gss_ctrl_init / gss_bound_design;
- *         GSS_EBADARG for a navigation error, region, age or cycle count out of range.
+ *         GSS_EBADARG for a navigation error, region, age or cycle count out of range (an age
+ *         above one period; a region whose one-period reach is not below r_S / 2).
  */
 gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gss_matfun_work_t *work);
 
-/** Steady-state guaranteed box of the single ellipsoid and of the tight family (half-widths). */
+/** Steady-state guaranteed box of the single ellipsoid and of the tight family (half-widths);
+ *  the geographic ones include the nonlinear remainder (gss_bound_geo_remainder). */
 gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS],
                             double box_tight[GSS_BOUND_OUTPUTS]);
 

@@ -94,6 +94,7 @@ def test_unstable_period_is_rejected():
         (["--period-s", "0"], "--period-s"),
         (["--lambda-deg", "200"], "--lambda-deg"),
         (["--q-kmps2", "-1e-9"], "--q-kmps2"),
+        (["--q-kmps2", "0"], "--q-kmps2"),  # --help says > 0: a zero bound has no ellipsoid
         (["--umax-kmps2", "0"], "--umax-kmps2"),
         (["--umax-kmps2"], "--umax-kmps2"),
         (["--frobnicate"], "--frobnicate"),

@@ -4,9 +4,11 @@
  * by N2 - N1, is the exact cost of one iteration (setup cancels out).
  *
  * Usage: bench_step OP N    OP: control | predict-paper | predict-scaled |
- *                               predict-normalized | outputs | step | flight-step
+ *                               predict-normalized | outputs | step | flight-step |
+ *                               flight-step-aged
  *   step = control command + normalized predict + outputs (one flight cycle's bound work);
- *   flight-step = gss_flight_step, the whole cycle (validation, modes, command, bound, outputs).
+ *   flight-step = gss_flight_step, the whole cycle (validation, modes, command, bound, outputs);
+ *   flight-step-aged = the same with every fix half a period old (propagated to the cycle).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -71,10 +73,10 @@ int main(int argc, char **argv)
         } else if (strcmp(op, "outputs") == 0) {
             (void)gss_ellipsoid_outputs(&e, &design, &out);
             checksum += out.half_width[0];
-        } else if (strcmp(op, "flight-step") == 0) {
+        } else if ((strcmp(op, "flight-step") == 0) || (strcmp(op, "flight-step-aged") == 0)) {
             in.step = k;
             in.t_s = (double)k * fcfg.ctrl.period_s;
-            in.fix_t_s = in.t_s;
+            in.fix_t_s = in.t_s - ((op[11] == '-') ? 0.5 * fcfg.ctrl.period_s : 0.0);
             (void)gss_flight_step(&flight, &in, &fout);
             checksum += fout.accel_cmd_kmps2.v[0];
         } else if (strcmp(op, "step") == 0) {
