@@ -618,20 +618,30 @@ static int bound_in_region(const gss_flight_t *f)
 }
 
 /* Bring a guaranteed bound from the last cycle to this one: the period after the last cycle
- * (with its pending extra) and each missed period, flown on the held command. Returns the
- * bound-update status; *inflated set when an extra disturbance was absorbed. */
-static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *inflated)
+ * (with its pending extra) and each missed period, flown on the held command. Each missed
+ * instant's set must lie in the validity region too (the linearization term covers one period
+ * from it); *inside = 0 when one does not. Returns the bound-update status; *inflated set when
+ * an extra disturbance was absorbed. */
+static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *inflated, int *inside)
 {
     gss_status_t st = gss_ellipsoid_predict_extra(&f->bound, &f->design, f->pending_extra_kmps2);
     long long m;
     if (f->pending_extra_kmps2 > 0.0) {
         *inflated = 1;
     }
-    for (m = 0LL; (m < missed) && (st == GSS_OK); ++m) {
-        const double extra = command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->bound.center) +
-                             gain_spread(&f->ctrl.k, &f->bound.h);
-        st = gss_ellipsoid_predict_extra(&f->bound, &f->design, extra);
-        *inflated = 1;
+    *inside = 1;
+    for (m = 0LL; (m < missed) && (st == GSS_OK) && (*inside != 0); ++m) {
+        if (bound_in_region(f) == 0) {
+            *inside = 0;
+        } else {
+            const double extra = command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->bound.center) +
+                                 gain_spread(&f->ctrl.k, &f->bound.h);
+            st = gss_ellipsoid_predict_extra(&f->bound, &f->design, extra);
+            *inflated = 1;
+        }
+    }
+    if ((st == GSS_OK) && (*inside != 0)) {
+        *inside = bound_in_region(f);
     }
     return st;
 }
@@ -760,8 +770,9 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
             f->bound.ready = 0; /* restarts from this cycle's fix, if it has one */
             ++f->timing_restarts;
         } else {
-            st = propagate_bound(f, missed, &inflated);
-            if ((st == GSS_OK) && (bound_in_region(f) == 0)) {
+            int inside = 1;
+            st = propagate_bound(f, missed, &inflated, &inside);
+            if ((st == GSS_OK) && (inside == 0)) {
                 f->bound.ready = 0; /* the coming period is not covered: restarts from a fix */
                 flags |= GSS_DEG_OUTSIDE;
             }
