@@ -5,6 +5,7 @@
 #   make report-bounds  bounds table and projection plots in build/report/bounds/
 #   make report-bounds-grid  tightness of every method over a grid of configurations
 #   make audit          adversarial audit of the onboard guarantee (gss-node --pipe)
+#   make mutation       each guarantee fix undone in a copy: its tests must fail
 #   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
 #   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
@@ -66,7 +67,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds report-bounds-grid audit lyapunov test-sanitize fuzz valgrind clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
 
@@ -317,6 +318,10 @@ report-bounds-grid: all
 # every configuration of tools/flight_audit.py's grid x adversaries x fix ages, 600 cycles each.
 audit: all
 	$(PY) -m tools.flight_audit --steps 600 --out $(BUILD)/report/audit/audit.json
+
+# Mutation check: each fix of the guarantee undone in a temporary copy; its tests must fail.
+mutation: all
+	$(PY) -m tools.mutation_check
 
 lyapunov: all
 	$(PY) -m tools.lyapunov_synth.report --out $(BUILD)/report/lyapunov

@@ -21,24 +21,32 @@
  * Rules (gss_bound_rule_t):
  *  - GSS_BOUND_PAPER: forward predict H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d with the plain
  *    trace rule p = sqrt(tr Q_d / tr Phi H Phi^T): the discrete analogue of eq. (28). Kept for
- *    comparison: km and km/s in one trace make it ~35x the exact worst case.
+ *    comparison: km and km/s in one trace make it 12-41x the exact worst case at the paper's
+ *    point (T = 60 s) and 1.3-1800x over the grid of `make report-bounds-grid`.
  *  - GSS_BOUND_SCALED_TRACE: the same forward predict with a weighted trace, W = diag(1, 1, 1,
  *    w^-2, w^-2, w^-2) (velocities in km per characteristic time 1/w); default
  *    w = max_i sqrt(s_ii / (2 tau)), the fastest per-axis natural frequency of the loop.
  *    Any forward rule converges to a constant p, so its limit is the best of a one-parameter
- *    family; measured ~1.10x on positions for the paper's gains.
+ *    family; 1.08-1.10x on positions at the paper's point, 1.05-1.64x over the grid.
  *  - GSS_BOUND_NORMALIZED (default): the accumulation form. The limit S_inf is built once at
  *    init as (sum_j s_j)(sum_j D_j / s_j), D_j = Phi^j Q_d Phi^jT, with
  *    s_j = sqrt(sum_i w_i (D_j)_ii) and w_i = 1 / h_i^2 for positions, beta / h_i^2 for
  *    velocities, h_i being the exact-along-e_i (direction-tight) bound of coordinate i: every
  *    coordinate counts in its own units. Per step only the transient M = Phi^k H_0 Phi^kT is
  *    propagated and H = (1+p) M + (1+1/p) S_inf with the same weighted-trace p. Sound because
- *    S_k is contained in S_inf for every k (0 is in W). Measured 1.06-1.08x on positions and
- *    geographic outputs, 1.2-1.5x on velocities (beta = 0.1), for T = 10..600 s.
+ *    S_k is contained in S_inf for every k (0 is in W). At the paper's point 1.04-1.08x on
+ *    positions, 1.02-1.07x on the geographic outputs, 1.2-1.5x on velocities (beta = 0.1); over
+ *    the grid 1.03-1.21x on positions and geography, 1.01-1.53x on velocities.
  *  - Direction-tight family (always available): for each output direction l of
  *    GSS_BOUND_OUTPUTS, the ellipsoid M (+) S_l with S_l's s_j = sqrt(l^T D_j l) and p chosen
- *    tight along l; its support along l is sqrt(l^T M l) + sqrt(l^T S_l l), within ~1e-4 of
- *    the exact worst case. The bound is the intersection of these ellipsoids.
+ *    tight along l; its support along l is sqrt(l^T M l) + sqrt(l^T S_l l): 1.3e-4 above the
+ *    exact worst case at the paper's point, at most 1e-3 over the grid's T <= 60 s, up to 14 %
+ *    at T = 1200 s (the Cauchy-Schwarz gap of one period). The bound is the intersection of
+ *    these ellipsoids.
+ *
+ * Tightness figures: "the grid" is `make report-bounds-grid` (docs/bounds-grid.md: 67 designs,
+ * lambda -120/45/179 deg, alpha 0.8/1.2, s x0.3/x3, tau 1000/5000 s, T 5/60/1200 s), bound over
+ * the exact worst case of the sampled loop with linearized geography.
  *
  * Limits and their tail: a sum stopped after N terms bounds S_N, not S_inf. With
  * eps^2 = lambda_max(H^-1/2 Phi^N H Phi^NT H^-1/2), Phi^N E(H) is inside eps E(H), so

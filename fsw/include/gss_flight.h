@@ -11,7 +11,9 @@
  * (never reset), with the actuator assumed to hold the last command (see "Bound").
  *
  * Fix validation, each cycle, in this order: the navigation's own flag and finiteness
- * (GSS_ENONFINITE), the fix's age a = t_s - fix_t_s in [0, max_fix_age_s] (GSS_ESTALE), the
+ * (GSS_ENONFINITE), the fix's age a = t_s - fix_t_s in [0, max_fix_age_s] and the fix taken no
+ * earlier than the previous accepted cycle (GSS_ESTALE: the command held since then is the only
+ * one the propagation knows), the
  * deviation inside the validity region |X| <= max_dev_pos_km, |V| <= max_dev_vel_kmps
  * (GSS_ERANGE). An aged fix is then brought to the cycle time under the command the actuator
  * held meanwhile, z^ = e^{Aa} z_f + int_0^a e^{As} ds B u_held (Taylor series of phi1 with the

@@ -512,12 +512,13 @@ static double vec3_norm_of(const double *x)
 }
 
 /* Classify the fix: GSS_OK (usable, inside the region), GSS_ERANGE (usable, outside),
- * GSS_ENONFINITE (flagged invalid or not finite), GSS_ESTALE (too old or from the future).
- * A usable fix is brought to the cycle time (propagate_fix) over its age (*age_out); it must be
- * inside the region both when taken and now, and the command held meanwhile within the bound
- * the region's reach assumes. */
-static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t *in, gss_vec6_t *z,
-                                 double *age_out)
+ * GSS_ENONFINITE (flagged invalid or not finite), GSS_ESTALE (too old, from the future, or taken
+ * before the previous cycle: the command held since then is the only one known). A usable fix
+ * is brought to the cycle time (propagate_fix) over its age (*age_out); it must be inside the
+ * region both when taken and now, and the command held meanwhile within the bound the region's
+ * reach assumes. held_since_s: time of the previous accepted cycle (ignored when first). */
+static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t *in, int first,
+                                 double held_since_s, gss_vec6_t *z, double *age_out)
 {
     gss_status_t st = GSS_ENONFINITE;
     double age = 0.0;
@@ -526,7 +527,8 @@ static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t
     }
     if (st == GSS_OK) {
         age = in->t_s - in->fix_t_s;
-        if (!gss_isfinite(in->fix_t_s) || !(age >= 0.0) || (age > f->cfg.max_fix_age_s)) {
+        if (!gss_isfinite(in->fix_t_s) || !(age >= 0.0) || (age > f->cfg.max_fix_age_s) ||
+            ((first == 0) && (in->fix_t_s < held_since_s))) {
             st = GSS_ESTALE;
         }
     }
@@ -749,10 +751,10 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         return out->status; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     missed = (f->last_step >= 0LL) ? (in->step - f->last_step - 1LL) : 0LL;
+    fix_st = classify_fix(f, in, (f->last_step < 0LL) ? 1 : 0, f->last_t_s, &z, &fix_age_s);
     f->last_step = in->step;
     f->last_t_s = in->t_s;
     ++f->steps;
-    fix_st = classify_fix(f, in, &z, &fix_age_s);
     count_fix(f, fix_st);
     if ((fix_st == GSS_OK) && (fix_age_s > 0.0)) {
         ++f->aged_fixes;

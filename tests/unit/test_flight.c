@@ -601,6 +601,25 @@ static void test_timing_slack_restarts_the_bound(void)
     TEST_ASSERT_EQUAL_INT(GSS_MODE_SAFE, o.mode);
 }
 
+/* A fix taken before the previous cycle is stale even within max_fix_age_s: the actuator flew
+ * an older command before that cycle, which the propagation does not know (found by a red-team
+ * run: a cycle 0.06 s early with a one-period-old fix, just out of SAFE, reached level 1.9). */
+static void test_fix_before_the_previous_cycle_is_stale(void)
+{
+    gss_flight_output_t o;
+    gss_flight_input_t in;
+    long long k = reach_nominal();
+    in = input(k++, z_in, 1, 0.0);
+    in.t_s -= 0.9e-3 * cfg.ctrl.period_s; /* early, within the accepted 1e-3 T */
+    in.fix_t_s = in.t_s - cfg.ctrl.period_s; /* one period old: before the previous cycle */
+    TEST_ASSERT_EQUAL_INT(GSS_ESTALE, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_INT(0, o.bound_valid); /* the slack dropped the bound, no fix restarts it */
+    in = input(k++, z_in, 1, 0.0);
+    in.fix_t_s = in.t_s - 0.5 * cfg.ctrl.period_s; /* after the previous cycle: usable */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_step(&fl, &in, &o));
+    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.aged_fixes);
+}
+
 /* Thrusters inhibited: the command is not flown, so nothing is guaranteed; SAFE, zero thrust,
  * and SAFE is left only after safe_exit_good_cycles usable fixes with thrust enabled. */
 static void test_thrust_inhibited_is_safe(void)
@@ -666,6 +685,7 @@ int main(void)
     RUN_TEST(test_bound_sound_over_held_command_gap);
     RUN_TEST(test_aged_fix_is_propagated);
     RUN_TEST(test_timing_slack_restarts_the_bound);
+    RUN_TEST(test_fix_before_the_previous_cycle_is_stale);
     RUN_TEST(test_thrust_inhibited_is_safe);
     RUN_TEST(test_bound_set_outside_the_region);
     return UNITY_END();
