@@ -60,6 +60,7 @@ class Case:
     z0: tuple = (20.0, -30.0, 10.0, 5e-3, 3e-3, -2e-3)
     adversary: str = "worst_x"
     fix_age_frac: float = 0.0      # fix age as a fraction of T (0 .. 1)
+    fix_age_jitter: bool = False   # each cycle's age drawn uniformly in [0, fix_age_frac T]
     gap_every: int = 0             # every n-th cycle is missed (no state sent), 0: never
     invalid_every: int = 0         # every n-th fix flagged invalid, 0: never
     inhibit_from: int = -1         # thrusters inhibited from this step on, -1: never
@@ -235,7 +236,10 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
             m = m @ node.phi
     z = np.array(case.z0, dtype=float)
     u = np.zeros(3)
-    worst = {"level": 0.0, "single": np.zeros(9), "tight": np.zeros(9)}
+    # level_predicted leaves out the cycles where a bound (re)starts from a fix, whose level is 1
+    # by construction when the navigation error sits at the corner of its set.
+    worst = {"level": 0.0, "level_predicted": 0.0, "single": np.zeros(9), "tight": np.zeros(9)}
+    was_valid = False
     guaranteed = 0
     cycles = 0
     flags = {"saturated": 0, "propagated": 0, "outside": 0, "inflated": 0}
@@ -254,6 +258,8 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
         missed = case.gap_every > 0 and k % case.gap_every == case.gap_every - 1
         if not missed:
             age = case.fix_age_frac * period if k > 0 else 0.0
+            if case.fix_age_jitter:
+                age *= float(rng.uniform())
             z_fix_true = z if age == 0.0 else _state_before(plant, z_prev, u, f_prev, period - age)
             e = _nav_error(case, node, gamma_t, adj[k], rng)
             zf = z_fix_true + e
@@ -267,7 +273,10 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
                 flags[name] += (out["degraded"] & bit) != 0
             if out["bound_valid"]:
                 guaranteed += 1
-                _check(out, z, node.r_station, worst)
+                level = _check(out, z, node.r_station, worst)
+                if was_valid and not missed:
+                    worst["level_predicted"] = max(worst["level_predicted"], level)
+            was_valid = bool(out["bound_valid"])
         z_prev, f_prev = z, f_subs
         z = plant.advance(z, u, f_subs, period)
     worst["guaranteed"] = guaranteed
@@ -303,6 +312,7 @@ def _check(out: dict, z: np.ndarray, r_station: np.ndarray, worst: dict) -> None
     dev = np.abs(g - out["center"])
     worst["single"] = np.maximum(worst["single"], dev / out["half_width"])
     worst["tight"] = np.maximum(worst["tight"], dev / out["tight_half_width"])
+    return level
 
 
 def grid_cases(steps: int = 300) -> list[Case]:
@@ -344,7 +354,8 @@ def main(argv=None) -> int:
         rows.append({"case": dataclasses.asdict(c), **r})
         eta = (time.monotonic() - t0) / (i + 1) * (len(cases) - i - 1)
         print(f"[{i + 1}/{len(cases)}] lambda {c.lambda_deg:7.1f} alpha {c.alpha:.1f} T {c.period_s:6.0f} "
-              f"{c.adversary:12s} age {c.fix_age_frac:.1f}T: worst use {use:.6f} "
+              f"{c.adversary:12s} age {c.fix_age_frac:.1f}T: worst use {use:.6f} (intervals "
+              f"{max(max(r['single']), max(r['tight'])):.4f}, level after a start {r['level_predicted']:.4f}) "
               f"({r['guaranteed']}/{r['cycles']} guaranteed)  ETA {eta:5.0f} s", file=sys.stderr)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)

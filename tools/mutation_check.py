@@ -56,12 +56,12 @@ MUTATIONS = {
         [(FLIGHT, "    return ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps)) ? 1 : 0;",
           "    return ((x <= 1e9) && (v <= 1e9)) ? 1 : 0;")],
         ["test_flight"], []),
+    "M7 timing slack treated as whole periods": (
+        [(FLIGHT, "        } else if (timing == 2) {", "        } else if (timing == 99) {")],
+        ["test_flight"], []),
     "M8 a fix taken before the previous cycle propagated with the last command": (
         [(FLIGHT, "            ((first == 0) && (in->fix_t_s < held_since_s))) {",
           "            ((first == 0) && (in->fix_t_s < held_since_s - 1e99))) {")],
-        ["test_flight"], []),
-    "M7 timing slack treated as whole periods": (
-        [(FLIGHT, "        } else if (timing == 2) {", "        } else if (timing == 99) {")],
         ["test_flight"], []),
 }
 

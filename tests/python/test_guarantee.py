@@ -60,6 +60,14 @@ def test_aged_fixes(age, q_factor):
         assert_sound(audit(case), case)
 
 
+def test_fix_ages_varying_cycle_to_cycle():
+    """Ages drawn anew each cycle in [0, T], with gaps and invalid fixes mixed in."""
+    for adv in ("worst_x", "worst_radius", "random"):
+        case = Case(fix_age_frac=1.0, fix_age_jitter=True, adversary=adv, gap_every=11, invalid_every=13,
+                    steps=250, seed=7)
+        assert_sound(audit(case), case, min_guaranteed=0.7)
+
+
 @pytest.mark.parametrize("method", ["paper", "scaled_trace", "normalized"])
 def test_every_rule_and_family_under_faults(method):
     """Gaps (the actuator holds the command), invalid fixes (commands from the propagated centre)
