@@ -36,9 +36,9 @@ from tools.gss_model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions 
 
 GSS_NODE = ROOT / "build" / "bin" / "gss-node"
 N_SUB = 8  # sub-intervals per period on which the adversary may change f (realizable exactly)
-ADVERSARIES = ("worst_x", "worst_y", "worst_z", "worst_lon", "worst_lat", "worst_radius",
-               "random", "bang_bang")
-WORST_OUTPUT = {"worst_x": 0, "worst_y": 1, "worst_z": 2, "worst_lon": 6, "worst_lat": 7, "worst_radius": 8}
+WORST_OUTPUT = {"worst_x": 0, "worst_y": 1, "worst_z": 2, "worst_vx": 3, "worst_vy": 4, "worst_vz": 5,
+                "worst_lon": 6, "worst_lat": 7, "worst_radius": 8}
+ADVERSARIES = (*WORST_OUTPUT, "random", "bang_bang")
 
 
 @dataclasses.dataclass
@@ -329,7 +329,7 @@ def grid_cases(steps: int = 300) -> list[Case]:
     ]
     cases = []
     for i, c in enumerate(configs):
-        for adv in ("worst_x", "worst_lon", "worst_lat", "worst_radius", "random"):
+        for adv in (*WORST_OUTPUT, "random"):
             for age in (0.0, 0.5, 1.0):
                 cases.append(Case(steps=steps, adversary=adv, fix_age_frac=age, seed=i + 1, **c))
     return cases

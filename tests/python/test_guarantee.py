@@ -39,7 +39,7 @@ GRID = grid_cases(steps=150)
                                             for c in GRID])
 def test_soundness_grid_off_the_paper(case):
     """lambda -120..179 deg, alpha 0.8..1.2, s x0.3..x3, tau 1000..5000 s, T 5..1200 s; worst-case
-    adversaries along x, longitude, latitude and radius, random ones, and fixes 0, T/2, T old."""
+    adversaries along each of the nine outputs, random ones, and fixes 0, T/2, T old."""
     assert_sound(audit(case), case)
 
 
