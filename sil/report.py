@@ -196,6 +196,7 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
     summary = {
         "scenario": sc.name,
         "description": sc.description,
+        "thrust_inhibited": bool(sc.control.zero_thrust),
         "alpha": alpha,
         "out": str(out),
         "steps": n,
@@ -388,7 +389,9 @@ def write_report(out: Path, s: dict) -> None:
         f"max longitude error {s['max_longitude_error_deg']:.3g} deg, latitude {s['max_latitude_error_deg']:.3g} deg.",
         f"* dV used {s['delta_v_mps']:.4g} m/s ({s['delta_v_mps_per_year']:.4g} m/s per year at this rate); "
         f"{s['saturated_steps']} saturated steps.",
-        f"* Guaranteed steady-state box (onboard): x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
+        ("* Steady-state box of the law (not flown here: thrusters inhibited, nothing guaranteed): "
+         if s.get("thrust_inhibited") else "* Guaranteed steady-state box (onboard): ") +
+        f"x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
         f"longitude {box['longitude']:.3g} deg, latitude {box['latitude']:.3g} deg, radius {box['radius']:.4g} km.",
         f"* Unmodelled acceleration: max |f| = {s['max_f_kmps2']:.3g} km/s^2 against q = {s['q_effective_kmps2']:.3g} "
         f"({s['steps_with_f_above_q']} steps above q).",
