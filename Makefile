@@ -30,7 +30,7 @@ ifeq ($(origin CC),default)
 CC := gcc
 endif
 
-# The project's warning set (DEVELOPERS.md): fsw/, the tools and the tests all build with it.
+# The project's warning set (docs/design.md 3): fsw/, the tools and the tests all build with it.
 WARN := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion -Wdouble-promotion \
         -Wshadow -Wcast-align -Wstrict-prototypes
 # fsw/ is freestanding (no libc, no libm: builtins for sqrt/fabs) so it cross-compiles
@@ -272,7 +272,7 @@ fuzz: $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli
 valgrind: sil-build
 	tools/sil_check.sh valgrind $(GSS_NODE)
 
-# Flight objects must not need allocation or stdio (DEVELOPERS.md C conventions).
+# Flight objects must not need allocation or stdio (docs/design.md 3).
 check-symbols: $(FSW_OBJ)
 	tools/check_symbols.sh nm $(FSW_OBJ)
 

@@ -1,6 +1,6 @@
 """Seed 000's linear GEO model and the exact worst case of the sampled loop, in numpy/scipy.
 
-Written from the equations (DESIGN.md 2, 2.1), independently of the C flight code, so that
+Written from the equations (docs/design.md 2, 2.1), independently of the C flight code, so that
 the tests and the report can check the C results against it.
 """
 from __future__ import annotations

@@ -5,7 +5,7 @@
  *        family, the Lyapunov limit-set estimate of seed 000 (eqs. 29-41), and projections
  *        to intervals and to longitude / latitude / radius errors.
  *
- * Model (DESIGN.md 2.1). The loop runs at period T with a zero-order hold; the unmodelled
+ * Model (docs/design.md 2.1). The loop runs at period T with a zero-order hold; the unmodelled
  * disturbance is an acceleration f(t), |f| <= q, entering through B:
  *   Z_{k+1} = Phi Z_k + w_k,  w_k = int_0^T e^{A(T-s)} B f(s) ds.
  * By Cauchy-Schwarz every w_k lies in the ellipsoid E(0, Q_d), Q_d = q^2 T G_T,
@@ -59,7 +59,7 @@
  *
  * Outputs (GSS_BOUND_OUTPUTS, in this order): x, y, z (km), vx, vy, vz (km/s), longitude
  * (deg), latitude (deg), radius (km), the geographic ones linearized at the station
- * (DESIGN.md 2): dlon = (-sin L dx + cos L dy) / r_S, dlat = dz / r_S, dr = cos L dx + sin L dy.
+ * (docs/design.md 2): dlon = (-sin L dx + cos L dy) / r_S, dlat = dz / r_S, dr = cos L dx + sin L dy.
  *
  * Memory: all caller-owned. gss_bound_design_t ~4.5 KiB (init-time), gss_ellipsoid_t
  * ~0.6 KiB (per-step state). gss_ellipsoid_predict touches no workspace.

@@ -10,7 +10,7 @@
  * decouples per axis: z_i'' + (s_ii + 1/(2 tau)) z_i' + s_ii/(2 tau) z_i = 0, poles -s_ii and
  * -1/(2 tau). (With the paper's gains s_22 = 1/(2 tau): a defective double pole.)
  *
- * Sampled data (zero-order hold over T, DESIGN.md 2.1): Z_{k+1} = Phi Z_k,
+ * Sampled data (zero-order hold over T, docs/design.md 2.1): Z_{k+1} = Phi Z_k,
  *   Phi = e^{AT} + (int_0^T e^{As} ds) B K,
  * accepted only if its spectral radius is < 1.
  *

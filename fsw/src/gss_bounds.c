@@ -325,7 +325,7 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl,
     d->period_s = ctrl->cfg.period_s;
     d->phi = ctrl->phi;
 
-    /* Q_d = q^2 T G_T, G_T = int_0^T e^{As} B B^T e^{A^T s} ds (DESIGN.md 2.1). */
+    /* Q_d = q^2 T G_T, G_T = int_0^T e^{As} B B^T e^{A^T s} ds (docs/design.md 2.1). */
     gss_mat6_zero(&bbt);
     for (i = 3U; i < 6U; ++i) {
         bbt.m[i][i] = 1.0;

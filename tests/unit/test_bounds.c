@@ -226,7 +226,7 @@ static void test_soundness_under_adversarial_disturbances(void)
 static void test_tight_bounds_match_closed_form(void)
 {
     /* One axis at alpha = 1 in continuous time: the worst case of z_i for |f_i| <= q is
-     * q int_0^inf g_i = q 2 tau / s_ii (g_i >= 0, DESIGN.md 2.1). As T -> 0 the sampled loop
+     * q int_0^inf g_i = q 2 tau / s_ii (g_i >= 0, docs/design.md 2.1). As T -> 0 the sampled loop
      * tends to it; at T = 10 s the ZOH changes it by ~T s_ii ~ 5e-3 relative at most, and the
      * coupling through the orbital terms (~eps^2/s^2) by ~1e-4. Tolerance 1e-3 relative. */
     const double q = 2e-8;

@@ -3,7 +3,7 @@
  *
  *  - gss_exact_support: the exact worst case of the sampled-data loop, the support function
  *    of its limit set, h(l) = sum_k h_W((Phi^T)^k l) with h_W(m) = q int_0^T |B^T e^{A^T s} m| ds
- *    (DESIGN.md 2.1). The integral is a composite Gauss-Legendre rule, 16 nodes per panel,
+ *    (docs/design.md 2.1). The integral is a composite Gauss-Legendre rule, 16 nodes per panel,
  *    panels of at most 10 s (8 to 256 per period): the integrand has kinks where
  *    B^T e^{A^T s} m crosses zero, so short panels, not a higher degree, buy accuracy (the
  *    kink error falls with the square of the panel width). The sum stops when a term is
