@@ -30,8 +30,8 @@ from tools.gss_model import GSS_DESIGN  # noqa: E402
 from tools.progress import progress  # noqa: E402
 
 PAPER_S = (5e-4, 2e-4, 1.5e-4)
-GROUPS = {"positions": ("position_km", None), "velocities": ("velocity_kmps", None),
-          "longitude": ("longitude_deg", None), "latitude": ("latitude_deg", None), "radius": ("radius_km", None)}
+GROUPS = {"positions": "position_km", "velocities": "velocity_kmps", "longitude": "longitude_deg",
+          "latitude": "latitude_deg", "radius": "radius_km"}
 METHODS = ["discrete_default", "discrete_tight", "discrete_scaled_trace", "discrete_paper", "continuous_eq28",
            "lyapunov_improved", "lyapunov_paper"]
 
@@ -67,7 +67,7 @@ def run_one(p: dict) -> dict:
         if blk is None:
             continue
         ratios[m] = {}
-        for g, (key, _) in GROUPS.items():
+        for g, key in GROUPS.items():
             b, e = blk[key], exact[key]
             if isinstance(b, list):
                 ratios[m][g] = [bi / ei for bi, ei in zip(b, e)]

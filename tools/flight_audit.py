@@ -36,9 +36,9 @@ from tools.gss_model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions 
 
 GSS_NODE = ROOT / "build" / "bin" / "gss-node"
 N_SUB = 8  # sub-intervals per period on which the adversary may change f (realizable exactly)
+# Adversaries: "worst_<output>" (the worst case along that output at the last cycle) or "random".
 WORST_OUTPUT = {"worst_x": 0, "worst_y": 1, "worst_z": 2, "worst_vx": 3, "worst_vy": 4, "worst_vz": 5,
                 "worst_lon": 6, "worst_lat": 7, "worst_radius": 8}
-ADVERSARIES = (*WORST_OUTPUT, "random", "bang_bang")
 
 
 @dataclasses.dataclass
@@ -58,7 +58,7 @@ class Case:
     max_dev_vel_kmps: float = 0.1
     steps: int = 400
     z0: tuple = (20.0, -30.0, 10.0, 5e-3, 3e-3, -2e-3)
-    adversary: str = "worst_x"
+    adversary: str = "worst_x"     # a key of WORST_OUTPUT, or "random"
     fix_age_frac: float = 0.0      # fix age as a fraction of T (0 .. 1)
     fix_age_jitter: bool = False   # each cycle's age drawn uniformly in [0, fix_age_frac T]
     gap_every: int = 0             # every n-th cycle is missed (no state sent), 0: never
@@ -243,16 +243,11 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
     guaranteed = 0
     cycles = 0
     flags = {"saturated": 0, "propagated": 0, "outside": 0, "inflated": 0}
-    sign = 1.0
     for k in range(n):
         t = k * period
         # This period's disturbance (used both before the fix and after it: one f per sub-interval).
         if adj[k] is not None:
             f_subs = np.array([q_dist * _unit(sub.T @ adj[k]) for sub in subs])
-        elif case.adversary == "bang_bang":
-            if k % 50 == 0:
-                sign = -sign
-            f_subs = np.array([sign * q_dist * np.array([1.0, 0.0, 0.0])] * N_SUB)
         else:
             f_subs = np.array([q_dist * _unit(rng.normal(size=3)) for _ in range(N_SUB)])
         missed = case.gap_every > 0 and k % case.gap_every == case.gap_every - 1
@@ -260,7 +255,8 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
             age = case.fix_age_frac * period if k > 0 else 0.0
             if case.fix_age_jitter:
                 age *= float(rng.uniform())
-            z_fix_true = z if age == 0.0 else _state_before(plant, z_prev, u, f_prev, period - age)
+            # The fix is the true state `age` before this cycle: the previous period's motion.
+            z_fix_true = z if age == 0.0 else plant.advance(z_prev, u, f_prev, period - age)
             e = _nav_error(case, node, gamma_t, adj[k], rng)
             zf = z_fix_true + e
             invalid = case.invalid_every > 0 and k % case.invalid_every == case.invalid_every - 1
@@ -286,11 +282,6 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
     worst["single"] = worst["single"].tolist()
     worst["tight"] = worst["tight"].tolist()
     return worst
-
-
-def _state_before(plant, z_prev, u_prev, f_prev, duration):
-    """The true state `duration` after the previous sample (where the fix was taken)."""
-    return plant.advance(z_prev, u_prev, f_prev, duration)
 
 
 def _nav_error(case: Case, node: PipeNode, gamma_t, adj_k, rng) -> np.ndarray:

@@ -48,8 +48,8 @@ MUTATIONS = {
         ["tests/python/test_guarantee.py::test_zero_thrust_claims_no_guarantee",
          "tests/python/test_sil.py::test_free_drift_claims_no_guarantee"]),
     "M5 linearization term at the region's edge, not its one-period reach": (
-        [(FLIGHT, "    f->q_lin_kmps2 = linearization_bound(mu, r_s, x);",
-          "    f->q_lin_kmps2 = linearization_bound(mu, r_s, f->cfg.max_dev_pos_km);")],
+        [(FLIGHT, "    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, r_s, x);",
+          "    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, r_s, f->cfg.max_dev_pos_km);")],
         ["test_flight"],
         ["tests/python/test_guarantee.py::test_linearization_term_covers_the_whole_period"]),
     "M6 the guaranteed set not checked against the region": (

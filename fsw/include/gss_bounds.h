@@ -169,6 +169,15 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
                                     double vel_err_kmps);
 
 /**
+ * Start from a sum of two known sets: Z in center + E(0, shape_a) (+) E(0, shape_b), outer-bounded
+ * as in the accumulation form (weighted-trace p of GSS_BOUND_NORMALIZED; any p is sound).
+ * shape_a symmetric positive definite, shape_b symmetric positive semidefinite.
+ * @return as gss_ellipsoid_init.
+ */
+gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b);
+
+/**
  * One control period: center <- Phi center; shapes per the rule (see the file comment);
  * then a Cholesky check of h. Cost: two 6x6 congruences for the forward rules, one for
  * NORMALIZED (measured by `make bench`).
@@ -226,6 +235,15 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
  */
 gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km,
                                      double normal_km, double rem[3]);
+
+/**
+ * Widen the geographic outputs of `out` (linear projections, both families) by that remainder,
+ * evaluated at the extents |c| + min(h, h_tight): longitude and latitude half-widths + rem, the
+ * radius interval [c - h, c + h + rem] as centre + rem/2, half-width + rem/2.
+ * gss_ellipsoid_outputs calls it. @return as gss_bound_geo_remainder (on GSS_ERANGE the
+ * geographic half-widths are DBL_MAX).
+ */
+gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_outputs_t *out);
 
 /**
  * Half-width of the single ellipsoid along any direction l: sqrt(l^T h l); the interval is

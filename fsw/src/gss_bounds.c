@@ -495,6 +495,29 @@ static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
     return GSS_OK;
 }
 
+gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b)
+{
+    gss_mat6_t sum;
+    gss_status_t st;
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape_a == NULL) || (shape_b == NULL) ||
+        (d->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    {
+        const double tb = weighted_trace(d->weight[GSS_BOUND_NORMALIZED], shape_b);
+        if (!(tb > 0.0)) {
+            return gss_ellipsoid_init(e, d, center, shape_a); /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        }
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], shape_a, shape_b, tb, &sum);
+    }
+    if (st != GSS_OK) {
+        e->ready = 0;
+        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
+    return gss_ellipsoid_init(e, d, center, &sum);
+}
+
 gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
 {
     return gss_ellipsoid_predict_extra(e, d, 0.0);
@@ -612,13 +635,14 @@ static double extent(const gss_bound_outputs_t *out, size_t k)
     return gss_fabs(out->center[k]) + ((ht < h) ? ht : h);
 }
 
-/* Widen the geographic outputs by the nonlinear remainder (gss_bound_geo_remainder). */
-static gss_status_t widen_geography(const gss_bound_design_t *d, gss_bound_outputs_t *out)
+gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_outputs_t *out)
 {
     double rem[3];
-    const double km_per_deg = d->r_s_km / GSS_DEG_PER_RAD;
+    if ((d == NULL) || (out == NULL) || (d->ready != 1)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    }
     const gss_status_t st = gss_bound_geo_remainder(d, extent(out, GSS_OUT_RADIUS),
-                                                    extent(out, GSS_OUT_LON) * km_per_deg,
+                                                    extent(out, GSS_OUT_LON) * (d->r_s_km / GSS_DEG_PER_RAD),
                                                     extent(out, GSS_OUT_Z), rem);
     if (st != GSS_OK) {
         size_t k;
@@ -656,7 +680,7 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
         out->tight_half_width[k] =
             (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
     }
-    return widen_geography(d, out);
+    return gss_bound_widen_geography(d, out);
 }
 
 gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,

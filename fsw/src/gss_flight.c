@@ -91,42 +91,48 @@ static double mat3_frobenius(const gss_mat3_t *a)
  *   |V(s)| <= V0 + T a,   |X(s)| <= X0 + T V0 + T^2 a / 2.
  * A point (X*, V*) mapped strictly inside itself bounds the whole period (first-exit argument):
  * iterate from (X0, V0), add a 0.1 % margin, and check. q_lin is then taken at X*. */
-static gss_status_t reach_region(gss_flight_t *f)
+/* One application of the reach map (x, v) -> (X0 + T V0 + T^2 a / 2, V0 + T a). */
+static void reach_map(const gss_flight_t *f, double x, double v, double *x_next, double *v_next)
 {
     const double t = f->cfg.ctrl.period_s;
     const double x0 = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
     const double v0 = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
-    const double at = mat3_frobenius(&f->ctrl.model.a_tilde);
-    const double au = mat3_frobenius(&f->ctrl.model.a_under);
-    const double mu = f->ctrl.model.mu_km3ps2;
+    const double acc = (mat3_frobenius(&f->ctrl.model.a_tilde) * x) + (mat3_frobenius(&f->ctrl.model.a_under) * v) +
+                       f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 +
+                       linearization_bound(f->ctrl.model.mu_km3ps2, f->ctrl.model.r_s_km, x);
+    *v_next = v0 + (t * acc);
+    *x_next = x0 + (t * v0) + (0.5 * t * t * acc);
+}
+
+static gss_status_t reach_region(gss_flight_t *f)
+{
     const double r_s = f->ctrl.model.r_s_km;
     const double k_bound = (block_frobenius(&f->ctrl.k, 0U) * f->cfg.max_dev_pos_km) +
                            (block_frobenius(&f->ctrl.k, 3U) * f->cfg.max_dev_vel_kmps);
-    double x = x0;
-    double v = v0;
-    double acc;
+    double x = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
+    double v = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
+    double x_next;
+    double v_next;
     unsigned int i;
     f->u_bound_kmps2 = (k_bound < f->cfg.ctrl.umax_kmps2) ? k_bound : f->cfg.ctrl.umax_kmps2;
     for (i = 0U; i < GSS_REACH_ITERATIONS; ++i) {
         if (!(x < (0.5 * r_s))) {
             break;
         }
-        acc = (at * x) + (au * v) + f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 + linearization_bound(mu, r_s, x);
-        v = v0 + (t * acc);
-        x = x0 + (t * v0) + (0.5 * t * t * acc);
+        reach_map(f, x, v, &x, &v);
     }
     x *= GSS_REACH_MARGIN;
     v *= GSS_REACH_MARGIN;
     if (!(x < (0.5 * r_s))) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    acc = (at * x) + (au * v) + f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 + linearization_bound(mu, r_s, x);
-    if (!((v0 + (t * acc)) < v) || !((x0 + (t * v0) + (0.5 * t * t * acc)) < x)) {
+    reach_map(f, x, v, &x_next, &v_next);
+    if (!(v_next < v) || !(x_next < x)) { /* mapped strictly inside itself */
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     f->x_reach_km = x;
     f->v_reach_kmps = v;
-    f->q_lin_kmps2 = linearization_bound(mu, r_s, x);
+    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, r_s, x);
     return GSS_OK;
 }
 
@@ -405,33 +411,26 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
 gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS],
                             double box_tight[GSS_BOUND_OUTPUTS])
 {
+    /* The steady state is centred on the station; the geographic box holds for the true
+     * geography (gss_bound_widen_geography), as |c| + h after the widening. */
+    gss_bound_outputs_t steady;
+    gss_status_t st;
     size_t k;
     if ((f == NULL) || (box == NULL) || (box_tight == NULL) || (f->ready != 1)) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         const double quad = gss_sym6_quad(&f->design.limit[f->design.cfg.rule], &f->design.out_dir[k]);
-        box[k] = gss_sqrt((quad > 0.0) ? quad : 0.0);
-        box_tight[k] = f->design.tight_support[k];
+        steady.center[k] = 0.0;
+        steady.half_width[k] = gss_sqrt((quad > 0.0) ? quad : 0.0);
+        steady.tight_half_width[k] = f->design.tight_support[k];
     }
-    /* The geographic box holds for the true geography (gss_bound_geo_remainder), centred on the
-     * station: the radius half-width takes the whole one-sided remainder. */
-    {
-        double rem[3];
-        const double km_per_deg = f->design.r_s_km / 57.295779513082320877;
-        const double radial = (box_tight[GSS_OUT_RADIUS] < box[GSS_OUT_RADIUS]) ? box_tight[GSS_OUT_RADIUS] : box[GSS_OUT_RADIUS];
-        const double along = (box_tight[GSS_OUT_LON] < box[GSS_OUT_LON]) ? box_tight[GSS_OUT_LON] : box[GSS_OUT_LON];
-        const double normal = (box_tight[GSS_OUT_Z] < box[GSS_OUT_Z]) ? box_tight[GSS_OUT_Z] : box[GSS_OUT_Z];
-        const gss_status_t st = gss_bound_geo_remainder(&f->design, radial, along * km_per_deg, normal, rem);
-        if (st != GSS_OK) {
-            return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-        }
-        for (k = 0U; k < 3U; ++k) {
-            box[GSS_OUT_LON + k] += rem[k];
-            box_tight[GSS_OUT_LON + k] += rem[k];
-        }
+    st = gss_bound_widen_geography(&f->design, &steady);
+    for (k = 0U; (k < GSS_BOUND_OUTPUTS) && (st == GSS_OK); ++k) {
+        box[k] = gss_fabs(steady.center[k]) + steady.half_width[k];
+        box_tight[k] = gss_fabs(steady.center[k]) + steady.tight_half_width[k];
     }
-    return GSS_OK;
+    return st;
 }
 
 static void clear_output(gss_flight_output_t *out)
@@ -558,52 +557,33 @@ static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t
 
 /* Start the bound from a fix propagated over `age`: Z is in e^{Aa} E_nav (+) E((a/T) Q_d),
  * E_nav the navigation error set (gss_ellipsoid_init_nav's shape) and (a/T) Q_d the disturbance
- * over the age (age_extra). Trace-weighted Minkowski sum (any p is sound). */
+ * over the age (age_bound). */
 static gss_status_t start_bound(gss_flight_t *f, const gss_vec6_t *z, double age)
 {
-    gss_mat6_t nav;
-    gss_mat6_t e_a;
-    gss_mat6_t moved;
-    gss_mat6_t shape;
-    const double *w = f->design.weight[GSS_BOUND_NORMALIZED];
-    double t_moved = 0.0;
-    double t_dist;
-    double p;
-    size_t i;
-    size_t j;
     /* The deviation is r - r_S of two ~r_S vectors: its rounding (a few ulps of r_S) joins the
      * position error, so that a fix at its error bound is inside, not on the rounding's edge. */
     const double e_pos = f->cfg.nav_pos_err_km + (8.0 * DBL_EPSILON * f->ctrl.model.r_s_km);
     const double e_vel = f->cfg.nav_vel_err_kmps * (1.0 + (8.0 * DBL_EPSILON));
-    if (!(age > 0.0)) {
-        return gss_ellipsoid_init_nav(&f->bound, &f->design, z, e_pos, e_vel); /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    }
-    gss_mat6_zero(&nav);
-    for (i = 0U; i < 3U; ++i) {
-        nav.m[i][i] = 2.0 * e_pos * e_pos;
-        nav.m[i + 3U][i + 3U] = 2.0 * e_vel * e_vel;
-    }
-    transition_delta(f, age, &e_a);
-    for (i = 0U; i < 6U; ++i) {
-        e_a.m[i][i] += 1.0;
-    }
-    gss_sym6_congruence(&e_a, &nav, &moved);
-    t_dist = (age / f->cfg.ctrl.period_s) * f->design.qd_trace[GSS_BOUND_NORMALIZED];
-    for (i = 0U; i < 6U; ++i) {
-        t_moved += w[i] * moved.m[i][i];
-    }
-    p = gss_sqrt(t_dist / t_moved);
-    if (!gss_isfinite(p) || !(p > 0.0)) {
-        f->bound.ready = 0;
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    }
-    for (i = 0U; i < 6U; ++i) {
-        for (j = 0U; j < 6U; ++j) {
-            shape.m[i][j] = ((1.0 + p) * moved.m[i][j]) +
-                            ((1.0 + (1.0 / p)) * (age / f->cfg.ctrl.period_s) * f->design.q_d.m[i][j]);
+    gss_status_t st = gss_ellipsoid_init_nav(&f->bound, &f->design, z, e_pos, e_vel);
+    if ((st == GSS_OK) && (age > 0.0)) {
+        gss_mat6_t e_a;
+        gss_mat6_t moved;
+        gss_mat6_t q_age;
+        size_t i;
+        size_t j;
+        transition_delta(f, age, &e_a);
+        for (i = 0U; i < 6U; ++i) {
+            e_a.m[i][i] += 1.0;
         }
+        gss_sym6_congruence(&e_a, &f->bound.h, &moved);
+        for (i = 0U; i < 6U; ++i) {
+            for (j = 0U; j < 6U; ++j) {
+                q_age.m[i][j] = (age / f->cfg.ctrl.period_s) * f->design.q_d.m[i][j];
+            }
+        }
+        st = gss_ellipsoid_init_sum(&f->bound, &f->design, z, &moved, &q_age);
     }
-    return gss_ellipsoid_init(&f->bound, &f->design, z, &shape);
+    return st;
 }
 
 /* The whole ellipsoid (hence the true state) inside the validity region: |c_X| + sqrt(tr H_XX)

@@ -126,7 +126,7 @@ gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data,
     memset(&n->last_command, 0, sizeof n->last_command);
     n->last_command.step = s.step;
     for (k = 0U; k < 3U; ++k) {
-        n->last_command.accel_kmps2[k] = n->zero_thrust ? 0.0 : o.accel_cmd_kmps2.v[k];
+        n->last_command.accel_kmps2[k] = o.accel_cmd_kmps2.v[k]; /* zero when inhibited */
     }
     n->last_command.mode = (int8_t)o.mode;
     n->last_command.degraded = (int32_t)o.degraded;

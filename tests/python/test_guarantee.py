@@ -10,8 +10,6 @@ code inflates its own shapes for its rounding).
 """
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 
 from conftest import ROOT  # noqa: F401  (puts the project on sys.path)
@@ -129,7 +127,6 @@ def test_grid_spans_the_ranges():
     assert min(per) <= 5 and max(per) >= 1200
     assert min(alpha) <= 0.8 and max(alpha) >= 1.2
     assert {c.fix_age_frac for c in GRID} == {0.0, 0.5, 1.0}
-    assert all(dataclasses.is_dataclass(c) for c in GRID)
 
 
 @pytest.mark.parametrize("period_s,max_dev_vel", [(60.0, 0.1), (600.0, 0.02), (1200.0, 0.01)])

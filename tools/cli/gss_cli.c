@@ -199,10 +199,11 @@ int gss_cli_validate(const char *prog, const gss_ctrl_config_t *cfg)
         {GSS_ECFG_Q, "--q-kmps2", "must be > 0 (a zero bound has no ellipsoid)"},
         {GSS_ECFG_UMAX, "--umax-kmps2", "must be > 0"},
     };
-    /* The bounds need q > 0 (gss_bound_design); the control law alone would accept 0. */
-    const gss_status_t st = (gss_ctrl_config_validate(cfg) == GSS_OK) && !(cfg->q_kmps2 > 0.0)
-                                ? GSS_ECFG_Q : gss_ctrl_config_validate(cfg);
+    gss_status_t st = gss_ctrl_config_validate(cfg);
     size_t k;
+    if ((st == GSS_OK) && !(cfg->q_kmps2 > 0.0)) {
+        st = GSS_ECFG_Q; /* the bounds need q > 0 (gss_bound_design); the law alone accepts 0 */
+    }
     if (st == GSS_OK) {
         return 0;
     }
