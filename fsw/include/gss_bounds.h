@@ -152,7 +152,8 @@ typedef struct {
 } gss_ellipsoid_t;
 
 /**
- * Start from a known set: Z in E(center, shape), shape symmetric positive definite.
+ * Start from a known set: Z in E(center, shape), shape symmetric positive definite; shape may
+ * be e->h (not e->transient).
  * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE; GSS_ENOTPD (shape fails Cholesky).
  */
 gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
@@ -169,13 +170,13 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
                                     double vel_err_kmps);
 
 /**
- * Start from a sum of two known sets: Z in center + E(0, shape_a) (+) E(0, shape_b), outer-bounded
- * as in the accumulation form (weighted-trace p of GSS_BOUND_NORMALIZED; any p is sound).
- * shape_a symmetric positive definite, shape_b symmetric positive semidefinite.
- * @return as gss_ellipsoid_init.
+ * Start from a sum of two known sets: Z in center + E(0, shape_a) (+) E(0, scale_b shape_b),
+ * outer-bounded as in the accumulation form (weighted-trace p of GSS_BOUND_NORMALIZED; any p is
+ * sound). shape_a symmetric positive definite (it may be e->h), shape_b symmetric positive
+ * semidefinite, scale_b >= 0. @return as gss_ellipsoid_init; GSS_EBADARG for a bad scale_b.
  */
 gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
-                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b);
+                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b, double scale_b);
 
 /**
  * One control period: center <- Phi center; shapes per the rule (see the file comment);

@@ -434,23 +434,31 @@ static gss_status_t check_shape(const gss_mat6_t *h)
 gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
                                 const gss_vec6_t *center, const gss_mat6_t *shape)
 {
-    gss_mat6_t sym;
     gss_status_t st;
-    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape == NULL) || (d->ready != 1)) {
+    size_t i;
+    size_t j;
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape == NULL) || (d->ready != 1) ||
+        (shape == &e->transient)) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     e->ready = 0;
     if (!gss_all_finite(center->v, 6U)) {
         return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    gss_sym6_symmetrize(shape, &sym);
-    st = check_shape(&sym);
+    /* Symmetrized straight into the state (shape may be e->h): no 6x6 on the stack. */
+    for (i = 0U; i < 6U; ++i) {
+        for (j = i; j < 6U; ++j) {
+            const double v = 0.5 * (shape->m[i][j] + shape->m[j][i]);
+            e->transient.m[i][j] = v;
+            e->transient.m[j][i] = v;
+        }
+    }
+    st = check_shape(&e->transient);
     if (st != GSS_OK) {
         return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     e->center = *center;
-    e->h = sym;
-    e->transient = sym;
+    e->h = e->transient;
     e->steps = 0UL;
     e->ready = 1;
     return GSS_OK;
@@ -460,62 +468,62 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
                                     const gss_vec6_t *z_meas, double pos_err_km,
                                     double vel_err_kmps)
 {
-    gss_mat6_t shape;
     size_t i;
-    if (!gss_isfinite(pos_err_km) || !gss_isfinite(vel_err_kmps) || !(pos_err_km > 0.0) ||
-        !(vel_err_kmps > 0.0)) {
-        if (e != NULL) {
-            e->ready = 0;
-        }
+    if (e == NULL) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    gss_mat6_zero(&shape);
-    for (i = 0U; i < 3U; ++i) {
-        shape.m[i][i] = 2.0 * pos_err_km * pos_err_km;
-        shape.m[i + 3U][i + 3U] = 2.0 * vel_err_kmps * vel_err_kmps;
+    e->ready = 0;
+    if (!gss_isfinite(pos_err_km) || !gss_isfinite(vel_err_kmps) || !(pos_err_km > 0.0) ||
+        !(vel_err_kmps > 0.0)) {
+        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    return gss_ellipsoid_init(e, d, z_meas, &shape);
+    gss_mat6_zero(&e->h); /* the shape is built in the state: no 6x6 on the stack */
+    for (i = 0U; i < 3U; ++i) {
+        e->h.m[i][i] = 2.0 * pos_err_km * pos_err_km;
+        e->h.m[i + 3U][i + 3U] = 2.0 * vel_err_kmps * vel_err_kmps;
+    }
+    return gss_ellipsoid_init(e, d, z_meas, &e->h);
 }
 
-/* E(m) (+) E(s) with the weighted-trace p, ts = tr_w s (a negligible transient gives s
- * itself). A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD. */
-static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
-                                         const gss_mat6_t *s, double ts, gss_mat6_t *out)
+/* E(m) (+) E(c s) with the weighted-trace p, ts = tr_w (c s) (a negligible transient gives c s
+ * itself). A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD.
+ * out may alias m or s (combine reads each entry of the upper triangle before writing it). */
+static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m, const gss_mat6_t *s,
+                                         double c, double ts, gss_mat6_t *out)
 {
     const double tm = weighted_trace(w, m);
     if (!gss_isfinite(tm) || (tm < 0.0)) {
         return GSS_ENOTPD; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
     if (!(tm > (GSS_TRANSIENT_NEGLIGIBLE * ts))) {
-        combine(GSS_STEP_INFLATE, s, 0.0, s, out);
+        combine(c * GSS_STEP_INFLATE, s, 0.0, s, out);
     } else {
         const double p = gss_sqrt(ts / tm);
-        combine((1.0 + p) * GSS_STEP_INFLATE, m, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE, s, out);
+        combine((1.0 + p) * GSS_STEP_INFLATE, m, c * (1.0 + (1.0 / p)) * GSS_STEP_INFLATE, s, out);
     }
     return GSS_OK;
 }
 
 gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
-                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b)
+                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b, double scale_b)
 {
-    gss_mat6_t sum;
+    double tb;
     gss_status_t st;
     if ((e == NULL) || (d == NULL) || (center == NULL) || (shape_a == NULL) || (shape_b == NULL) ||
-        (d->ready != 1)) {
+        (d->ready != 1) || !gss_isfinite(scale_b) || (scale_b < 0.0)) {
         return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    {
-        const double tb = weighted_trace(d->weight[GSS_BOUND_NORMALIZED], shape_b);
-        if (!(tb > 0.0)) {
-            return gss_ellipsoid_init(e, d, center, shape_a); /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-        }
-        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], shape_a, shape_b, tb, &sum);
+    tb = scale_b * weighted_trace(d->weight[GSS_BOUND_NORMALIZED], shape_b);
+    if (!(tb > 0.0)) {
+        return gss_ellipsoid_init(e, d, center, shape_a); /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
+    /* The sum is formed in e->h (shape_a may be e->h itself), then validated by init. */
+    st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], shape_a, shape_b, scale_b, tb, &e->h);
     if (st != GSS_OK) {
         e->ready = 0;
         return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
     }
-    return gss_ellipsoid_init(e, d, center, &sum);
+    return gss_ellipsoid_init(e, d, center, &e->h);
 }
 
 gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
@@ -538,9 +546,7 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
          * Phi like the initial uncertainty; the limits keep covering |f| <= q. Every rule does
          * this: the direction-tight family reads the transient whatever the single rule is. */
         const double r2 = (extra_kmps2 / d->q_kmps2) * (extra_kmps2 / d->q_kmps2);
-        gss_mat6_t q_extra;
-        combine(r2, &d->q_d, 0.0, &d->q_d, &q_extra);
-        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &q_extra,
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &d->q_d, r2,
                                   r2 * d->qd_trace[GSS_BOUND_NORMALIZED], &e->transient);
         if (st != GSS_OK) {
             e->ready = 0;
@@ -549,7 +555,7 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
     }
     if (d->cfg.rule == GSS_BOUND_NORMALIZED) {
         st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient,
-                                  &d->limit[GSS_BOUND_NORMALIZED],
+                                  &d->limit[GSS_BOUND_NORMALIZED], 1.0,
                                   d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
         if (st != GSS_OK) {
             e->ready = 0;

@@ -290,20 +290,32 @@ static void propagate_fix(const gss_flight_t *f, double age, const gss_vec3_t *u
     }
 }
 
-/* e^{A a} - I = a A phi1(A a), column by column (not formed as a difference). */
-static void transition_delta(const gss_flight_t *f, double age, gss_mat6_t *delta)
+/* h <- e^{Aa} h e^{Aa}^T for a diagonal h: sum_j h_jj c_j c_j^T with c_j = e^{Aa} e_j =
+ * e_j + a A phi1(A a) e_j, one column at a time (no 6x6 transition on the stack). */
+static void move_diagonal_shape(const gss_flight_t *f, double age, gss_mat6_t *h)
 {
+    double diag[6];
     size_t i;
     size_t j;
+    size_t k;
     for (j = 0U; j < 6U; ++j) {
-        gss_vec6_t unit = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        diag[j] = h->m[j][j];
+    }
+    gss_mat6_zero(h);
+    for (j = 0U; j < 6U; ++j) {
+        gss_vec6_t col = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
         gss_vec6_t v;
         gss_vec6_t av;
-        unit.v[j] = 1.0;
-        phi1_apply(&f->ctrl.model.a, age, f->age_terms, &unit, &v);
+        col.v[j] = 1.0;
+        phi1_apply(&f->ctrl.model.a, age, f->age_terms, &col, &v);
         gss_mat6_mul_vec(&f->ctrl.model.a, &v, &av);
         for (i = 0U; i < 6U; ++i) {
-            delta->m[i][j] = age * av.v[i];
+            col.v[i] += age * av.v[i];
+        }
+        for (i = 0U; i < 6U; ++i) {
+            for (k = 0U; k < 6U; ++k) {
+                h->m[i][k] += diag[j] * col.v[i] * col.v[k];
+            }
         }
     }
 }
@@ -566,22 +578,9 @@ static gss_status_t start_bound(gss_flight_t *f, const gss_vec6_t *z, double age
     const double e_vel = f->cfg.nav_vel_err_kmps * (1.0 + (8.0 * DBL_EPSILON));
     gss_status_t st = gss_ellipsoid_init_nav(&f->bound, &f->design, z, e_pos, e_vel);
     if ((st == GSS_OK) && (age > 0.0)) {
-        gss_mat6_t e_a;
-        gss_mat6_t moved;
-        gss_mat6_t q_age;
-        size_t i;
-        size_t j;
-        transition_delta(f, age, &e_a);
-        for (i = 0U; i < 6U; ++i) {
-            e_a.m[i][i] += 1.0;
-        }
-        gss_sym6_congruence(&e_a, &f->bound.h, &moved);
-        for (i = 0U; i < 6U; ++i) {
-            for (j = 0U; j < 6U; ++j) {
-                q_age.m[i][j] = (age / f->cfg.ctrl.period_s) * f->design.q_d.m[i][j];
-            }
-        }
-        st = gss_ellipsoid_init_sum(&f->bound, &f->design, z, &moved, &q_age);
+        move_diagonal_shape(f, age, &f->bound.h); /* e^{Aa} E_nav e^{Aa}^T (E_nav is diagonal) */
+        st = gss_ellipsoid_init_sum(&f->bound, &f->design, z, &f->bound.h, &f->design.q_d,
+                                    age / f->cfg.ctrl.period_s);
     }
     return st;
 }
