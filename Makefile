@@ -7,11 +7,19 @@
 #   make audit          adversarial audit of the onboard guarantee (gss-node --pipe)
 #   make mutation       each guarantee fix undone in a copy: its tests must fail
 #   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
+#   make cross      cross builds of fsw/ for the onboard targets and their code-size/stack report
+#   make lint       clang-tidy, cppcheck, MISRA (fsw/), clang-format check, ruff
+#   make format     apply clang-format to the project's C and ruff's fixes to its Python
+#   make coverage   line/branch coverage of fsw/ (gcovr, Unity suites) and of the Python (pytest-cov)
+#   make example    build and run examples/flight_loop (the flight step in a bare loop)
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
 #   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
 #                   method, report in build/report/lyapunov/
 #   make clean      remove build/ (keeps build/third_party and .venv)
 # UNITY_DIR=/path/to/Unity uses your own Unity checkout instead of the fetched one.
+# How a target runs: make builds (the prerequisites); the scripts in scripts/ run what was built
+# (never make again). `make test` = every build below, then scripts/run_tests.sh over the suites
+# and the checks of TEST_CHECKS.
 
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
@@ -35,13 +43,16 @@ WARN := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion -Wdouble-promotion
         -Wshadow -Wcast-align -Wstrict-prototypes
 # fsw/ is freestanding (no libc, no libm: builtins for sqrt/fabs) so it cross-compiles
 # unchanged; -fno-math-errno lets sqrt become the FPU instruction.
+# Public headers are fsw/include/ (gss_flight.h and what it includes); the modules' own headers
+# are fsw/include/internal/ (FSW_INC: the library, its tests and the ground tools use them).
+FSW_INC := -Ifsw/include -Ifsw/include/internal
 FSW_FLAGS := $(WARN) -O2 -g -ffreestanding -fno-math-errno -ffunction-sections -fdata-sections \
-             -Ifsw/include
-HOST_FLAGS := $(WARN) -O2 -g -Ifsw/include
+             $(FSW_INC)
+HOST_FLAGS := $(WARN) -O2 -g $(FSW_INC)
 # Unity is third-party code: its own flags, not our -Werror set. Double support is on
 # (cJSON's copy also turns it on in examples/unity_config.h).
 UNITY_FLAGS := -std=c99 -O1 -g -DUNITY_INCLUDE_DOUBLE= -DUNITY_DOUBLE_PRECISION=1e-12 -w
-TEST_FLAGS := $(WARN) -O1 -g -Ifsw/include -Itests/unit -I$(UNITY_DIR)/src \
+TEST_FLAGS := $(WARN) -O1 -g $(FSW_INC) -Itools/gss_design -Itests/unit -I$(UNITY_DIR)/src \
               -DUNITY_INCLUDE_DOUBLE= -DUNITY_DOUBLE_PRECISION=1e-12
 
 BOOTSTRAP_STAMP := $(BUILD)/.bootstrap.stamp
@@ -49,7 +60,7 @@ BOOTSTRAP_STAMP := $(BUILD)/.bootstrap.stamp
 FSW_SRC := $(wildcard fsw/src/*.c)
 FSW_OBJ := $(patsubst fsw/src/%.c,$(BUILD)/obj/fsw/%.o,$(FSW_SRC))
 FSW_LIB := $(BUILD)/lib/libgssfsw.a
-FSW_HDR := $(wildcard fsw/include/*.h)
+FSW_HDR := $(wildcard fsw/include/*.h fsw/include/internal/*.h)
 
 TEST_SRC := $(wildcard tests/unit/test_*.c)
 TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
@@ -59,26 +70,30 @@ UNITY_OBJ := $(BUILD)/obj/unity/unity.o
 GSS_DESIGN := $(BUILD)/bin/gss-design
 GSS_NODE := $(BUILD)/bin/gss-node
 
-# LCM from the pinned PyPI package: lcm-gen, liblcm and headers live in site-packages.
-LCM_SP := $(VENV)/lib/python3.11/site-packages
-LCM_GEN := $(LCM_SP)/bin/lcm-gen
+# LCM from the pinned PyPI package: lcm-gen, liblcm and headers live in the venv's site-packages
+# (asked from the venv's Python once it exists, not spelled with a version).
+LCM_SP = $(shell $(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])' 2>/dev/null)
+LCM_GEN = $(LCM_SP)/bin/lcm-gen
+# LCM's headers and the generated code are third-party / generated: -isystem, not our -Werror set.
+LCM_CFLAGS = -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include
+LCM_LIBS = -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm
 LCM_TYPES := $(wildcard sil/lcm/*.lcm)
 LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
-all: $(BOOTSTRAP_STAMP) lib tests tools sil-build
+all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
 bootstrap: $(BOOTSTRAP_STAMP)
-$(BOOTSTRAP_STAMP): tools/bootstrap.sh requirements.txt
-	tools/bootstrap.sh
+$(BOOTSTRAP_STAMP): scripts/bootstrap.sh requirements.txt pyproject.toml
+	scripts/bootstrap.sh
 	@mkdir -p $(@D) && touch $@
 
 lib: $(FSW_LIB)
 tests: $(TEST_BIN)
-tools: $(GSS_DESIGN)
+tools: $(GSS_DESIGN) $(NAMES_JSON)
 
 $(BUILD)/obj/fsw/%.o: fsw/src/%.c $(FSW_HDR)
 	@mkdir -p $(@D)
@@ -89,42 +104,62 @@ $(FSW_LIB): $(FSW_OBJ)
 	rm -f $@
 	ar rcs $@ $^
 
-CLI_SRC := tools/cli/gss_cli.c
-CLI_HDR := tools/cli/gss_cli.h
+# The host command-line library (gss-design and gss-node).
+CLI_SRC := cli/gss_cli.c
+CLI_HDR := cli/gss_cli.h
+# Ground-only reference bounds (the exact worst case, eq. 28, the Lyapunov estimate).
+REF_SRC := tools/gss_design/reference_bounds.c
+REF_HDR := tools/gss_design/reference_bounds.h
 
-$(GSS_DESIGN): tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c tools/gss_design/reference_bounds.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR)
+$(GSS_DESIGN): tools/gss_design/gss_design.c $(REF_SRC) $(REF_HDR) $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_FLAGS) -Itools/gss_design -Itools/cli tools/gss_design/gss_design.c tools/gss_design/reference_bounds.c $(CLI_SRC) $(FSW_LIB) -lm -o $@
+	$(CC) $(HOST_FLAGS) -Itools/gss_design -Icli tools/gss_design/gss_design.c $(REF_SRC) $(CLI_SRC) $(FSW_LIB) -lm -o $@
+
+# The C side's names and defaults for the Python side (gsscommon/names.py reads this).
+NAMES_JSON := $(BUILD)/gss_names.json
+$(NAMES_JSON): $(GSS_DESIGN)
+	$(GSS_DESIGN) --names > $@.tmp && mv $@.tmp $@
+
+# examples/: the flight step in a bare loop, with the public headers only (-Ifsw/include).
+EXAMPLE := $(BUILD)/examples/flight_loop
+$(EXAMPLE): examples/flight_loop.c $(FSW_LIB) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -O2 -g -Ifsw/include $< $(FSW_LIB) -o $@
+example-build: $(EXAMPLE)
+example: $(EXAMPLE)
+	$(EXAMPLE)
 
 $(UNITY_OBJ): $(BOOTSTRAP_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(UNITY_FLAGS) -c $(UNITY_DIR)/src/unity.c -o $@
 
-$(BUILD)/tests/%: tests/unit/%.c $(UNITY_OBJ) $(FSW_LIB) $(TEST_HDR) $(FSW_HDR)
+# test_bounds also checks the ground-only Lyapunov estimate (reference_bounds.c).
+TEST_EXTRA_test_bounds := $(REF_SRC)
+$(BUILD)/tests/%: tests/unit/%.c $(UNITY_OBJ) $(FSW_LIB) $(TEST_HDR) $(FSW_HDR) $(REF_SRC) $(REF_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_FLAGS) $< $(UNITY_OBJ) $(FSW_LIB) -lm -o $@
+	$(CC) $(TEST_FLAGS) $< $(TEST_EXTRA_$*) $(UNITY_OBJ) $(FSW_LIB) -lm -o $@
 
-# LCM bindings (C for the node, Python for the plant), generated at build time.
+# LCM bindings (C for the node, Python for the plant), generated at build time; a .pth file puts
+# the Python ones on the venv's path.
 $(LCMGEN_STAMP): $(LCM_TYPES) $(BOOTSTRAP_STAMP)
 	rm -rf $(LCMGEN_DIR) && mkdir -p $(LCMGEN_DIR)/c/gss $(LCMGEN_DIR)/python
 	$(LCM_GEN) -c --c-cpath $(LCMGEN_DIR)/c/gss --c-hpath $(LCMGEN_DIR)/c/gss --cinclude gss $(LCM_TYPES)
 	$(LCM_GEN) -p --ppath $(LCMGEN_DIR)/python $(LCM_TYPES)
+	echo "$(abspath $(LCMGEN_DIR)/python)" > $(LCM_SP)/gss_lcmgen.pth
 	touch $@
 
-# The flight node: the only program that links liblcm. LCM's headers and the generated code
-# are third-party / generated: -isystem and their own flags, not our -Werror set.
+# The flight node: the only program that links liblcm (generated code: its own flags).
 LCMGEN_OBJ := $(BUILD)/obj/lcmgen/lcmgen.o
 $(LCMGEN_OBJ): $(LCMGEN_STAMP)
 	@mkdir -p $(@D)
 	cat $(LCMGEN_DIR)/c/gss/*.c > $(BUILD)/obj/lcmgen/all_types.c
-	$(CC) -std=c99 -O2 -g -w -I$(LCMGEN_DIR)/c -isystem $(LCM_SP)/include -c $(BUILD)/obj/lcmgen/all_types.c -o $@
+	$(CC) -std=c99 -O2 -g -w $(LCM_CFLAGS) -c $(BUILD)/obj/lcmgen/all_types.c -o $@
 
 NODE_SRC := sil/node/gss_node.c sil/node/node_core.c
+NODE_FLAGS = -D_POSIX_C_SOURCE=200809L -Icli $(LCM_CFLAGS)
 $(GSS_NODE): $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_FLAGS) -D_POSIX_C_SOURCE=200809L -Itools/cli -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include \
-	    $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) \
-	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
+	$(CC) $(HOST_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) $(LCM_LIBS) -lm -o $@
 
 sil-build: $(GSS_NODE) $(LCMGEN_STAMP)
 
@@ -139,7 +174,7 @@ CROSS_FLAGS_ppc750 := -mcpu=750
 # The project's warning set and -Werror; freestanding, sections per function for the linker
 # and the report; -fstack-usage and -fcallgraph-info give the static stack analysis.
 CROSS_COMMON := $(WARN) -O2 -ffreestanding -fno-math-errno -ffunction-sections -fdata-sections \
-                -fstack-usage -fcallgraph-info=su -Ifsw/include
+                -fstack-usage -fcallgraph-info=su $(FSW_INC)
 
 define CROSS_RULES
 $(BUILD)/cross/$(1)/obj/%.o: fsw/src/%.c $(FSW_HDR)
@@ -151,8 +186,10 @@ $(BUILD)/cross/$(1)/libgssfsw.a: $(patsubst fsw/src/%.c,$(BUILD)/cross/$(1)/obj/
 endef
 $(foreach t,$(CROSS_TARGETS),$(eval $(call CROSS_RULES,$(t))))
 
-cross: $(BOOTSTRAP_STAMP) $(foreach t,$(CROSS_TARGETS),$(BUILD)/cross/$(t)/libgssfsw.a)
-	$(PY) tools/cross_report.py --build $(BUILD)/cross $(foreach t,$(CROSS_TARGETS),--target $(t)=$(CROSS_PREFIX_$(t)))
+CROSS_LIBS := $(foreach t,$(CROSS_TARGETS),$(BUILD)/cross/$(t)/libgssfsw.a)
+CROSS_REPORT = $(PY) scripts/cross_report.py --build $(BUILD)/cross $(foreach t,$(CROSS_TARGETS),--target $(t)=$(CROSS_PREFIX_$(t)))
+cross: $(BOOTSTRAP_STAMP) $(CROSS_LIBS)
+	$(CROSS_REPORT)
 
 # Unit tests on Linux-hosted 32-bit targets under qemu-user (static binaries).
 XTEST_TARGETS := armhf ppc
@@ -174,8 +211,8 @@ $(BUILD)/cross-test/$(1)/obj/%.o: fsw/src/%.c $(FSW_HDR)
 $(BUILD)/cross-test/$(1)/unity.o: $(BOOTSTRAP_STAMP)
 	@mkdir -p $$(@D)
 	$(XTEST_PREFIX_$(1))gcc $(UNITY_FLAGS) $(XTEST_FLAGS_$(1)) -c $(UNITY_DIR)/src/unity.c -o $$@
-$(BUILD)/cross-test/$(1)/test_%: tests/unit/test_%.c $(BUILD)/cross-test/$(1)/unity.o $(patsubst fsw/src/%.c,$(BUILD)/cross-test/$(1)/obj/%.o,$(FSW_SRC)) $(TEST_HDR)
-	$(XTEST_PREFIX_$(1))gcc $(TEST_FLAGS) $(XTEST_FLAGS_$(1)) $(XTEST_TESTFLAGS_$(1)) -static $$< $(XTEST_EXTRA_$(1)) $(BUILD)/cross-test/$(1)/unity.o \
+$(BUILD)/cross-test/$(1)/test_%: tests/unit/test_%.c $(BUILD)/cross-test/$(1)/unity.o $(patsubst fsw/src/%.c,$(BUILD)/cross-test/$(1)/obj/%.o,$(FSW_SRC)) $(TEST_HDR) $(REF_SRC)
+	$(XTEST_PREFIX_$(1))gcc $(TEST_FLAGS) $(XTEST_FLAGS_$(1)) $(XTEST_TESTFLAGS_$(1)) -static $$< $$(TEST_EXTRA_test_$$*) $(XTEST_EXTRA_$(1)) $(BUILD)/cross-test/$(1)/unity.o \
 	    $(patsubst fsw/src/%.c,$(BUILD)/cross-test/$(1)/obj/%.o,$(FSW_SRC)) -lm -o $$@
 endef
 $(foreach t,$(XTEST_TARGETS),$(eval $(call XTEST_RULES,$(t))))
@@ -184,43 +221,36 @@ XTEST_BINS := $(foreach t,$(XTEST_TARGETS),$(patsubst tests/unit/%.c,$(BUILD)/cr
 XTEST_RUN := $(foreach t,$(XTEST_TARGETS),$(patsubst tests/unit/%.c,$(XTEST_QEMU_$(t))@$(BUILD)/cross-test/$(t)/%,$(TEST_SRC)))
 
 cross-test: $(XTEST_BINS)
-	tools/run_tests.sh --no-pytest $(XTEST_RUN)
+	scripts/run_tests.sh --no-pytest $(XTEST_RUN)
 
-# make test also covers the onboard targets when their toolchains are installed (the bootstrap
-# installs them when run as root, so CI always has them).
-HAVE_CROSS := $(shell command -v arm-none-eabi-gcc >/dev/null && command -v riscv64-unknown-elf-gcc >/dev/null && \
-                command -v powerpc-linux-gnu-gcc >/dev/null && command -v arm-linux-gnueabihf-gcc >/dev/null && \
-                command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && echo yes)
 
-# ---- static analysis ----
-LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) tools/bench/bench_step.c
-LINT_INC := -Ifsw/include -Itools/cli -Itools/gss_design -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include
-# cppcheck: every check on our C (not the tests: Unity's macros defeat its data flow), then
-# "unused function" over the whole project, tests included, so that it means unused anywhere.
-# Third-party (LCM, Unity) and generated code is not ours to lint.
+# ---- static analysis and formatting (scripts/lint.sh runs them) ----
+LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) scripts/bench/bench_step.c \
+          examples/flight_loop.c
+# Every C file of ours that clang-format checks (not third-party, not generated).
+FORMAT_C := $(wildcard fsw/src/*.c fsw/include/*.h fsw/include/internal/*.h cli/*.[ch] tools/gss_design/*.[ch] \
+              sil/node/*.[ch] scripts/bench/*.c examples/*.c tests/unit/*.[ch] tests/fuzz/*.c)
+export LINT_C FORMAT_C LCMGEN_DIR
 lint: $(LCMGEN_STAMP)
-	clang-tidy --quiet $(LINT_C) -- -std=c99 -D_POSIX_C_SOURCE=200809L $(LINT_INC)
-	cppcheck --enable=warning,style,performance,portability --std=c99 --quiet --inline-suppr \
-	    --error-exitcode=1 -Ifsw/include -Itools/cli -Itools/gss_design \
-	    fsw/src sil/node tools/cli tools/gss_design tools/bench
-	cppcheck --enable=unusedFunction --std=c99 --quiet --inline-suppr --error-exitcode=1 \
-	    -Ifsw/include -Itools/cli -Itools/gss_design -Itests/unit \
-	    fsw/src sil/node tools/cli tools/gss_design tools/bench tests/unit
-	cppcheck --std=c99 --quiet --addon=misra --inline-suppr --error-exitcode=1 \
-	    --suppress=missingIncludeSystem -Ifsw/include fsw/src
-	@echo "lint: clang-tidy, cppcheck and cppcheck's MISRA C:2012 addon (fsw/) found nothing"
+	LCM_SP=$(LCM_SP) scripts/lint.sh
 
-# MISRA C:2012 over fsw/ without the inline deviations: what each deviation covers
+format: $(BOOTSTRAP_STAMP)
+	$(VENV)/bin/clang-format -i $(FORMAT_C)
+	$(VENV)/bin/ruff check --fix --quiet .
+
+# MISRA C:2012 over fsw/ without the project's deviations: what each deviation covers
 # (fsw/MISRA.md records them; `make lint` is the gate).
 misra-report:
 	@mkdir -p $(BUILD)/lint
-	cppcheck --std=c99 --quiet --addon=misra --suppress=missingIncludeSystem -Ifsw/include fsw/src \
+	cppcheck --std=c99 --quiet --addon=misra --suppress=missingIncludeSystem $(FSW_INC) fsw/src \
 	    2> $(BUILD)/lint/misra.txt || true
 	@grep -oE '\[misra-c2012-[0-9.]+\]' $(BUILD)/lint/misra.txt | sort | uniq -c | sort -rn > $(BUILD)/lint/misra-summary.txt
-	@echo "findings without the inline deviations (rule: count):"
+	@echo "findings without the deviations (rule: count):"
 	@cat $(BUILD)/lint/misra-summary.txt
 	@echo "inline deviations in fsw/ (rule: count):"
 	@grep -rhoE 'cppcheck-suppress misra-c2012-[0-9.]+ ; D[0-9]+' fsw | sort | uniq -c | sort -rn
+	@echo "project-level deviations (fsw/misra-suppressions.txt):"
+	@grep -v '^#' fsw/misra-suppressions.txt
 
 # ---- bug hunting: sanitizers, fuzzing, valgrind ----
 # make test-sanitize: the Unity suites and the flight node built with AddressSanitizer and
@@ -231,19 +261,19 @@ SAN_FSW_OBJ := $(patsubst fsw/src/%.c,$(SAN_DIR)/obj/%.o,$(FSW_SRC))
 SAN_TESTS := $(patsubst tests/unit/%.c,$(SAN_DIR)/%,$(TEST_SRC))
 $(SAN_DIR)/obj/%.o: fsw/src/%.c $(FSW_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(WARN) -O1 -g $(SAN_FLAGS) -fno-math-errno -Ifsw/include -c $< -o $@
+	$(CC) $(WARN) -O1 -g $(SAN_FLAGS) -fno-math-errno $(FSW_INC) -c $< -o $@
 $(SAN_DIR)/unity.o: $(BOOTSTRAP_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(UNITY_FLAGS) $(SAN_FLAGS) -c $(UNITY_DIR)/src/unity.c -o $@
-$(SAN_DIR)/test_%: tests/unit/test_%.c $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) $(TEST_HDR) $(FSW_HDR)
-	$(CC) $(TEST_FLAGS) $(SAN_FLAGS) $< $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) -lm -o $@
+$(SAN_DIR)/test_%: tests/unit/test_%.c $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) $(TEST_HDR) $(FSW_HDR) $(REF_SRC)
+	$(CC) $(TEST_FLAGS) $(SAN_FLAGS) $< $(TEST_EXTRA_test_$*) $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) -lm -o $@
 $(SAN_DIR)/gss-node: $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(SAN_FSW_OBJ) $(FSW_HDR) $(LCMGEN_OBJ)
-	$(CC) $(HOST_FLAGS) $(SAN_FLAGS) -D_POSIX_C_SOURCE=200809L -Itools/cli -isystem $(LCMGEN_DIR)/c \
-	    -isystem $(LCM_SP)/include $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(SAN_FSW_OBJ) \
-	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
+	$(CC) $(HOST_FLAGS) $(SAN_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(SAN_FSW_OBJ) \
+	    $(LCM_LIBS) -lm -o $@
+SANITIZE_CHECK = scripts/run_tests.sh --no-pytest $(SAN_TESTS) \
+    --check "sanitized node in the SIL=scripts/sil_check.sh sanitize $(SAN_DIR)/gss-node"
 test-sanitize: $(SAN_TESTS) $(SAN_DIR)/gss-node sil-build
-	tools/run_tests.sh --no-pytest $(SAN_TESTS) \
-	    --check "sanitized node in the SIL=tools/sil_check.sh sanitize $(SAN_DIR)/gss-node"
+	$(SANITIZE_CHECK)
 
 # make fuzz [FUZZ_SECONDS=N]: libFuzzer (clang) with ASan+UBSan on the node's decode-and-step
 # path and on the flag parser, N seconds each (seed corpora in tests/fuzz/corpus/, new inputs
@@ -252,50 +282,68 @@ CLANG := $(shell command -v clang-14 || command -v clang)
 FUZZ_SECONDS ?= 30
 FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-              -fno-math-errno -Ifsw/include
+              -fno-math-errno $(FSW_INC)
+FUZZ_BINS := $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli
 $(FUZZ_DIR)/fuzz_node: tests/fuzz/fuzz_node.c $(NODE_SRC) sil/node/node_core.h $(FSW_SRC) $(FSW_HDR) $(LCMGEN_STAMP)
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_FLAGS) -Isil/node -isystem $(LCMGEN_DIR)/c -isystem $(LCM_SP)/include \
-	    tests/fuzz/fuzz_node.c sil/node/node_core.c $(FSW_SRC) $(LCMGEN_DIR)/c/gss/*.c \
-	    -L$(LCM_SP)/lib -Wl,-rpath,$(abspath $(LCM_SP)/lib) -llcm -lm -o $@
+	$(CLANG) $(FUZZ_FLAGS) -Isil/node $(LCM_CFLAGS) tests/fuzz/fuzz_node.c sil/node/node_core.c $(FSW_SRC) \
+	    $(LCMGEN_DIR)/c/gss/*.c $(LCM_LIBS) -lm -o $@
 $(FUZZ_DIR)/fuzz_cli: tests/fuzz/fuzz_cli.c $(CLI_SRC) $(CLI_HDR) $(FSW_SRC) $(FSW_HDR)
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_FLAGS) -Itools/cli tests/fuzz/fuzz_cli.c $(CLI_SRC) $(FSW_SRC) -lm -o $@
-fuzz: $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli
-	@mkdir -p $(FUZZ_DIR)/corpus-node $(FUZZ_DIR)/corpus-cli
-	$(FUZZ_DIR)/fuzz_node -max_total_time=$(FUZZ_SECONDS) -close_fd_mask=2 -print_final_stats=1 \
-	    $(FUZZ_DIR)/corpus-node tests/fuzz/corpus/node
-	$(FUZZ_DIR)/fuzz_cli -max_total_time=$(FUZZ_SECONDS) -close_fd_mask=2 -print_final_stats=1 \
-	    $(FUZZ_DIR)/corpus-cli tests/fuzz/corpus/cli
+	$(CLANG) $(FUZZ_FLAGS) -Icli tests/fuzz/fuzz_cli.c $(CLI_SRC) $(FSW_SRC) -lm -o $@
+fuzz: $(FUZZ_BINS)
+	scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
 # make valgrind: memcheck on the flight node over a short faults_1d SIL run; zero errors.
+VALGRIND_CHECK = scripts/sil_check.sh valgrind $(GSS_NODE)
 valgrind: sil-build
-	tools/sil_check.sh valgrind $(GSS_NODE)
+	$(VALGRIND_CHECK)
 
 # Flight objects must not need allocation or stdio (docs/design.md 3).
+CHECK_SYMBOLS = scripts/check_symbols.sh nm $(FSW_OBJ)
 check-symbols: $(FSW_OBJ)
-	tools/check_symbols.sh nm $(FSW_OBJ)
+	$(CHECK_SYMBOLS)
 
-# libFuzzer needs clang and its runtime (libclang-rt-14-dev): probed only when make test runs.
+# ---- make test: build everything it runs, then run it ----
+# The cross and lint checks need the toolchains (the bootstrap installs them when run as root,
+# so CI always has them); libFuzzer needs clang and its runtime (libclang-rt-14-dev).
+HAVE_CROSS := $(shell command -v arm-none-eabi-gcc >/dev/null && command -v riscv64-unknown-elf-gcc >/dev/null && \
+                command -v powerpc-linux-gnu-gcc >/dev/null && command -v arm-linux-gnueabihf-gcc >/dev/null && \
+                command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && echo yes)
 HAVE_FUZZ = $(shell test -n "$(CLANG)" && printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n) { (void)d; (void)n; return 0; }\n' | \
               $(CLANG) -x c -fsanitize=fuzzer - -o /dev/null 2>/dev/null && echo yes)
-test: all $(if $(HAVE_CROSS),$(XTEST_BINS))
-	tools/run_tests.sh $(TEST_BIN) $(if $(HAVE_CROSS),$(XTEST_RUN) --check "make cross=$(MAKE) --no-print-directory cross" \
-	    --check "make lint=$(MAKE) --no-print-directory lint") \
-	    --check "make test-sanitize=$(MAKE) --no-print-directory test-sanitize" \
-	    --check "make valgrind=$(MAKE) --no-print-directory valgrind" \
-	    $(if $(HAVE_FUZZ),--check "make fuzz (30 s per harness)=$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=30")
+TEST_BUILD = all $(FSW_OBJ) $(SAN_TESTS) $(SAN_DIR)/gss-node $(if $(HAVE_CROSS),$(XTEST_BINS) $(CROSS_LIBS)) \
+             $(if $(HAVE_FUZZ),$(FUZZ_BINS))
+TEST_CHECKS = --check "check-symbols=$(CHECK_SYMBOLS)" \
+    --check "example program=$(EXAMPLE)" \
+    $(if $(HAVE_CROSS),--check "make cross=$(CROSS_REPORT)" --check "make lint=LCM_SP=$(LCM_SP) scripts/lint.sh") \
+    --check "make test-sanitize=$(SANITIZE_CHECK)" \
+    --check "make valgrind=$(VALGRIND_CHECK)" \
+    $(if $(HAVE_FUZZ),--check "make fuzz (30 s per harness)=scripts/fuzz.sh $(FUZZ_DIR) 30")
+test: $(TEST_BUILD)
+	scripts/run_tests.sh $(TEST_BIN) $(if $(HAVE_CROSS),$(XTEST_RUN)) $(TEST_CHECKS)
+
+# ---- coverage: fsw/ under the Unity suites (gcovr), the Python under pytest (pytest-cov) ----
+COV_DIR := $(BUILD)/coverage
+COV_TESTS := $(patsubst tests/unit/%.c,$(COV_DIR)/%,$(TEST_SRC))
+$(COV_DIR)/test_%: tests/unit/test_%.c $(UNITY_OBJ) $(FSW_SRC) $(FSW_HDR) $(TEST_HDR) $(REF_SRC)
+	@mkdir -p $(COV_DIR)/obj-$*
+	cd $(COV_DIR)/obj-$* && $(CC) $(TEST_FLAGS:-I%=-I$(CURDIR)/%) -O0 --coverage $(abspath $<) \
+	    $(abspath $(TEST_EXTRA_test_$*) $(FSW_SRC) $(UNITY_OBJ)) -lm -o $(abspath $@)
+coverage: all $(COV_TESTS)
+	scripts/coverage.sh $(COV_DIR) $(COV_TESTS)
 
 design: $(GSS_DESIGN)
 	$(GSS_DESIGN)
 
-# Instruction counts per flight-path call (callgrind) and the bounds' figures of merit.
-$(BUILD)/bench/bench_step: tools/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
+# Instruction counts per flight-path call (callgrind), the bounds' figures of merit, the SIL's
+# throughput and the Lyapunov synthesis timing: scripts/bench.py writes build/bench/report.md.
+$(BUILD)/bench/bench_step: scripts/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) $< $(FSW_LIB) -o $@
 
 bench: all $(BUILD)/bench/bench_step
-	tools/bench.sh
+	$(PY) scripts/bench.py
 
 # SIL: make sil [SCENARIO=name] [DAYS=n] [OUT=dir]  (scenarios in sil/scenarios/)
 SCENARIO ?= paper
@@ -327,7 +375,7 @@ lyapunov: all
 	$(PY) -m tools.lyapunov_synth.report --out $(BUILD)/report/lyapunov
 
 clean:
-	rm -rf $(BUILD)/obj $(BUILD)/lib $(BUILD)/bin $(BUILD)/tests $(BOOTSTRAP_STAMP)
+	rm -rf $(BUILD)/obj $(BUILD)/lib $(BUILD)/bin $(BUILD)/tests $(BUILD)/examples $(BOOTSTRAP_STAMP)
 
 distclean:
 	rm -rf $(BUILD) $(VENV)

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from sil import forces
-from tools.gss_model import R_S_KM, RATE_RADPS, geo_model
+from gsscommon.model import R_S_KM, RATE_RADPS, geo_model
 
 
 @dataclass

@@ -9,22 +9,13 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
-from tools.gss_model import sampled_loop
+from gsscommon import names
+from gsscommon.model import sampled_loop
 
-OUT_NAMES = ["x", "y", "z", "vx", "vy", "vz", "longitude", "latitude", "radius"]
-MODE_NAMES = ["nominal", "degraded", "safe"]
-
-
-def _status_names() -> dict:
-    """Status value -> gss_status_name(), read from the flight code itself (no copy to drift)."""
-    root = Path(__file__).resolve().parents[1]
-    values = re.findall(r"\b(GSS_\w+)\s*=\s*(\d+)", (root / "fsw/include/gss_types.h").read_text())
-    names = dict(re.findall(r'case (GSS_\w+):\s*name = "(\w+)";', (root / "fsw/src/gss_linalg.c").read_text()))
-    return {int(v): names[k] for k, v in values if k in names}
-
-
-STATUS_NAMES = _status_names()
-DEG_FLAGS = {"propagated": 1, "inflated": 2, "outside": 4, "saturated": 8}
+# The C side's names (gss-design --names): one source, no copies to drift.
+OUT_NAMES = names.names()["outputs"]
+MODE_NAMES = names.names()["modes"]
+DEG_FLAGS = names.names()["degraded_flags"]
 
 
 class Recorder:
@@ -89,7 +80,7 @@ class Recorder:
             "malformed", "corrupt", "duplicates", "stale", "gaps", "invalid_fixes", "stale_fixes",
             "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes")}
         self.counters["mode_entries"] = dict(zip(MODE_NAMES, tel.mode_entries))
-        self.counters["status_counts"] = {STATUS_NAMES.get(i, str(i)): n for i, n in enumerate(tel.status_counts) if n}
+        self.counters["status_counts"] = {names.status_name(i): n for i, n in enumerate(tel.status_counts) if n}
 
     def trimmed(self, name):
         return getattr(self, name)[: self.n]
@@ -443,7 +434,7 @@ def write_sweep(out: Path, sc, summaries) -> None:
 
 
 def _station(sc):
-    from tools.gss_model import R_S_KM
+    from gsscommon.model import R_S_KM
 
     lam = math.radians(sc.control.lambda_deg)
     return R_S_KM * np.array([math.cos(lam), math.sin(lam), 0.0])

@@ -32,14 +32,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "build" / "lcmgen" / "python"))
+from gsscommon.progress import progress
+from sil import report
+from sil.plant import Plant
+from sil.scenario import Faults, Scenario, ScenarioError, load
 
-from sil import report  # noqa: E402
-from sil.plant import Plant  # noqa: E402
-from sil.scenario import Faults, Scenario, ScenarioError, load  # noqa: E402
-from tools.progress import progress  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 # GSS_NODE_BIN overrides the node binary (make test-sanitize), GSS_NODE_PREFIX prefixes its
 # command line (make valgrind: "valgrind --log-file=..."); both only for the test targets.

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
+from gsscommon import names
 from sil.plant import ForceConfig
 
 
@@ -15,14 +16,16 @@ class ScenarioError(ValueError):
 
 @dataclass
 class Control:
-    lambda_deg: float = 45.0
-    s_per_s: list = field(default_factory=lambda: [5e-4, 2e-4, 1.5e-4])
-    tau_s: float = 2500.0
-    alphas: list = field(default_factory=lambda: [1.0])
-    period_s: float = 60.0
-    q_kmps2: float = 2e-8
-    umax_kmps2: float = 1e-4
-    method: str = "normalized"
+    """The law and its disturbance bound; a field missing from the scenario takes the flight
+    software's default (gss-design --names, i.e. gss_flight_config_default)."""
+    lambda_deg: float
+    s_per_s: list
+    tau_s: float
+    alphas: list
+    period_s: float
+    q_kmps2: float
+    umax_kmps2: float
+    method: str
     zero_thrust: bool = False
 
     def node_flags(self, alpha: float) -> list[str]:
@@ -141,20 +144,22 @@ def load(path: str | Path) -> Scenario:
     if epoch.tzinfo is None:
         epoch = epoch.replace(tzinfo=timezone.utc)
     c = data.get("control", {})
-    alphas = c.get("alphas", [c.get("alpha", 1.0)])
+    alphas = c.get("alphas", [c.get("alpha", names.names()["defaults"]["alpha"])])
     if not isinstance(alphas, list) or not alphas or not all(isinstance(a, (int, float)) for a in alphas):
         raise ScenarioError(f"control.alphas: expected a list of numbers, got {alphas!r}")
-    method = c.get("method", "normalized")
-    if method not in ("normalized", "scaled_trace", "paper"):
-        raise ScenarioError(f"control.method: expected normalized, scaled_trace or paper, got {method!r}")
+    d = names.names()["defaults"]
+    rules = names.names()["bound_rules"]
+    method = c.get("method", d["method"])
+    if method not in rules:
+        raise ScenarioError(f"control.method: expected one of {', '.join(rules)}, got {method!r}")
     control = Control(
-        lambda_deg=_number(c, "lambda_deg", "control", 45.0),
-        s_per_s=_vector(c, "s_per_s", "control", [5e-4, 2e-4, 1.5e-4]),
-        tau_s=_number(c, "tau_s", "control", 2500.0, positive=True),
+        lambda_deg=_number(c, "lambda_deg", "control", d["lambda-deg"]),
+        s_per_s=_vector(c, "s_per_s", "control", d["s"]),
+        tau_s=_number(c, "tau_s", "control", d["tau-s"], positive=True),
         alphas=[float(a) for a in alphas],
-        period_s=_number(c, "period_s", "control", 60.0, positive=True),
-        q_kmps2=_number(c, "q_kmps2", "control", 2e-8, positive=True),
-        umax_kmps2=_number(c, "umax_kmps2", "control", 1e-4, positive=True),
+        period_s=_number(c, "period_s", "control", d["period-s"], positive=True),
+        q_kmps2=_number(c, "q_kmps2", "control", d["q-kmps2"], positive=True),
+        umax_kmps2=_number(c, "umax_kmps2", "control", d["umax-kmps2"], positive=True),
         method=method,
         zero_thrust=_bool(c, "zero_thrust", "control", False),
     )
@@ -212,7 +217,8 @@ def _flight(t: dict) -> Flight:
            for k in ("max_dev_pos_km", "max_dev_vel_kmps", "max_fix_age_s")}
     return Flight(max_dev_pos_km=opt["max_dev_pos_km"], max_dev_vel_kmps=opt["max_dev_vel_kmps"],
                   max_fix_age_s=opt["max_fix_age_s"],
-                  max_propagated_cycles=_count(t, "max_propagated_cycles", "flight", 1, 1000),
+                  max_propagated_cycles=_count(t, "max_propagated_cycles", "flight", 1,
+                                               names.names()["max_propagated_cycles_limit"]),
                   safe_exit_cycles=_count(t, "safe_exit_cycles", "flight", 1, 1000000))
 
 

@@ -23,11 +23,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
-from tools.gss_model import GSS_DESIGN  # noqa: E402
-from tools.progress import progress  # noqa: E402
+from gsscommon.model import GSS_DESIGN
+from gsscommon.progress import progress
 
 PAPER_S = (5e-4, 2e-4, 1.5e-4)
 GROUPS = {"positions": "position_km", "velocities": "velocity_kmps", "longitude": "longitude_deg",

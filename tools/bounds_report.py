@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
-from tools.progress import progress
-from tools.gss_model import OUTPUT_NAMES, OUTPUT_UNITS, exact_support, output_directions, run_design
+from gsscommon.progress import progress
+from gsscommon.model import OUTPUT_NAMES, OUTPUT_UNITS, exact_support, output_directions, run_design
 
 METHODS = ["discrete_default", "discrete_tight", "discrete_normalized", "discrete_scaled_trace",
            "discrete_paper", "continuous_eq28", "lyapunov_improved", "lyapunov_paper"]

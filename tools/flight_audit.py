@@ -2,7 +2,7 @@
 
 The flight software runs as `gss-node --pipe` (the same fsw/ flight step the SIL flies, over
 stdin/stdout instead of LCM). This module is the other side: a plant written here in numpy/scipy
-from seed 000's equations (tools/gss_model.py), exact for piecewise-constant accelerations (matrix
+from seed 000's equations (gsscommon/model.py), exact for piecewise-constant accelerations (matrix
 exponentials of the augmented system) or, with `plant="nonlinear"`, the point-mass motion of
 eq. (5) itself integrated by scipy's DOP853; adversarial disturbances |f| = q_dist and navigation
 errors at their bounds; fix ages, gaps, invalid fixes, saturation and inhibited thrusters.
@@ -29,10 +29,8 @@ import scipy.integrate
 import scipy.linalg
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
-from tools.gss_model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions  # noqa: E402
+from gsscommon.model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions
 
 GSS_NODE = ROOT / "build" / "bin" / "gss-node"
 N_SUB = 8  # sub-intervals per period on which the adversary may change f (realizable exactly)

@@ -4,7 +4,7 @@ The onboard bound is guaranteed at the cycle instants t_k. Between them, at t_k 
 Phi_s Z_k + w_s with Phi_s = e^{As} + (int_0^s e^{As'} ds') B K (the command of t_k held) and w_s
 the disturbance's effect over s, so the exact worst case along l is
     h(l, s) = h_inf(Phi_s^T l) + q int_0^s |B^T e^{A^T s'} l| ds',
-h_inf the sampled limit set's support function (tools.gss_model.exact_support). This measures
+h_inf the sampled limit set's support function (gsscommon.model.exact_support). This measures
 max_s h(l, s) / h(l, 0) - 1 on a grid of offsets: how much the motion between two cycles can
 exceed what the cycles see.
 
@@ -21,10 +21,8 @@ import scipy.integrate
 import scipy.linalg
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
-from tools.gss_model import OUTPUT_NAMES, exact_support, gain_eq22, output_directions, sampled_loop  # noqa: E402
+from gsscommon.model import OUTPUT_NAMES, exact_support, gain_eq22, output_directions, sampled_loop
 
 
 def excess(lambda_deg=45.0, s=(5e-4, 2e-4, 1.5e-4), tau_s=2500.0, alpha=1.0, period_s=60.0, q=2e-8,

@@ -1,8 +1,8 @@
 /**
  * @file gss_flight.h
  * @brief The flight step: one control cycle of the station-keeping software — validate the
- *        navigation fix, choose the mode, compute the command (gss_control.h), update the
- *        guaranteed bound (gss_bounds.h) and report both.
+ *        navigation fix, choose the mode, compute the command (internal/gss_control.h), update the
+ *        guaranteed bound (internal/gss_ellipsoid.h) and report both.
  *
  * Time and steps: the caller passes the cycle's step counter and time and the time the fix was
  * taken (this module never reads a clock). A cycle whose step or time does not increase is
@@ -72,7 +72,8 @@
 #ifndef GSS_FLIGHT_H
 #define GSS_FLIGHT_H
 
-#include "gss_bounds.h"
+#include "gss_design_types.h"
+#include "gss_version.h"
 
 /** Flight modes (see the file comment for what each does and the transitions). */
 typedef enum {
@@ -95,8 +96,10 @@ typedef enum {
 
 /** Configuration of the flight software. */
 typedef struct {
-    gss_ctrl_config_t ctrl;       /**< control law and disturbance bound */
+    gss_ctrl_config_t ctrl;       /**< control law */
     gss_bound_config_t bound;     /**< onboard bound rule */
+    double q_kmps2;               /**< bound on the unmodelled acceleration |f| <= q, km/s^2, > 0
+                                       (the bound covers q_eff >= q: see the file comment) */
     double nav_pos_err_km;        /**< bound on the navigation position error, km, > 0 */
     double nav_vel_err_kmps;      /**< bound on the navigation velocity error, km/s, > 0 */
     double max_dev_pos_km;        /**< validity region: |X| <= this, km, in (0, r_S / 2) */
@@ -107,7 +110,9 @@ typedef struct {
 } gss_flight_config_t;
 
 /**
- * Defaults: the paper's scenario (gss_ctrl_config_default), default bound rule, 1 m / 1 mm/s
+ * Defaults: the paper's scenario (lambda 45 deg, S = 1e-4 diag(5, 2, 1.5) 1/s, tau 2500 s,
+ * alpha 1, T = GSS_DEFAULT_PERIOD_S, umax = GSS_DEFAULT_UMAX_KMPS2), q = GSS_DEFAULT_Q_KMPS2,
+ * the default bound rule (GSS_BOUND_NORMALIZED), 1 m / 1 mm/s
  * navigation; validity region 50 km and 0.1 km/s (one period reaches 56.3 km: the linearization
  * term is 1.20e-9 km/s^2, 6 % of the default q); fixes up to one period old (q_age 1.19e-9;
  * set max_fix_age_s to the navigation's latency, 0 for current fixes); SAFE after 10 cycles
@@ -118,8 +123,8 @@ void gss_flight_config_default(gss_flight_config_t *cfg);
 /** Flight state (caller-owned). */
 typedef struct {
     gss_flight_config_t cfg;
-    gss_ctrl_t ctrl;              /**< the designed law (q replaced by q_eff) */
-    gss_bound_design_t design;
+    gss_ctrl_t ctrl;              /**< the designed law */
+    gss_bound_design_t design;    /**< the bound's design, for |f| <= q_eff (design.q_kmps2) */
     gss_ellipsoid_t bound;        /**< bound.ready = 0 while not guaranteed */
     gss_mat6_t lyap_p;            /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
     double q_eff_kmps2;           /**< q + navigation + linearization + fix-age terms */
@@ -178,10 +183,23 @@ typedef struct {
 } gss_flight_input_t;
 
 /**
- * Design everything (controller, bound limits, Lyapunov P) and start in SAFE.
- * @return GSS_OK; configuration and design statuses of gss_ctrl_init / gss_bound_design;
- *         GSS_EBADARG for a navigation error, region, age or cycle count out of range (an age
- *         above one period; a region whose one-period reach is not below r_S / 2).
+ * Check every field of a configuration against its range (no side effects, no design).
+ * @return GSS_OK or the first failing field's code: the control law's (GSS_ECFG_LAMBDA,
+ *         GSS_ECFG_S, GSS_ECFG_TAU, GSS_ECFG_ALPHA, GSS_ECFG_PERIOD, GSS_ECFG_UMAX), then
+ *         GSS_ECFG_Q (q), GSS_ECFG_NAV (navigation errors), GSS_ECFG_REGION (validity region),
+ *         GSS_ECFG_FIX_AGE (max_fix_age_s), GSS_ECFG_CYCLES (the two cycle counts);
+ *         GSS_EBADARG on NULL.
+ */
+gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg);
+
+/**
+ * Validate cfg (gss_flight_config_validate), design everything (controller, bound limits,
+ * Lyapunov P) and start in SAFE.
+ * @return GSS_OK; the validate codes; GSS_ECFG_REGION also when the region is not below r_S / 2
+ *         or its one-period reach is not; GSS_ECFG_FIX_AGE also when the age is too long for
+ *         the propagation series; GSS_EUNSTABLE (closed loop not stable: T too long for these
+ *         gains); bound-design statuses (GSS_ENOCONV, GSS_ENOTPD, ...); GSS_EBADARG on NULL.
+ *         On failure f->ready = 0 and gss_flight_step refuses to run.
  */
 gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gss_matfun_work_t *work);
 

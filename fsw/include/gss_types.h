@@ -63,11 +63,16 @@ typedef enum {
     GSS_ECFG_ALPHA = 13,   /**< alpha not finite or outside [GSS_ALPHA_MIN, GSS_ALPHA_MAX] */
     GSS_ECFG_PERIOD = 14,  /**< control period T not finite or <= 0 */
     GSS_ECFG_Q = 15,       /**< disturbance bound q not finite or < 0 */
-    GSS_ECFG_UMAX = 16     /**< thrust acceleration limit not finite or <= 0 */
+    GSS_ECFG_UMAX = 16,    /**< thrust acceleration limit not finite or <= 0 */
+    GSS_ECFG_NAV = 17,     /**< a navigation error bound not finite or <= 0 */
+    GSS_ECFG_REGION = 18,  /**< validity region not finite, <= 0, or its one-period reach
+                                not below r_S / 2 */
+    GSS_ECFG_FIX_AGE = 19, /**< oldest usable fix age not finite, < 0 or above one period */
+    GSS_ECFG_CYCLES = 20   /**< a cycle count (propagated cycles, SAFE exit) out of range */
 } gss_status_t;
 
 /** One more than the largest status value (size of per-status counters). */
-#define GSS_STATUS_COUNT 17U
+#define GSS_STATUS_COUNT 21U
 
 /**
  * Short, stable, lower-case name of a status code ("ok", "bad_argument", ...).

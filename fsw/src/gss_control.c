@@ -4,7 +4,7 @@
 void gss_ctrl_config_default(gss_ctrl_config_t *cfg)
 {
     if (cfg == NULL) {
-        return; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return;
     }
     cfg->lambda_deg = 45.0;
     cfg->s_per_s[0] = 5.0e-4;
@@ -13,7 +13,6 @@ void gss_ctrl_config_default(gss_ctrl_config_t *cfg)
     cfg->tau_s = 2.5e3;
     cfg->alpha = 1.0;
     cfg->period_s = GSS_DEFAULT_PERIOD_S;
-    cfg->q_kmps2 = GSS_DEFAULT_Q_KMPS2;
     cfg->umax_kmps2 = GSS_DEFAULT_UMAX_KMPS2;
 }
 
@@ -22,14 +21,14 @@ static gss_status_t validate_law(const double s_per_s[3], double tau_s, double a
     size_t i;
     for (i = 0U; i < 3U; ++i) {
         if (!gss_isfinite(s_per_s[i]) || !(s_per_s[i] > 0.0)) {
-            return GSS_ECFG_S; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ECFG_S;
         }
     }
     if (!gss_isfinite(tau_s) || !(tau_s > 0.0)) {
-        return GSS_ECFG_TAU; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_TAU;
     }
     if (!gss_isfinite(alpha) || (alpha < GSS_ALPHA_MIN) || (alpha > GSS_ALPHA_MAX)) {
-        return GSS_ECFG_ALPHA; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_ALPHA;
     }
     return GSS_OK;
 }
@@ -39,23 +38,20 @@ gss_status_t gss_ctrl_config_validate(const gss_ctrl_config_t *cfg)
 {
     gss_status_t st;
     if (cfg == NULL) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     if (!gss_isfinite(cfg->lambda_deg) || gss_fabs(cfg->lambda_deg) > 180.0) {
-        return GSS_ECFG_LAMBDA; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_LAMBDA;
     }
     st = validate_law(cfg->s_per_s, cfg->tau_s, cfg->alpha);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     if (!gss_isfinite(cfg->period_s) || !(cfg->period_s > 0.0)) {
-        return GSS_ECFG_PERIOD; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    }
-    if (!gss_isfinite(cfg->q_kmps2) || !(cfg->q_kmps2 >= 0.0)) {
-        return GSS_ECFG_Q; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_PERIOD;
     }
     if (!gss_isfinite(cfg->umax_kmps2) || !(cfg->umax_kmps2 > 0.0)) {
-        return GSS_ECFG_UMAX; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_UMAX;
     }
     return GSS_OK;
 }
@@ -68,11 +64,11 @@ gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3
     size_t i;
     size_t j;
     if ((model == NULL) || (s_per_s == NULL) || (k == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     st = validate_law(s_per_s, tau_s, alpha);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     /* Eq. (22): K = -[alpha A~ + S/(2 tau), alpha A_ + S + I/(2 tau)]. */
     for (i = 0U; i < 3U; ++i) {
@@ -110,36 +106,36 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
     size_t j;
     size_t k;
     if ((ctrl == NULL) || (cfg == NULL) || (work == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     ctrl->ready = 0;
     st = gss_ctrl_config_validate(cfg);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     ctrl->cfg = *cfg;
     st = gss_geo_init(&ctrl->model, cfg->lambda_deg, GSS_MU_EARTH_KM3PS2, GSS_EARTH_RATE_RADPS);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     st = gss_ctrl_gains(&ctrl->model, cfg->s_per_s, cfg->tau_s, cfg->alpha, &ctrl->k);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     gss_ctrl_closed_loop(&ctrl->model, &ctrl->k, &ctrl->a_c);
     gss_matn_from_mat6(&ctrl->a_c, &a_cn);
     st = gss_eig(&a_cn, re, im, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     for (i = 0U; i < 6U; ++i) {
         if (!(re[i] < 0.0)) {
-            return GSS_EUNSTABLE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_EUNSTABLE;
         }
     }
     st = gss_discretize(&ctrl->model.a, cfg->period_s, &ctrl->e_at, &ctrl->int_e_as, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     /* Phi = e^{AT} + Gamma B K; Gamma B = the last three columns of Gamma. */
     ctrl->phi = ctrl->e_at;
@@ -154,10 +150,10 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
     }
     st = gss_spectral_radius6(&ctrl->phi, &ctrl->spectral_radius, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     if (!(ctrl->spectral_radius < 1.0)) {
-        return GSS_EUNSTABLE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EUNSTABLE;
     }
     ctrl->ready = 1;
     return GSS_OK;
@@ -180,10 +176,10 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
     }
     if ((ctrl == NULL) || (z == NULL) || (accel_cmd_kmps2 == NULL) || (saturated == NULL) ||
         (ctrl->ready != 1)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     if (!gss_all_finite(z->v, 6U)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     for (i = 0U; i < 3U; ++i) {
         double sum = 0.0;
@@ -193,7 +189,7 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
         u.v[i] = sum;
     }
     if (!gss_all_finite(u.v, 3U)) {
-        /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+       
         return GSS_ENONFINITE; /* |z| near DBL_MAX overflowed */
     }
     norm = gss_vec3_norm(&u);

@@ -3,6 +3,9 @@
 
 #include <float.h>
 
+#include "gss_control.h"
+#include "gss_ellipsoid.h"
+
 /* Fix propagation: Taylor terms of phi1 until the remainder is below this (scaled norm) ... */
 #define GSS_AGE_REMAINDER_TOL 1e-20
 /* ... with at most this many terms (an age with a larger scaled norm is rejected at init). */
@@ -20,6 +23,7 @@ void gss_flight_config_default(gss_flight_config_t *cfg)
     if (cfg != NULL) {
         gss_ctrl_config_default(&cfg->ctrl);
         gss_bound_config_default(&cfg->bound);
+        cfg->q_kmps2 = GSS_DEFAULT_Q_KMPS2;
         cfg->nav_pos_err_km = 1e-3;
         cfg->nav_vel_err_kmps = 1e-6;
         cfg->max_dev_pos_km = 50.0;
@@ -98,7 +102,7 @@ static void reach_map(const gss_flight_t *f, double x, double v, double *x_next,
     const double x0 = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
     const double v0 = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
     const double acc = (mat3_frobenius(&f->ctrl.model.a_tilde) * x) + (mat3_frobenius(&f->ctrl.model.a_under) * v) +
-                       f->u_bound_kmps2 + f->cfg.ctrl.q_kmps2 +
+                       f->u_bound_kmps2 + f->cfg.q_kmps2 +
                        linearization_bound(f->ctrl.model.mu_km3ps2, f->ctrl.model.r_s_km, x);
     *v_next = v0 + (t * acc);
     *x_next = x0 + (t * v0) + (0.5 * t * t * acc);
@@ -124,11 +128,11 @@ static gss_status_t reach_region(gss_flight_t *f)
     x *= GSS_REACH_MARGIN;
     v *= GSS_REACH_MARGIN;
     if (!(x < (0.5 * r_s))) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_REGION;
     }
     reach_map(f, x, v, &x_next, &v_next);
     if (!(v_next < v) || !(x_next < x)) { /* mapped strictly inside itself */
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_REGION;
     }
     f->x_reach_km = x;
     f->v_reach_kmps = v;
@@ -180,10 +184,10 @@ static unsigned int age_series_terms(const gss_geo_model_t *m, double age_max)
     scaled_norms(m, &norm_1, &norm_inf);
     theta = age_max * norm_1;
     if (!(theta > 0.0)) {
-        return 0U; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return 0U;
     }
     if (!(theta < 1.0)) {
-        return GSS_AGE_TERMS_REJECTED; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_AGE_TERMS_REJECTED;
     }
     term = theta / 2.0; /* theta^(N+1) / (N+2)! at N = 0 */
     for (n = 0U; n < GSS_AGE_MAX_TERMS; ++n) {
@@ -214,7 +218,7 @@ static gss_status_t age_bound(gss_flight_t *f, double age_max, gss_matfun_work_t
 {
     const gss_geo_model_t *m = &f->ctrl.model;
     const double w = m->rate_radps;
-    const double q_phys = f->cfg.ctrl.q_kmps2 + f->q_lin_kmps2;
+    const double q_phys = f->cfg.q_kmps2 + f->q_lin_kmps2;
     gss_mat6_t bbt;
     gss_mat6_t g_t;
     gss_mat36_t k_scaled;
@@ -227,12 +231,12 @@ static gss_status_t age_bound(gss_flight_t *f, double age_max, gss_matfun_work_t
     gss_status_t st;
     *out = 0.0;
     if (!(age_max > 0.0)) {
-        return GSS_OK; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_OK;
     }
     scaled_norms(m, &norm_1, &norm_inf);
     theta = age_max * gss_sqrt(norm_1 * norm_inf);
     if (!(theta < 1.0)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_FIX_AGE;
     }
     for (i = 0U; i < 3U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -247,7 +251,7 @@ static gss_status_t age_bound(gss_flight_t *f, double age_max, gss_matfun_work_t
     }
     st = gss_gramian(&m->a, &bbt, f->cfg.ctrl.period_s, &g_t, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     *out = (gss_sqrt((block_frobenius(&k_scaled, 0U) * block_frobenius(&k_scaled, 0U)) +
                      (block_frobenius(&k_scaled, 3U) * block_frobenius(&k_scaled, 3U))) *
@@ -320,74 +324,91 @@ static void move_diagonal_shape(const gss_flight_t *f, double age, gss_mat6_t *h
     }
 }
 
-static int config_valid(const gss_flight_config_t *cfg)
+/* The only place the flight code ends a guarantee (the ellipsoid module starts one). */
+static void drop_bound(gss_flight_t *f)
 {
-    return gss_isfinite(cfg->nav_pos_err_km) && gss_isfinite(cfg->nav_vel_err_kmps) &&
-           (cfg->nav_pos_err_km > 0.0) && (cfg->nav_vel_err_kmps > 0.0) &&
-           gss_isfinite(cfg->max_dev_pos_km) && (cfg->max_dev_pos_km > 0.0) &&
-           gss_isfinite(cfg->max_dev_vel_kmps) && (cfg->max_dev_vel_kmps > 0.0) &&
-           gss_isfinite(cfg->max_fix_age_s) && (cfg->max_fix_age_s >= 0.0) &&
-           (cfg->max_fix_age_s <= cfg->ctrl.period_s) &&
-           (cfg->max_propagated_cycles >= 1U) &&
-           (cfg->max_propagated_cycles <= GSS_FLIGHT_MAX_PROPAGATED) &&
-           (cfg->safe_exit_good_cycles >= 1U);
+    f->bound.ready = 0;
+}
+
+gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
+{
+    gss_status_t st;
+    if (cfg == NULL) {
+        return GSS_EBADARG;
+    }
+    st = gss_ctrl_config_validate(&cfg->ctrl);
+    if ((st == GSS_OK) && (!gss_isfinite(cfg->q_kmps2) || !(cfg->q_kmps2 > 0.0))) {
+        st = GSS_ECFG_Q;
+    }
+    if ((st == GSS_OK) && (!gss_isfinite(cfg->nav_pos_err_km) || !gss_isfinite(cfg->nav_vel_err_kmps) ||
+                           !(cfg->nav_pos_err_km > 0.0) || !(cfg->nav_vel_err_kmps > 0.0))) {
+        st = GSS_ECFG_NAV;
+    }
+    if ((st == GSS_OK) && (!gss_isfinite(cfg->max_dev_pos_km) || !(cfg->max_dev_pos_km > 0.0) ||
+                           !gss_isfinite(cfg->max_dev_vel_kmps) || !(cfg->max_dev_vel_kmps > 0.0))) {
+        st = GSS_ECFG_REGION;
+    }
+    if ((st == GSS_OK) && (!gss_isfinite(cfg->max_fix_age_s) || !(cfg->max_fix_age_s >= 0.0) ||
+                           !(cfg->max_fix_age_s <= cfg->ctrl.period_s))) {
+        st = GSS_ECFG_FIX_AGE;
+    }
+    if ((st == GSS_OK) && ((cfg->max_propagated_cycles < 1U) ||
+                           (cfg->max_propagated_cycles > GSS_FLIGHT_MAX_PROPAGATED) ||
+                           (cfg->safe_exit_good_cycles < 1U))) {
+        st = GSS_ECFG_CYCLES;
+    }
+    return st;
 }
 
 gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gss_matfun_work_t *work)
 {
-    gss_ctrl_config_t ctrl_cfg;
     gss_mat6_t eye;
     gss_status_t st;
     size_t k;
     if ((f == NULL) || (cfg == NULL) || (work == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     f->ready = 0;
-    if (config_valid(cfg) == 0) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+    st = gss_flight_config_validate(cfg);
+    if (st != GSS_OK) {
+        return st;
     }
     f->cfg = *cfg;
     st = gss_ctrl_init(&f->ctrl, &cfg->ctrl, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     if (!(cfg->max_dev_pos_km < (0.5 * f->ctrl.model.r_s_km))) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_REGION;
     }
     /* The navigation error enters as the held acceleration K e, the linearization error as
      * its bound over what one period can reach from inside the validity region (see the
      * header). Fix ages need the propagation series. */
     st = reach_region(f);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     f->age_terms = age_series_terms(&f->ctrl.model, cfg->max_fix_age_s);
     if (f->age_terms == GSS_AGE_TERMS_REJECTED) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_FIX_AGE;
     }
     st = age_bound(f, cfg->max_fix_age_s, work, &f->q_age_kmps2);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
-    f->q_eff_kmps2 = cfg->ctrl.q_kmps2 + (block_frobenius(&f->ctrl.k, 0U) * cfg->nav_pos_err_km) +
+    f->q_eff_kmps2 = cfg->q_kmps2 + (block_frobenius(&f->ctrl.k, 0U) * cfg->nav_pos_err_km) +
                      (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps) + f->q_lin_kmps2 +
                      f->q_age_kmps2;
-    ctrl_cfg = cfg->ctrl;
-    ctrl_cfg.q_kmps2 = f->q_eff_kmps2;
-    st = gss_ctrl_init(&f->ctrl, &ctrl_cfg, work);
+    st = gss_bound_design(&f->design, &f->ctrl, &cfg->bound, f->q_eff_kmps2, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
-    }
-    st = gss_bound_design(&f->design, &f->ctrl, &cfg->bound, work);
-    if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     gss_mat6_identity(&eye);
     st = gss_lyap6(&f->ctrl.a_c, &eye, &f->lyap_p, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
-    f->bound.ready = 0;
+    drop_bound(f);
     f->mode = GSS_MODE_SAFE;
     for (k = 0U; k < 3U; ++k) {
         f->last_cmd_kmps2.v[k] = 0.0;
@@ -429,7 +450,7 @@ gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS]
     gss_status_t st;
     size_t k;
     if ((f == NULL) || (box == NULL) || (box_tight == NULL) || (f->ready != 1)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         const double quad = gss_sym6_quad(&f->design.limit[f->design.cfg.rule], &f->design.out_dir[k]);
@@ -650,13 +671,13 @@ static int decide(gss_flight_t *f, gss_status_t fix_st, gss_vec6_t *z_cmd, int *
         f->good_run = ((fix_st == GSS_OK) || (fix_st == GSS_ERANGE)) ? (f->good_run + 1U) : 0U;
         if (f->good_run < f->cfg.safe_exit_good_cycles) {
             command = 0;
-            f->bound.ready = 0;
+            drop_bound(f);
         }
     } else if ((fix_st == GSS_ENONFINITE) || (fix_st == GSS_ESTALE)) {
         ++f->propagated_run;
         if ((f->bound.ready != 1) || (f->propagated_run > f->cfg.max_propagated_cycles)) {
             command = 0;
-            f->bound.ready = 0;
+            drop_bound(f);
             f->good_run = 0U;
         } else {
             *z_cmd = f->bound.center;
@@ -712,12 +733,12 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     double fix_age_s = 0.0;
     long long missed;
     if (out == NULL) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     clear_output(out);
     if ((f == NULL) || (in == NULL) || (f->ready != 1)) {
         out->status = GSS_EBADARG;
-        return out->status; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return out->status;
     }
     timing = time_check(f, in);
     if (timing == 0) {
@@ -727,7 +748,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         out->accel_cmd_kmps2 = f->last_cmd_kmps2;
         out->mode = f->mode;
         out->status = GSS_ETIME;
-        return out->status; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return out->status;
     }
     missed = (f->last_step >= 0LL) ? (in->step - f->last_step - 1LL) : 0LL;
     fix_st = classify_fix(f, in, (f->last_step < 0LL) ? 1 : 0, f->last_t_s, &z, &fix_age_s);
@@ -746,15 +767,15 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     }
     if (f->bound.ready == 1) {
         if (missed > (long long)f->cfg.max_propagated_cycles) {
-            f->bound.ready = 0;
+            drop_bound(f);
         } else if (timing == 2) {
-            f->bound.ready = 0; /* restarts from this cycle's fix, if it has one */
+            drop_bound(f); /* restarts from this cycle's fix, if it has one */
             ++f->timing_restarts;
         } else {
             int inside = 1;
             st = propagate_bound(f, missed, &inflated, &inside);
             if ((st == GSS_OK) && (inside == 0)) {
-                f->bound.ready = 0; /* the coming period is not covered: restarts from a fix */
+                drop_bound(f); /* the coming period is not covered: restarts from a fix */
                 flags |= GSS_DEG_OUTSIDE;
             }
         }
@@ -764,14 +785,14 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     z_cmd = z;
     if (st != GSS_OK) {
         /* A numerical fault of the bound update: SAFE. */
-        f->bound.ready = 0;
+        drop_bound(f);
         f->good_run = 0U;
         command = 0;
         set_mode(f, GSS_MODE_SAFE);
     } else if (in->thrust_inhibited != 0) {
         /* The command will not be flown: the law the bound assumes is not flying. */
         ++f->inhibited_cycles;
-        f->bound.ready = 0;
+        drop_bound(f);
         f->good_run = 0U;
         command = 0;
     } else {
@@ -780,14 +801,14 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     if ((command != 0) && (propagated == 0)) {
         f->propagated_run = 0U;
         if (fix_st == GSS_ERANGE) {
-            f->bound.ready = 0; /* not guaranteed outside the region; restarts back inside */
+            drop_bound(f); /* not guaranteed outside the region; restarts back inside */
             flags |= GSS_DEG_OUTSIDE;
         } else if (f->bound.ready != 1) {
             st = start_bound(f, &z, fix_age_s);
             inflated = 0;
             flags &= ~GSS_DEG_OUTSIDE;
             if ((st == GSS_OK) && (bound_in_region(f) == 0)) {
-                f->bound.ready = 0; /* a fix at the region's edge with its error set */
+                drop_bound(f); /* a fix at the region's edge with its error set */
                 flags |= GSS_DEG_OUTSIDE;
             }
         } else {
@@ -811,7 +832,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         out->saturated = 0;
         flags = 0U;
         if (st != GSS_OK) {
-            f->bound.ready = 0;
+            drop_bound(f);
             f->good_run = 0U;
         }
         set_mode(f, GSS_MODE_SAFE);

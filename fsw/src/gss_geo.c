@@ -48,22 +48,22 @@ gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_k
     size_t j;
     gss_status_t st;
     if (model == NULL) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     {
         const gss_geo_model_t zero = {0};
         *model = zero;
     }
     if (!gss_isfinite(lambda_deg) || gss_fabs(lambda_deg) > 180.0) {
-        return GSS_ECFG_LAMBDA; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ECFG_LAMBDA;
     }
     if (!gss_isfinite(mu_km3ps2) || !(mu_km3ps2 > 0.0) || !gss_isfinite(rate_radps) ||
         !(rate_radps > 0.0)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     st = gss_sincos_deg(lambda_deg, &s, &c);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     model->mu_km3ps2 = mu_km3ps2;
     model->rate_radps = rate_radps;
@@ -111,7 +111,7 @@ gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
     const double eps = (model != NULL) ? model->rate_radps : 0.0;
     gss_vec3_t u = {{0.0, 0.0, 0.0}};
     if ((model == NULL) || (r_km == NULL) || (v_kmps == NULL) || (accel_kmps2 == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     accel_kmps2->v[0] = 0.0;
     accel_kmps2->v[1] = 0.0;
@@ -121,11 +121,11 @@ gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
     }
     if (!gss_all_finite(r_km->v, 3U) || !gss_all_finite(v_kmps->v, 3U) ||
         !gss_all_finite(u.v, 3U)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     rho = gss_vec3_norm(r_km);
     if (!(rho > 0.0)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     g = model->mu_km3ps2 / (rho * rho * rho);
     accel_kmps2->v[0] = (2.0 * eps * v_kmps->v[1]) + (eps * eps * r_km->v[0]) - (g * r_km->v[0]) + u.v[0];
@@ -139,13 +139,13 @@ gss_status_t gss_geo_deviation(const gss_geo_model_t *model, const gss_vec3_t *r
 {
     size_t i;
     if ((model == NULL) || (r_km == NULL) || (v_kmps == NULL) || (z == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     for (i = 0U; i < 6U; ++i) {
         z->v[i] = 0.0;
     }
     if (!gss_all_finite(r_km->v, 3U) || !gss_all_finite(v_kmps->v, 3U)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     for (i = 0U; i < 3U; ++i) {
         z->v[i] = r_km->v[i] - model->r_station_km.v[i];

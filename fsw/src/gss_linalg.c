@@ -3,76 +3,15 @@
 
 #include <float.h>
 
-const char *gss_status_name(gss_status_t status)
-{
-    const char *name = "unknown";
-    switch (status) {
-    case GSS_OK:
-        name = "ok";
-        break;
-    case GSS_EBADARG:
-        name = "bad_argument";
-        break;
-    case GSS_ENONFINITE:
-        name = "non_finite";
-        break;
-    case GSS_ESINGULAR:
-        name = "singular";
-        break;
-    case GSS_ENOTPD:
-        name = "not_positive_definite";
-        break;
-    case GSS_ENOCONV:
-        name = "no_convergence";
-        break;
-    case GSS_EUNSTABLE:
-        name = "unstable";
-        break;
-    case GSS_ETIME:
-        name = "time_not_increasing";
-        break;
-    case GSS_ESTALE:
-        name = "stale_fix";
-        break;
-    case GSS_ERANGE:
-        name = "outside_validity_region";
-        break;
-    case GSS_ECFG_LAMBDA:
-        name = "bad_lambda";
-        break;
-    case GSS_ECFG_S:
-        name = "bad_s";
-        break;
-    case GSS_ECFG_TAU:
-        name = "bad_tau";
-        break;
-    case GSS_ECFG_ALPHA:
-        name = "bad_alpha";
-        break;
-    case GSS_ECFG_PERIOD:
-        name = "bad_period";
-        break;
-    case GSS_ECFG_Q:
-        name = "bad_q";
-        break;
-    case GSS_ECFG_UMAX:
-        name = "bad_umax";
-        break;
-    default:
-        break;
-    }
-    return name;
-}
-
 int gss_all_finite(const double *x, size_t n)
 {
     size_t i;
     if (x == NULL) {
-        return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return 0;
     }
     for (i = 0U; i < n; ++i) {
         if (!gss_isfinite(x[i])) {
-            return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return 0;
         }
     }
     return 1;
@@ -117,15 +56,15 @@ gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out)
     long q;
     long quadrant;
     if ((sin_out == NULL) || (cos_out == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     *sin_out = 0.0;
     *cos_out = 0.0;
     if (!gss_isfinite(deg)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     if (gss_fabs(deg) > 1.0e6) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     /* Nearest multiple of 90 deg. deg - 90 q is exact: both are multiples of ulp(deg)
      * and the result is smaller in magnitude than deg. */
@@ -157,7 +96,7 @@ static double scaled_norm(const double *x, size_t n)
         }
     }
     if ((scale == 0.0) || !gss_isfinite(scale)) {
-        return scale; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return scale;
     }
     for (i = 0U; i < n; ++i) {
         const double r = x[i] / scale;
@@ -398,7 +337,7 @@ static gss_status_t chol6_core(const gss_mat6_t *a, double l[6][6])
             pivot -= l[j][k] * l[j][k];
         }
         if (!(pivot > (8.0 * DBL_EPSILON * gss_fabs(a->m[j][j]))) || !(pivot > 0.0)) {
-            /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+           
             return gss_isfinite(pivot) ? GSS_ENOTPD : GSS_ENONFINITE;
         }
         l[j][j] = gss_sqrt(pivot);
@@ -432,11 +371,11 @@ gss_status_t gss_chol6(const gss_mat6_t *a, gss_mat6_t *l)
 {
     gss_status_t st;
     if ((a == NULL) || (l == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     gss_mat6_zero(l);
     if (!lower_finite(a)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     st = chol6_core(a, l->m);
     if (st != GSS_OK) {
@@ -449,10 +388,10 @@ gss_status_t gss_sym6_check_pd(const gss_mat6_t *a)
 {
     double l[6][6];
     if (a == NULL) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     if (!lower_finite(a)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     return chol6_core(a, l);
 }
@@ -464,11 +403,11 @@ gss_status_t gss_chol6_solve(const gss_mat6_t *l, const gss_vec6_t *b, gss_vec6_
     size_t k;
     size_t r;
     if ((l == NULL) || (b == NULL) || (x == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     for (i = 0U; i < 6U; ++i) {
         if (l->m[i][i] == 0.0) {
-            return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_EBADARG;
         }
     }
     for (i = 0U; i < 6U; ++i) { /* forward: l y = b */
@@ -545,12 +484,12 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
     size_t i;
     size_t j;
     if ((a == NULL) || (eigvals == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     for (i = 0U; i < 6U; ++i) {
         eigvals[i] = 0.0;
         if (!gss_all_finite(a->m[i], 6U)) {
-            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ENONFINITE;
         }
     }
     w = *a;
@@ -591,7 +530,7 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
         }
     }
     if (sweep == GSS_JACOBI_MAX_SWEEPS) {
-        return GSS_ENOCONV; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENOCONV;
     }
     for (i = 0U; i < 6U; ++i) {
         eigvals[i] = w.m[i][i];
@@ -631,7 +570,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
     double threshold;
     if ((sys == NULL) || (sys->n == 0U) || (sys->n > GSS_DENSE_MAX_N) || (sys->nrhs == 0U) ||
         (sys->nrhs > GSS_DENSE_MAX_NRHS)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     n = sys->n;
     nrhs = sys->nrhs;
@@ -639,7 +578,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
     for (i = 0U; i < n; ++i) {
         double row_max = 0.0;
         if (!gss_all_finite(sys->a[i], n) || !gss_all_finite(sys->b[i], nrhs)) {
-            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ENONFINITE;
         }
         for (j = 0U; j < n; ++j) {
             if (gss_fabs(sys->a[i][j]) > row_max) {
@@ -647,7 +586,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
             }
         }
         if (row_max == 0.0) {
-            return GSS_ESINGULAR; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ESINGULAR;
         }
         for (j = 0U; j < n; ++j) {
             sys->a[i][j] /= row_max;
@@ -667,7 +606,7 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
             }
         }
         if (!(pivot_abs > threshold)) {
-            return GSS_ESINGULAR; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ESINGULAR;
         }
         if (pivot_row != k) {
             for (j = 0U; j < n; ++j) {
@@ -708,8 +647,19 @@ gss_status_t gss_dense_solve(gss_dense_t *sys)
     }
     for (i = 0U; i < n; ++i) {
         if (!gss_all_finite(sys->b[i], nrhs)) {
-            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ENONFINITE;
         }
     }
     return GSS_OK;
+}
+
+int gss_mat6_all_finite(const gss_mat6_t *a)
+{
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        if (!gss_all_finite(a->m[i], 6U)) {
+            return 0;
+        }
+    }
+    return 1;
 }

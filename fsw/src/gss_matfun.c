@@ -25,7 +25,7 @@ static int matn_finite(const gss_matn_t *a)
     size_t i;
     for (i = 0U; i < a->n; ++i) {
         if (!gss_all_finite(a->m[i], a->n)) {
-            return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return 0;
         }
     }
     return 1;
@@ -180,10 +180,10 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     gss_status_t st;
 
     if (!matn_valid(a) || (out == NULL) || (work == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     if (!matn_finite(a)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     /* Pade [q/q] coefficients c_k = (2q-k)! q! / ((2q)! k! (q-k)!), by their recurrence. */
     c[0] = 1.0;
@@ -260,7 +260,7 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     work->dense.nrhs = n;
     st = gss_dense_solve(&work->dense);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     x->n = n;
     for (i = 0U; i < n; ++i) {
@@ -272,7 +272,7 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
         matn_mul(x, x, x2);
         *x = *x2;
         if (!matn_finite(x)) {
-            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ENONFINITE;
         }
     }
     /* Undo the balancing: e^a = D e^{D^-1 a D} D^-1. */
@@ -298,7 +298,7 @@ gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_
     size_t i;
     size_t j;
     if ((a == NULL) || (work == NULL) || !period_valid(period_s)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     block.n = 12U;
     for (i = 0U; i < 12U; ++i) {
@@ -314,7 +314,7 @@ gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_
     }
     st = gss_expm(&block, &block, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -340,7 +340,7 @@ gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period
     size_t i;
     size_t j;
     if ((a == NULL) || (q == NULL) || (g == NULL) || (work == NULL) || !period_valid(period_s)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     block.n = 12U;
     for (i = 0U; i < 12U; ++i) {
@@ -357,7 +357,7 @@ gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period
     }
     st = gss_expm(&block, &block, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -393,12 +393,12 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
     size_t k;
     gss_status_t st;
     if ((a == NULL) || (c == NULL) || (p == NULL) || (work == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     gss_mat6_zero(p);
     for (i = 0U; i < 6U; ++i) {
         if (!gss_all_finite(a->m[i], 6U) || !gss_all_finite(c->m[i], 6U)) {
-            return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+            return GSS_ENONFINITE;
         }
     }
     gss_matn_from_mat6(a, &ab);
@@ -423,7 +423,7 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
     }
     st = gss_dense_solve(&work->dense);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     for (i = 0U; i < 6U; ++i) {
         for (j = 0U; j < 6U; ++j) {
@@ -442,7 +442,7 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
     limit = 1e-9 * (2.0 * gss_mat6_norm_inf(a) * gss_mat6_norm_inf(p) + gss_mat6_norm_inf(c));
     if (!(gss_mat6_norm_inf(&residual) <= limit)) {
         gss_mat6_zero(p);
-        return GSS_ESINGULAR; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ESINGULAR;
     }
     return GSS_OK;
 }
@@ -463,7 +463,7 @@ static int householder(const double *x, size_t len, double *v, double *beta)
     }
     *beta = 0.0;
     if (scale == 0.0) {
-        return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return 0;
     }
     for (i = 0U; i < len; ++i) {
         v[i] = x[i] / scale;
@@ -478,7 +478,7 @@ static int householder(const double *x, size_t len, double *v, double *beta)
         vnorm2 += v[i] * v[i];
     }
     if (vnorm2 == 0.0) {
-        return 0; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return 0;
     }
     *beta = 2.0 / vnorm2;
     return 1;
@@ -585,14 +585,14 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
     int done = 0;
     gss_status_t st = GSS_OK;
     if (!matn_valid(a) || (re == NULL) || (im == NULL) || (work == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     for (i = 0U; i < GSS_MATN_MAX; ++i) {
         re[i] = 0.0;
         im[i] = 0.0;
     }
     if (!matn_finite(a)) {
-        return GSS_ENONFINITE; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_ENONFINITE;
     }
     n = a->n;
     h = &work->t[0];
@@ -702,13 +702,13 @@ gss_status_t gss_spectral_radius6(const gss_mat6_t *a, double *rho, gss_matfun_w
     size_t i;
     gss_status_t st;
     if ((a == NULL) || (rho == NULL) || (work == NULL)) {
-        return GSS_EBADARG; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return GSS_EBADARG;
     }
     *rho = 0.0;
     gss_matn_from_mat6(a, &an);
     st = gss_eig(&an, re, im, work);
     if (st != GSS_OK) {
-        return st; /* cppcheck-suppress misra-c2012-15.5 ; D1 early return */
+        return st;
     }
     for (i = 0U; i < 6U; ++i) {
         const double mag = gss_sqrt((re[i] * re[i]) + (im[i] * im[i]));

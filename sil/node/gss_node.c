@@ -148,27 +148,15 @@ static int run_pipe(gss_node_core_t *core, int zero_thrust)
 
 static void print_help(void)
 {
-    gss_ctrl_config_t d;
-    gss_bound_config_t b;
     gss_flight_config_t f;
-    gss_ctrl_config_default(&d);
-    gss_bound_config_default(&b);
     gss_flight_config_default(&f);
     printf("Usage: gss-node [options]\n"
            "Run the flight software in the loop: subscribe to %s, run one flight step per\n"
            "step number, publish %s and %s. Stops on SIGINT/SIGTERM.\n\n"
            "Options (the same names as gss-design):\n",
            CH_STATE, CH_COMMAND, CH_TELEMETRY);
-    gss_cli_print_common_help(stdout, &d, &b);
-    printf("  --nav-pos-err-km X    navigation position error bound, km, > 0 [%g]\n"
-           "  --nav-vel-err-kmps X  navigation velocity error bound, km/s, > 0 [%g]\n"
-           "  --max-dev-pos-km X    validity region of the linear model: |X| <= X, km,\n"
-           "                        0 < X < r_S / 2 (its linearization error joins q) [%g]\n"
-           "  --max-dev-vel-kmps X  validity region: |V| <= X, km/s, > 0    [%g]\n"
-           "  --max-fix-age-s X     oldest usable navigation fix, s, >= 0   [one period]\n"
-           "  --max-propagated-cycles N  cycles without a usable fix before SAFE, 1..%u [%u]\n"
-           "  --safe-exit-cycles N  consecutive usable fixes to leave SAFE, >= 1 [%u]\n"
-           "  --lcm-url URL         LCM provider (only inside a private network namespace,\n"
+    gss_cli_print_common_help(stdout, &f);
+    printf("  --lcm-url URL         LCM provider (only inside a private network namespace,\n"
            "                        or memq://)                              [udpm://239.255.76.67:7667?ttl=0]\n"
            "  --zero-thrust         thrusters inhibited: zero thrust, no guarantee (free drift)\n"
            "  --pipe                no LCM: read one cycle per line on stdin (step t_s fix_t_s\n"
@@ -176,37 +164,7 @@ static void print_help(void)
            "                        command and bounds per line on stdout (see gss_node.c)\n"
            "  --verbose             print a line per 1000 steps on stderr\n"
            "  --help                print this help and exit\n"
-           "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n",
-           f.nav_pos_err_km, f.nav_vel_err_kmps, f.max_dev_pos_km, f.max_dev_vel_kmps,
-           GSS_FLIGHT_MAX_PROPAGATED, f.max_propagated_cycles, f.safe_exit_good_cycles);
-}
-
-/* A count flag: an integer in [lo, hi]. */
-static int parse_count(const char *flag, const char *text, unsigned int lo, unsigned int hi, unsigned int *out)
-{
-    double x;
-    if (!gss_cli_number("gss-node", flag, text, &x)) {
-        return 0;
-    }
-    if (x != (double)(long)x || x < (double)lo || x > (double)hi) {
-        fprintf(stderr, "gss-node: %s: must be an integer in %u..%u, got %s\n", flag, lo, hi, text);
-        return 0;
-    }
-    *out = (unsigned int)x;
-    return 1;
-}
-
-/* A positive (or, with allow_zero, non-negative) number flag. */
-static int parse_positive(const char *flag, const char *text, int allow_zero, double *out)
-{
-    if (!gss_cli_number("gss-node", flag, text, out)) {
-        return 0;
-    }
-    if (!(*out > 0.0) && !(allow_zero && *out == 0.0)) {
-        fprintf(stderr, "gss-node: %s: must be %s, got %s\n", flag, allow_zero ? ">= 0" : "> 0", text);
-        return 0;
-    }
-    return 1;
+           "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n");
 }
 
 int main(int argc, char **argv)
@@ -215,13 +173,6 @@ int main(int argc, char **argv)
     static node_t node;
     gss_flight_config_t cfg;
     const char *url = "udpm://239.255.76.67:7667?ttl=0";
-    const char *pos_err = NULL;
-    const char *vel_err = NULL;
-    const char *dev_pos = NULL;
-    const char *dev_vel = NULL;
-    const char *fix_age = NULL;
-    const char *max_prop = NULL;
-    const char *safe_exit = NULL;
     int verbose = 0;
     int zero_thrust = 0;
     int pipe_mode = 0;
@@ -231,19 +182,12 @@ int main(int argc, char **argv)
     struct sigaction sa;
     const gss_cli_option_t extra[] = {
         {"--lcm-url", 0, &url, NULL},
-        {"--nav-pos-err-km", 0, &pos_err, NULL},
-        {"--nav-vel-err-kmps", 0, &vel_err, NULL},
-        {"--max-dev-pos-km", 0, &dev_pos, NULL},
-        {"--max-dev-vel-kmps", 0, &dev_vel, NULL},
-        {"--max-fix-age-s", 0, &fix_age, NULL},
-        {"--max-propagated-cycles", 0, &max_prop, NULL},
-        {"--safe-exit-cycles", 0, &safe_exit, NULL},
         {"--verbose", 1, NULL, &verbose},
         {"--zero-thrust", 1, NULL, &zero_thrust},
         {"--pipe", 1, NULL, &pipe_mode},
     };
     gss_flight_config_default(&cfg);
-    rc = gss_cli_parse("gss-node", argc, argv, &cfg.ctrl, &cfg.bound, extra,
+    rc = gss_cli_parse("gss-node", argc, argv, &cfg, extra,
                        sizeof extra / sizeof extra[0], &help);
     if (rc != 0) {
         return rc;
@@ -252,27 +196,12 @@ int main(int argc, char **argv)
         print_help();
         return 0;
     }
-    cfg.max_fix_age_s = cfg.ctrl.period_s; /* default: one period of the configured T */
-    if ((pos_err != NULL && !parse_positive("--nav-pos-err-km", pos_err, 0, &cfg.nav_pos_err_km)) ||
-        (vel_err != NULL && !parse_positive("--nav-vel-err-kmps", vel_err, 0, &cfg.nav_vel_err_kmps)) ||
-        (dev_pos != NULL && !parse_positive("--max-dev-pos-km", dev_pos, 0, &cfg.max_dev_pos_km)) ||
-        (dev_vel != NULL && !parse_positive("--max-dev-vel-kmps", dev_vel, 0, &cfg.max_dev_vel_kmps)) ||
-        (fix_age != NULL && !parse_positive("--max-fix-age-s", fix_age, 1, &cfg.max_fix_age_s)) ||
-        (max_prop != NULL && !parse_count("--max-propagated-cycles", max_prop, 1U, GSS_FLIGHT_MAX_PROPAGATED,
-                                          &cfg.max_propagated_cycles)) ||
-        (safe_exit != NULL && !parse_count("--safe-exit-cycles", safe_exit, 1U, 1000000U,
-                                           &cfg.safe_exit_good_cycles))) {
-        return GSS_EXIT_USAGE;
-    }
-    if (gss_cli_validate("gss-node", &cfg.ctrl) != 0) {
+    if (gss_cli_validate("gss-node", &cfg) != 0) {
         return GSS_EXIT_USAGE;
     }
     st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
     if (st != GSS_OK) {
-        fprintf(stderr, "gss-node: flight software design failed (status %s)%s\n", gss_status_name(st),
-                (st == GSS_EBADARG) ? ": --max-dev-pos-km below r_S / 2, --max-fix-age-s at most one "
-                                      "period, and the region's one-period reach below r_S / 2" : "");
-        return (st == GSS_EBADARG) ? GSS_EXIT_USAGE : GSS_EXIT_REJECTED;
+        return gss_cli_report_init("gss-node", st);
     }
     if (pipe_mode) {
         return run_pipe(&node.core, zero_thrust);

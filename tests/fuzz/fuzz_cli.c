@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "gss_cli.h"
+#include "gss_control.h"
 
 #define MAX_ARGS 32
 #define MAX_TEXT 512
@@ -25,8 +26,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int argc = 1;
     size_t i;
     size_t n = (size < MAX_TEXT) ? size : MAX_TEXT;
-    gss_ctrl_config_t cfg;
-    gss_bound_config_t bcfg;
+    gss_flight_config_t cfg;
     const char *extra_value = NULL;
     int extra_switch = 0;
     int help = 0;
@@ -44,15 +44,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     argv[argc] = NULL;
-    gss_ctrl_config_default(&cfg);
-    gss_bound_config_default(&bcfg);
-    if (gss_cli_parse("fuzz", argc, argv, &cfg, &bcfg, extra, 2U, &help) == 0 &&
+    gss_flight_config_default(&cfg);
+    if (gss_cli_parse("fuzz", argc, argv, &cfg, extra, 2U, &help) == 0 &&
         gss_cli_validate("fuzz", &cfg) == 0) {
         gss_ctrl_t ctrl;
-        if (!isfinite(cfg.period_s) || !isfinite(cfg.q_kmps2) || !isfinite(cfg.alpha)) {
+        if (!isfinite(cfg.ctrl.period_s) || !isfinite(cfg.q_kmps2) || !isfinite(cfg.ctrl.alpha) ||
+            !(cfg.max_fix_age_s <= cfg.ctrl.period_s)) {
             abort(); /* validation must have rejected these */
         }
-        if (gss_ctrl_init(&ctrl, &cfg, &work) == GSS_OK && !(ctrl.spectral_radius < 1.0)) {
+        if (gss_ctrl_init(&ctrl, &cfg.ctrl, &work) == GSS_OK && !(ctrl.spectral_radius < 1.0)) {
             abort(); /* a designed loop is stable by contract */
         }
     }

@@ -11,8 +11,7 @@ import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "build" / "lcmgen" / "python"))
-from gss import state_t  # noqa: E402
+from gss import state_t
 
 R_S = (398600.4418 / 7.292115e-5 ** 2) ** (1.0 / 3.0)
 STATION = [R_S * math.cos(math.radians(45.0)), R_S * math.sin(math.radians(45.0)), 0.0]

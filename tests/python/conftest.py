@@ -9,9 +9,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
 
-from tools.gss_model import GSS_DESIGN, gain_eq22, geo_model  # noqa: E402,F401  (re-exported)
+from gsscommon.model import GSS_DESIGN, gain_eq22, geo_model  # noqa: F401  (re-exported)
 
 
 def run_design(*args: str, check: bool = True) -> subprocess.CompletedProcess:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import design_json, run_design
-from tools.gss_model import exact_support, output_directions, sampled_loop
+from gsscommon.model import exact_support, output_directions, sampled_loop
 
 REQUIRED = ["discrete_paper", "discrete_default", "discrete_tight", "continuous_eq28",
             "lyapunov_paper", "lyapunov_improved"]

@@ -141,7 +141,7 @@ def test_linearization_term_covers_the_whole_period(period_s, max_dev_vel):
     import numpy as np
     import scipy.integrate
     from tools.flight_audit import PipeNode
-    from tools.gss_model import MU_KM3PS2, RATE_RADPS
+    from gsscommon.model import MU_KM3PS2, RATE_RADPS
 
     case = Case(period_s=period_s, max_dev_vel_kmps=max_dev_vel)
     node = PipeNode(case.flags())

@@ -11,7 +11,6 @@ import pytest
 
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "build" / "lcmgen" / "python"))
 
 
 def run_sil(tmp_path, name, *args, timeout=600):
@@ -154,16 +153,30 @@ def test_bad_fault_and_flight_sections(tmp_path, text, needle):
     assert needle in proc.stderr
 
 
-def test_status_names_read_from_the_flight_code():
+def test_names_come_from_the_c_side():
+    """gss-design --names (what Python reads) agrees with the C headers, parsed independently."""
     import re
 
-    from sil.report import STATUS_NAMES
+    from gsscommon import names
 
-    count = int(re.search(r"GSS_STATUS_COUNT (\d+)U", (ROOT / "fsw/include/gss_types.h").read_text()).group(1))
+    n = names.names()
+    types_h = (ROOT / "fsw/include/gss_types.h").read_text()
+    flight_h = (ROOT / "fsw/include/gss_flight.h").read_text()
+    design_h = (ROOT / "fsw/include/gss_design_types.h").read_text()
+    count = int(re.search(r"GSS_STATUS_COUNT (\d+)U", types_h).group(1))
     # One name per status value 0 .. GSS_STATUS_COUNT - 1, as gss_status_name() spells them.
-    assert sorted(STATUS_NAMES) == list(range(count))
-    assert STATUS_NAMES[0] == "ok" and STATUS_NAMES[7] == "time_not_increasing"
-    assert STATUS_NAMES[9] == "outside_validity_region" and STATUS_NAMES[16] == "bad_umax"
+    assert len(n["statuses"]) == count
+    assert n["statuses"][0] == "ok" and n["statuses"][7] == "time_not_increasing"
+    assert n["statuses"][9] == "outside_validity_region" and n["statuses"][16] == "bad_umax"
+    assert names.status_name(count) == "unknown"
+    deg = {k.lower(): int(v) for k, v in re.findall(r"#define GSS_DEG_(\w+) (\d+)U", flight_h)}
+    assert n["degraded_flags"] == deg
+    modes = re.findall(r"GSS_MODE_(\w+) = (\d+)", flight_h)
+    assert n["modes"] == [m.lower() for m, _ in sorted(modes, key=lambda x: int(x[1]))]
+    assert n["defaults"]["period-s"] == float(re.search(r"GSS_DEFAULT_PERIOD_S ([\d.e+-]+)", design_h).group(1))
+    assert n["defaults"]["q-kmps2"] == float(re.search(r"GSS_DEFAULT_Q_KMPS2 ([\d.e+-]+)", design_h).group(1))
+    assert n["version"] == re.search(r'GSS_VERSION_STRING "([^"]+)"',
+                                     (ROOT / "fsw/include/gss_version.h").read_text()).group(1)
 
 
 def test_navigation_latency_is_guaranteed(tmp_path):

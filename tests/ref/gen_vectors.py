@@ -19,8 +19,7 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from tools.gss_model import geo_model  # noqa: E402  (the model written from eq. 7 in numpy)
+from gsscommon.model import geo_model  (the model written from eq. 7 in numpy)
 
 
 def geo_a(lambda_deg: float) -> np.ndarray:

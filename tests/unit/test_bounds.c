@@ -9,7 +9,8 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "gss_bounds.h"
+#include "gss_ellipsoid.h"
+#include "reference_bounds.h"
 #include "test_util.h"
 #include "unity.h"
 
@@ -39,7 +40,7 @@ static void design_for(double alpha, double period_s)
     cfg.period_s = period_s;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_init(&ctrl, &cfg, &work));
     gss_bound_config_default(&bcfg);
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_design(&design, &ctrl, &bcfg, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_design(&design, &ctrl, &bcfg, GSS_DEFAULT_Q_KMPS2, &work));
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_discretize(&ctrl.model.a, period_s / (double)GSS_SUB, NULL,
                                                  &gam_h, &work));
     for (j = 0U; j < GSS_SUB; ++j) {
@@ -496,7 +497,7 @@ static void test_lyapunov_limit_paper(void)
     size_t i;
     design_for(1.0, 60.0);
     gss_mat6_identity(&eye);
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_lyap_limit(&ctrl.a_c, &eye, 2e-8, 0, &h, &rho, &mu, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_lyap_limit(&ctrl.a_c, &eye, 2e-8, GSS_LYAP_INPUT_FULL, &h, &rho, &mu, &work));
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_lyap6(&ctrl.a_c, &eye, &p, &work));
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_sym6_eig(&p, wp, NULL));
     TEST_ASSERT_DOUBLE_WITHIN(1e-12 * rho, 2.0 * 2e-8 * wp[5] / 1.0, rho); /* eq. (35) */
@@ -520,9 +521,9 @@ static void test_lyapunov_limit_paper(void)
         /* and still above the exact worst case of the loop (continuous closed form 0.2 km) */
         TEST_ASSERT_TRUE(sqrt(hi.m[0][0]) > 0.2);
     }
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_lyap_limit(&ctrl.a_c, &eye, 0.0, 0, &h, &rho, &mu, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_lyap_limit(&ctrl.a_c, &eye, 0.0, GSS_LYAP_INPUT_FULL, &h, &rho, &mu, &work));
     eye.m[2][2] = -1.0;
-    TEST_ASSERT_EQUAL_INT(GSS_ENOTPD, gss_lyap_limit(&ctrl.a_c, &eye, 2e-8, 0, &h, &rho, &mu, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_ENOTPD, gss_lyap_limit(&ctrl.a_c, &eye, 2e-8, GSS_LYAP_INPUT_FULL, &h, &rho, &mu, &work));
 }
 
 static void test_bad_input_and_loss_of_definiteness(void)
@@ -536,20 +537,18 @@ static void test_bad_input_and_loss_of_definiteness(void)
     double level;
     design_for(1.0, 60.0);
     gss_bound_config_default(&bcfg);
-    /* q = 0: no ellipsoid */
+    /* q = 0 (or not finite): no ellipsoid */
     gss_ctrl_config_default(&cfg);
-    cfg.q_kmps2 = 0.0;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_init(&ctrl, &cfg, &work));
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_bound_design(&d2, &ctrl, &bcfg, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_bound_design(&d2, &ctrl, &bcfg, NAN, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_bound_design(&d2, &ctrl, &bcfg, 0.0, &work));
     TEST_ASSERT_EQUAL_INT(0, d2.ready);
     TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_ellipsoid_init_nav(&e, &d2, &c, 1.0, 1e-4)); /* not ready */
     bcfg.vel_weight = NAN;
-    cfg.q_kmps2 = 2e-8;
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_init(&ctrl, &cfg, &work));
-    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, gss_bound_design(&d2, &ctrl, &bcfg, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_ENONFINITE, gss_bound_design(&d2, &ctrl, &bcfg, 2e-8, &work));
     bcfg.vel_weight = 0.1;
     bcfg.rule = (gss_bound_rule_t)7;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_bound_design(&d2, &ctrl, &bcfg, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_bound_design(&d2, &ctrl, &bcfg, 2e-8, &work));
     TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_bound_select_rule(&design, (gss_bound_rule_t)3));
     /* initial shapes */
     gss_mat6_identity(&h);

@@ -259,8 +259,6 @@ static void test_config_validation_names_each_field(void)
     EXPECT_BAD(cfg.period_s = 0.0, GSS_ECFG_PERIOD);
     EXPECT_BAD(cfg.period_s = -60.0, GSS_ECFG_PERIOD);
     EXPECT_BAD(cfg.period_s = INFINITY, GSS_ECFG_PERIOD);
-    EXPECT_BAD(cfg.q_kmps2 = -1e-9, GSS_ECFG_Q);
-    EXPECT_BAD(cfg.q_kmps2 = NAN, GSS_ECFG_Q);
     EXPECT_BAD(cfg.umax_kmps2 = 0.0, GSS_ECFG_UMAX);
     EXPECT_BAD(cfg.umax_kmps2 = NAN, GSS_ECFG_UMAX);
 #undef EXPECT_BAD
@@ -268,7 +266,6 @@ static void test_config_validation_names_each_field(void)
     cfg = base;
     cfg.lambda_deg = -180.0;
     cfg.alpha = GSS_ALPHA_MAX;
-    cfg.q_kmps2 = 0.0;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_init(&ctrl, &cfg, &work));
     TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_ctrl_init(&ctrl, NULL, &work));
     TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_ctrl_config_validate(NULL));

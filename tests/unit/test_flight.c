@@ -11,6 +11,8 @@
 #include <string.h>
 
 #include "gss_flight.h"
+#include "gss_control.h"
+#include "gss_ellipsoid.h"
 #include "unity.h"
 
 static gss_matfun_work_t work;
@@ -94,30 +96,34 @@ static void test_init_is_safe_and_validates_config(void)
                               3.0 * 398600.4418 * fl.x_reach_km * fl.x_reach_km /
                                   pow(fl.ctrl.model.r_s_km - fl.x_reach_km, 4.0),
                               fl.q_lin_kmps2);
+    /* Each bad field has its own code, from validate and from init alike. */
+#define EXPECT_BAD(field_assignment, code)                                        \
+    do {                                                                          \
+        bad = cfg;                                                                \
+        field_assignment;                                                         \
+        TEST_ASSERT_EQUAL_INT((code), gss_flight_config_validate(&bad));          \
+        TEST_ASSERT_EQUAL_INT((code), gss_flight_init(&fl, &bad, &work));         \
+    } while (0)
+    EXPECT_BAD(bad.max_fix_age_s = 1.5 * cfg.ctrl.period_s, GSS_ECFG_FIX_AGE); /* older than one period */
+    EXPECT_BAD(bad.max_fix_age_s = NAN, GSS_ECFG_FIX_AGE);
+    EXPECT_BAD(bad.max_fix_age_s = -1.0, GSS_ECFG_FIX_AGE);
+    EXPECT_BAD(bad.max_dev_pos_km = 0.0, GSS_ECFG_REGION);
+    EXPECT_BAD(bad.max_dev_vel_kmps = INFINITY, GSS_ECFG_REGION);
+    EXPECT_BAD(bad.max_propagated_cycles = 0U, GSS_ECFG_CYCLES);
+    EXPECT_BAD(bad.max_propagated_cycles = GSS_FLIGHT_MAX_PROPAGATED + 1U, GSS_ECFG_CYCLES);
+    EXPECT_BAD(bad.safe_exit_good_cycles = 0U, GSS_ECFG_CYCLES);
+    EXPECT_BAD(bad.nav_vel_err_kmps = -1.0, GSS_ECFG_NAV);
+    EXPECT_BAD(bad.nav_pos_err_km = NAN, GSS_ECFG_NAV);
+    EXPECT_BAD(bad.q_kmps2 = 0.0, GSS_ECFG_Q); /* a zero bound has no ellipsoid */
+    EXPECT_BAD(bad.q_kmps2 = NAN, GSS_ECFG_Q);
+    EXPECT_BAD(bad.ctrl.alpha = 2.0, GSS_ECFG_ALPHA);
+#undef EXPECT_BAD
+    /* Ranges that need the design: a region beyond r_S / 2 passes validate, not init. */
     bad = cfg;
-    bad.max_fix_age_s = 1.5 * cfg.ctrl.period_s; /* a fix older than one period is stale */
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.max_dev_pos_km = 0.0;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.max_dev_pos_km = 30000.0; /* beyond r_S / 2 */
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.max_fix_age_s = NAN;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.max_propagated_cycles = 0U;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.max_propagated_cycles = GSS_FLIGHT_MAX_PROPAGATED + 1U;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.safe_exit_good_cycles = 0U;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
-    bad = cfg;
-    bad.nav_vel_err_kmps = -1.0;
-    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_init(&fl, &bad, &work));
+    bad.max_dev_pos_km = 30000.0;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_config_validate(&bad));
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_REGION, gss_flight_init(&fl, &bad, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_flight_config_validate(NULL));
     TEST_ASSERT_EQUAL_INT(0, fl.ready);
 }
 
@@ -383,7 +389,7 @@ static void test_bound_sound_under_faults(void)
     uint64_t s = 12345U;
     double z[6] = {3.0, -4.0, 2.0, 2e-4, -1e-4, 0.0};
     gss_vec3_t u = {{0.0, 0.0, 0.0}};
-    const double q = cfg.ctrl.q_kmps2;
+    const double q = cfg.q_kmps2;
     double worst = 0.0;
     double worst_predicted = 0.0;
     unsigned long checked = 0UL;
@@ -490,7 +496,7 @@ static double level_of(const double z[6])
 static void test_bound_sound_over_held_command_gap(void)
 {
     double z[6] = {40.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    const double q = cfg.ctrl.q_kmps2;
+    const double q = cfg.q_kmps2;
     gss_vec3_t u = {{0.0, 0.0, 0.0}};
     gss_flight_output_t o;
     double worst = 0.0;

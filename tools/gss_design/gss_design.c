@@ -1,7 +1,8 @@
 /*
- * gss-design: ground design tool over the fsw/ modules. Takes the station-keeping
- * configuration as flags, designs the controller exactly as the flight code does at init
- * (same functions, same numbers), and prints it as text or JSON.
+ * gss-design: ground design tool over the fsw/ modules. Takes the flight configuration as
+ * flags (the same as gss-node's), designs it with the flight code's own init
+ * (gss_flight_init: same functions, same numbers, the same q_eff), and prints the design, the
+ * onboard guaranteed box and the other bound methods at the same q_eff, as text or JSON.
  *
  * Exit status: 0 design ok; 1 design rejected (e.g. unstable for this period);
  *              2 bad command line (message on stderr names the flag).
@@ -11,17 +12,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gss_bounds.h"
 #include "gss_cli.h"
+#include "gss_flight.h"
+#include "gss_matfun.h"
 #include "reference_bounds.h"
 
 
 static void print_help(FILE *out)
 {
-    gss_ctrl_config_t d;
-    gss_bound_config_t b;
-    gss_ctrl_config_default(&d);
-    gss_bound_config_default(&b);
+    gss_flight_config_t d;
+    gss_flight_config_default(&d);
     fprintf(out,
             "Usage: gss-design [options]\n"
             "Design the GEO station-keeping law of seed 000 (decomposition, eqs. 17-23),\n"
@@ -29,15 +29,19 @@ static void print_help(FILE *out)
             "software runs.\n"
             "\n"
             "Options (defaults are the paper's scenario):\n");
-    gss_cli_print_common_help(out, &d, &b);
+    gss_cli_print_common_help(out, &d);
     fprintf(out,
             "  --json            print the design and its bounds as JSON on stdout\n"
+            "  --names           print the names and defaults of the C side as JSON and exit\n"
+            "  --version         print the flight software version and exit\n"
             "  --help            print this help and exit\n"
             "Values may also be given as --flag=value.\n"
             "\n"
             "Bounds: steady-state half-widths of x, y, z (km), vx, vy, vz (km/s), longitude and\n"
-            "latitude (deg), radius (km) for each method, and the exact worst case of the\n"
-            "sampled loop (support function of its limit set, by quadrature).\n"
+            "latitude (deg), radius (km) for each method at the flight's q_eff (q plus the\n"
+            "navigation, linearization and fix-age terms), the exact worst case of the sampled\n"
+            "loop (support function of its limit set, by quadrature), and the onboard box\n"
+            "(gss_flight_box: geographic widths for the true longitude, latitude and radius).\n"
             "\n"
             "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n");
 }
@@ -88,13 +92,18 @@ static void json_eig(const char *name, const double *re, const double *im)
     putchar(']');
 }
 
-static void json_config(const gss_ctrl_config_t *c)
+static void json_config(const gss_flight_config_t *f)
 {
+    const gss_ctrl_config_t *c = &f->ctrl;
     printf("\"config\": {\"lambda_deg\": %.17g, \"s_per_s\": ", c->lambda_deg);
     json_row(c->s_per_s, 3U);
     printf(", \"tau_s\": %.17g, \"alpha\": %.17g, \"period_s\": %.17g, \"q_kmps2\": %.17g, "
-           "\"umax_kmps2\": %.17g}",
-           c->tau_s, c->alpha, c->period_s, c->q_kmps2, c->umax_kmps2);
+           "\"umax_kmps2\": %.17g, \"nav_pos_err_km\": %.17g, \"nav_vel_err_kmps\": %.17g, "
+           "\"max_dev_pos_km\": %.17g, \"max_dev_vel_kmps\": %.17g, \"max_fix_age_s\": %.17g, "
+           "\"max_propagated_cycles\": %u, \"safe_exit_cycles\": %u}",
+           c->tau_s, c->alpha, c->period_s, f->q_kmps2, c->umax_kmps2, f->nav_pos_err_km, f->nav_vel_err_kmps,
+           f->max_dev_pos_km, f->max_dev_vel_kmps, f->max_fix_age_s, f->max_propagated_cycles,
+           f->safe_exit_good_cycles);
 }
 
 static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX],
@@ -121,32 +130,29 @@ typedef struct {
     double lyap_rate_weight;
 } bound_set_t;
 
-static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_config_t *bcfg,
-                                   gss_bound_design_t *d, bound_set_t *b, gss_matfun_work_t *work)
+/* Every method at the q the flight's bound design covers (q_eff), for comparison. */
+static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_design_t *d, bound_set_t *b,
+                                   gss_matfun_work_t *work)
 {
     gss_mat6_t eye;
-    gss_status_t st = gss_bound_design(d, ctrl, bcfg, work);
+    gss_status_t st;
     size_t m;
     size_t k;
-    if (st != GSS_OK) {
-        return st;
-    }
     b->shape[M_PAPER] = d->limit[GSS_BOUND_PAPER];
     b->shape[M_SCALED] = d->limit[GSS_BOUND_SCALED_TRACE];
     b->shape[M_NORMALIZED] = d->limit[GSS_BOUND_NORMALIZED];
     gss_mat6_zero(&b->shape[M_TIGHT]);
-    st = gss_eq28_limit(&ctrl->a_c, ctrl->cfg.q_kmps2, &b->shape[M_EQ28], work);
+    st = gss_eq28_limit(&ctrl->a_c, d->q_kmps2, &b->shape[M_EQ28], work);
     if (st != GSS_OK) {
         return st;
     }
     gss_mat6_identity(&eye);
-    st = gss_lyap_limit(&ctrl->a_c, &eye, ctrl->cfg.q_kmps2, 0, &b->shape[M_LYAP_PAPER],
+    st = gss_lyap_limit(&ctrl->a_c, &eye, d->q_kmps2, GSS_LYAP_INPUT_FULL, &b->shape[M_LYAP_PAPER],
                         &b->lyap_rho, &b->lyap_mu, work);
     if (st != GSS_OK) {
         return st;
     }
-    st = gss_lyap_limit_improved(&ctrl->a_c, ctrl->cfg.q_kmps2, &b->shape[M_LYAP_IMPROVED],
-                                 &b->lyap_rate_weight, work);
+    st = gss_lyap_limit_improved(&ctrl->a_c, d->q_kmps2, &b->shape[M_LYAP_IMPROVED], &b->lyap_rate_weight, work);
     if (st != GSS_OK) {
         return st;
     }
@@ -156,8 +162,8 @@ static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_confi
                                            : sqrt(gss_sym6_quad(&b->shape[m], &d->out_dir[k]));
         }
     }
-    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, ctrl->cfg.q_kmps2,
-                             d->out_dir, GSS_BOUND_OUTPUTS, b->exact, &b->exact_rel_accuracy, work);
+    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, d->q_kmps2, d->out_dir,
+                             GSS_BOUND_OUTPUTS, b->exact, &b->exact_rel_accuracy, work);
 }
 
 static void json_fields(const double *h)
@@ -168,8 +174,10 @@ static void json_fields(const double *h)
            h[GSS_OUT_LON], h[GSS_OUT_LAT], h[GSS_OUT_RADIUS]);
 }
 
-static void json_bounds(const gss_bound_design_t *d, const bound_set_t *b)
+static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const double box[GSS_BOUND_OUTPUTS],
+                        const double box_tight[GSS_BOUND_OUTPUTS])
 {
+    const gss_bound_design_t *d = &f->design;
     static const char *const out_names[GSS_BOUND_OUTPUTS] = {"x", "y", "z", "vx", "vy", "vz",
                                                              "longitude", "latitude", "radius"};
     const size_t onboard = (d->cfg.rule == GSS_BOUND_PAPER) ? M_PAPER
@@ -177,6 +185,15 @@ static void json_bounds(const gss_bound_design_t *d, const bound_set_t *b)
                                                                      : M_NORMALIZED;
     size_t m;
     size_t k;
+    printf("\"disturbance\": {\"q_kmps2\": %.17g, \"q_eff_kmps2\": %.17g, \"q_nav_kmps2\": %.17g, "
+           "\"q_lin_kmps2\": %.17g, \"q_age_kmps2\": %.17g, \"x_reach_km\": %.17g, \"v_reach_kmps\": %.17g}, ",
+           f->cfg.q_kmps2, f->q_eff_kmps2, f->q_eff_kmps2 - f->cfg.q_kmps2 - f->q_lin_kmps2 - f->q_age_kmps2,
+           f->q_lin_kmps2, f->q_age_kmps2, f->x_reach_km, f->v_reach_kmps);
+    printf("\"onboard\": {\"rule\": \"%s\", \"box\": {", gss_cli_rule_name(d->cfg.rule));
+    json_fields(box);
+    printf("}, \"box_tight\": {");
+    json_fields(box_tight);
+    printf("}}, ");
     printf("\"bounds\": {\"q_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {",
            d->q_kmps2, gss_cli_rule_name(d->cfg.rule));
     for (m = 0U; m < M_COUNT; ++m) {
@@ -255,27 +272,57 @@ static void text_bounds(const gss_bound_design_t *d, const bound_set_t *b)
            GSS_EXACT_PANEL_S, b->exact_rel_accuracy);
 }
 
+static void print_text(const gss_flight_t *f, const bound_set_t *sets, const double box[GSS_BOUND_OUTPUTS],
+                       const double box_tight[GSS_BOUND_OUTPUTS], const double *re_c, const double *im_c)
+{
+    const gss_ctrl_config_t *c = &f->cfg.ctrl;
+    size_t k;
+    printf("GEO station-keeping design (seed 000, eqs. 17-23), flight software %s\n", gss_version());
+    printf("  station: lambda = %g deg, r_S = %.4f km\n", c->lambda_deg, f->ctrl.model.r_s_km);
+    printf("  law: S = diag(%g, %g, %g) 1/s, tau = %g s, alpha = %g\n", c->s_per_s[0], c->s_per_s[1],
+           c->s_per_s[2], c->tau_s, c->alpha);
+    printf("  continuous closed-loop poles (1/s):\n");
+    for (k = 0U; k < 6U; ++k) {
+        printf("    %+.6e %+.6ei\n", re_c[k], im_c[k]);
+    }
+    printf("  sampled loop: T = %g s, spectral radius rho(Phi) = %.12f\n", c->period_s, f->ctrl.spectral_radius);
+    printf("  thrust limit: %g km/s^2; disturbance bound q = %g km/s^2\n", c->umax_kmps2, f->cfg.q_kmps2);
+    printf("  the bound covers q_eff = %.4g km/s^2 = q + navigation %.3g + linearization %.3g + fix age %.3g\n",
+           f->q_eff_kmps2, f->q_eff_kmps2 - f->cfg.q_kmps2 - f->q_lin_kmps2 - f->q_age_kmps2, f->q_lin_kmps2,
+           f->q_age_kmps2);
+    printf("  onboard guaranteed box (rule '%s'; tight family in brackets):\n"
+           "    x %.4g [%.4g] km, y %.4g [%.4g] km, z %.4g [%.4g] km,\n"
+           "    longitude %.4g [%.4g] deg, latitude %.4g [%.4g] deg, radius %.4g [%.4g] km\n",
+           gss_cli_rule_name(f->design.cfg.rule), box[GSS_OUT_X], box_tight[GSS_OUT_X], box[GSS_OUT_Y],
+           box_tight[GSS_OUT_Y], box[GSS_OUT_Z], box_tight[GSS_OUT_Z], box[GSS_OUT_LON], box_tight[GSS_OUT_LON],
+           box[GSS_OUT_LAT], box_tight[GSS_OUT_LAT], box[GSS_OUT_RADIUS], box_tight[GSS_OUT_RADIUS]);
+    text_bounds(&f->design, sets);
+}
+
 int main(int argc, char **argv)
 {
     static gss_matfun_work_t work;
-    static gss_ctrl_t ctrl;
-    static gss_bound_design_t bounds;
+    static gss_flight_t flight;
     static bound_set_t sets;
-    gss_ctrl_config_t cfg;
-    gss_bound_config_t bcfg;
+    gss_flight_config_t cfg;
     double re_c[GSS_MATN_MAX];
     double im_c[GSS_MATN_MAX];
     double re_d[GSS_MATN_MAX];
     double im_d[GSS_MATN_MAX];
+    double box[GSS_BOUND_OUTPUTS];
+    double box_tight[GSS_BOUND_OUTPUTS];
     int json = 0;
+    int names = 0;
+    int version = 0;
     gss_status_t st;
 
-    gss_ctrl_config_default(&cfg);
-    gss_bound_config_default(&bcfg);
+    gss_flight_config_default(&cfg);
     {
-        const gss_cli_option_t extra[] = {{"--json", 1, NULL, &json}};
+        const gss_cli_option_t extra[] = {{"--json", 1, NULL, &json},
+                                          {"--names", 1, NULL, &names},
+                                          {"--version", 1, NULL, &version}};
         int help = 0;
-        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, &bcfg, extra, 1U, &help);
+        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 3U, &help);
         if (rc != 0) {
             return rc;
         }
@@ -284,95 +331,79 @@ int main(int argc, char **argv)
             return 0;
         }
     }
+    if (version) {
+        printf("gss-design %s\n", gss_version());
+        return 0;
+    }
+    if (names) {
+        gss_cli_print_names_json(stdout);
+        return 0;
+    }
     if (gss_cli_validate("gss-design", &cfg) != 0) {
         return GSS_EXIT_USAGE;
     }
-    st = gss_ctrl_init(&ctrl, &cfg, &work);
+    st = gss_flight_init(&flight, &cfg, &work);
+    if (st == GSS_OK) {
+        st = gss_flight_box(&flight, box, box_tight);
+    }
     if (st != GSS_OK) {
-        if (st == GSS_EUNSTABLE) {
-            fprintf(stderr,
-                    "gss-design: design rejected: closed loop not stable (status %s); "
-                    "for a sampled loop shorten --period-s (rho(Phi) = %.6g)\n",
-                    gss_status_name(st), ctrl.spectral_radius);
-        } else {
-            fprintf(stderr, "gss-design: design failed (status %s)\n", gss_status_name(st));
-        }
+        const int rc = gss_cli_report_init("gss-design", st);
         if (json) {
             printf("{\"status\": \"%s\", ", gss_status_name(st));
             json_config(&cfg);
             printf("}\n");
         }
-        return GSS_EXIT_REJECTED;
+        return rc;
     }
-    if (!eigenvalues6(&ctrl.a_c, re_c, im_c, &work) || !eigenvalues6(&ctrl.phi, re_d, im_d, &work)) {
+    if (!eigenvalues6(&flight.ctrl.a_c, re_c, im_c, &work) || !eigenvalues6(&flight.ctrl.phi, re_d, im_d, &work)) {
         fprintf(stderr, "gss-design: eigenvalue computation failed\n");
         return GSS_EXIT_REJECTED;
     }
-    st = compute_bounds(&ctrl, &bcfg, &bounds, &sets, &work);
+    st = compute_bounds(&flight.ctrl, &flight.design, &sets, &work);
     if (st != GSS_OK) {
-        fprintf(stderr, "gss-design: bound design failed (status %s)%s\n", gss_status_name(st),
-                (st == GSS_ECFG_Q) ? ": --q-kmps2 must be > 0 for bounds" : "");
-        return (st == GSS_ECFG_Q) ? GSS_EXIT_USAGE : GSS_EXIT_REJECTED;
+        fprintf(stderr, "gss-design: reference bound failed (status %s)\n", gss_status_name(st));
+        return GSS_EXIT_REJECTED;
     }
-
-    if (json) {
+    if (!json) {
+        print_text(&flight, &sets, box, box_tight, re_c, im_c);
+        return 0;
+    }
+    {
+        const gss_ctrl_t *ctrl = &flight.ctrl;
         size_t r;
-        gss_mat6_t eye;
-        gss_mat6_t p_lyap;
-        /* P of eq. (29) with C = I, from the flight code's Lyapunov solver (units: km, km/s). */
-        gss_mat6_identity(&eye);
-        st = gss_lyap6(&ctrl.a_c, &eye, &p_lyap, &work);
-        if (st != GSS_OK) {
-            fprintf(stderr, "gss-design: Lyapunov equation failed (status %s)\n", gss_status_name(st));
-            return GSS_EXIT_REJECTED;
-        }
-        printf("{\"status\": \"ok\", ");
+        printf("{\"status\": \"ok\", \"version\": \"%s\", ", gss_version());
         json_config(&cfg);
         printf(", \"model\": {\"mu_km3ps2\": %.17g, \"rate_radps\": %.17g, \"r_s_km\": %.17g, "
                "\"r_station_km\": ",
-               ctrl.model.mu_km3ps2, ctrl.model.rate_radps, ctrl.model.r_s_km);
-        json_row(ctrl.model.r_station_km.v, 3U);
+               ctrl->model.mu_km3ps2, ctrl->model.rate_radps, ctrl->model.r_s_km);
+        json_row(ctrl->model.r_station_km.v, 3U);
         printf(", ");
-        json_mat3("A_tilde", &ctrl.model.a_tilde);
+        json_mat3("A_tilde", &ctrl->model.a_tilde);
         printf(", ");
-        json_mat3("A_under", &ctrl.model.a_under);
+        json_mat3("A_under", &ctrl->model.a_under);
         printf(", ");
-        json_mat6("A", &ctrl.model.a);
+        json_mat6("A", &ctrl->model.a);
         printf("}, \"gains\": {\"K\": [");
         for (r = 0U; r < 3U; ++r) {
             if (r > 0U) {
                 printf(", ");
             }
-            json_row(ctrl.k.m[r], 6U);
+            json_row(ctrl->k.m[r], 6U);
         }
         printf("]}, \"closed_loop\": {");
-        json_mat6("A_C", &ctrl.a_c);
+        json_mat6("A_C", &ctrl->a_c);
         printf(", ");
         json_eig("eigenvalues", re_c, im_c);
+        /* P of eq. (29) with C = I: the flight's Lyapunov value uses it (units: km, km/s). */
         printf(", ");
-        json_mat6("P_lyapunov_C_identity", &p_lyap);
-        printf("}, \"discrete\": {\"period_s\": %.17g, ", cfg.period_s);
-        json_mat6("Phi", &ctrl.phi);
+        json_mat6("P_lyapunov_C_identity", &flight.lyap_p);
+        printf("}, \"discrete\": {\"period_s\": %.17g, ", cfg.ctrl.period_s);
+        json_mat6("Phi", &ctrl->phi);
         printf(", ");
         json_eig("eigenvalues", re_d, im_d);
-        printf(", \"spectral_radius\": %.17g}, ", ctrl.spectral_radius);
-        json_bounds(&bounds, &sets);
+        printf(", \"spectral_radius\": %.17g}, ", ctrl->spectral_radius);
+        json_bounds(&flight, &sets, box, box_tight);
         printf("}\n");
-    } else {
-        size_t k;
-        printf("GEO station-keeping design (seed 000, eqs. 17-23)\n");
-        printf("  station: lambda = %g deg, r_S = %.4f km\n", cfg.lambda_deg, ctrl.model.r_s_km);
-        printf("  law: S = diag(%g, %g, %g) 1/s, tau = %g s, alpha = %g\n", cfg.s_per_s[0],
-               cfg.s_per_s[1], cfg.s_per_s[2], cfg.tau_s, cfg.alpha);
-        printf("  continuous closed-loop poles (1/s):\n");
-        for (k = 0U; k < 6U; ++k) {
-            printf("    %+.6e %+.6ei\n", re_c[k], im_c[k]);
-        }
-        printf("  sampled loop: T = %g s, spectral radius rho(Phi) = %.12f\n", cfg.period_s,
-               ctrl.spectral_radius);
-        printf("  thrust limit: %g km/s^2; disturbance bound q = %g km/s^2\n", cfg.umax_kmps2,
-               cfg.q_kmps2);
-        text_bounds(&bounds, &sets);
     }
     return 0;
 }

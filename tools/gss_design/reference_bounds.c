@@ -183,3 +183,192 @@ gss_status_t gss_eq28_limit(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h
     }
     return GSS_ENOCONV;
 }
+
+/* ---- Lyapunov limit set (seed 000, eqs. 29-41) ---- */
+
+static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
+{
+    gss_mat6_t l;
+    gss_mat6_t r;
+    size_t j;
+    size_t i;
+    gss_status_t st = gss_chol6(a, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (j = 0U; j < 6U; ++j) {
+        gss_vec6_t e = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        gss_vec6_t x;
+        e.v[j] = 1.0;
+        st = gss_chol6_solve(&l, &e, &x);
+        if (st != GSS_OK) {
+            return st;
+        }
+        for (i = 0U; i < 6U; ++i) {
+            r.m[i][j] = x.v[i];
+        }
+    }
+    gss_sym6_symmetrize(&r, inv);
+    return GSS_OK;
+}
+
+gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2,
+                            gss_lyap_input_t input, gss_mat6_t *h_m, double *rho, double *mu,
+                            gss_matfun_work_t *work)
+{
+    gss_mat6_t p;
+    gss_mat6_t l;
+    gss_mat6_t pinv;
+    double wc[6];
+    double wp[6];
+    double norm_pg;
+    double r;
+    double m;
+    gss_status_t st;
+    if ((a_c == NULL) || (c == NULL) || (h_m == NULL) || (rho == NULL) || (mu == NULL) || (work == NULL)) {
+        return GSS_EBADARG;
+    }
+    if (!gss_isfinite(q_kmps2) || !(q_kmps2 > 0.0)) {
+        return GSS_ECFG_Q;
+    }
+    st = gss_chol6(c, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_lyap6(a_c, c, &p, work); /* eq. (31) */
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_chol6(&p, &l); /* P > 0 iff A_C Hurwitz (C > 0) */
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = gss_sym6_eig(c, wc, NULL);
+    if (st == GSS_OK) {
+        st = gss_sym6_eig(&p, wp, NULL);
+    }
+    if (st != GSS_OK) {
+        return st;
+    }
+    if (input == GSS_LYAP_INPUT_B) {
+        /* ||P B|| = sqrt(lambda_max(B^T P^2 B)); P B = the last three columns of P. */
+        gss_mat6_t n;
+        double wn[6];
+        size_t i;
+        size_t j;
+        size_t k;
+        gss_mat6_zero(&n);
+        for (i = 0U; i < 3U; ++i) {
+            for (j = 0U; j < 3U; ++j) {
+                double sum = 0.0;
+                for (k = 0U; k < 6U; ++k) {
+                    sum += p.m[k][i + 3U] * p.m[k][j + 3U];
+                }
+                n.m[i][j] = sum;
+            }
+        }
+        st = gss_sym6_eig(&n, wn, NULL);
+        if (st != GSS_OK) {
+            return st;
+        }
+        norm_pg = gss_sqrt((wn[5] > 0.0) ? wn[5] : 0.0);
+    } else {
+        norm_pg = wp[5]; /* ||P|| = lambda_max(P) for P > 0 */
+    }
+    r = 2.0 * q_kmps2 * norm_pg / wc[0]; /* eq. (35) */
+    m = r * r * wp[5];                   /* smallest mu with E_N inside E_M, eqs. (39)-(41) */
+    st = sym6_inverse(&p, &pinv);
+    if (st != GSS_OK) {
+        return st;
+    }
+    gss_sym6_combine(m, &pinv, 0.0, &pinv, h_m); /* eq. (38) */
+    *rho = r;
+    *mu = m;
+    return gss_mat6_all_finite(h_m) ? GSS_OK : GSS_ENONFINITE;
+}
+
+/* h_m of the scaled construction for one rate weight w; returns the position trace. */
+static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_mat6_t *h_m,
+                                double *pos_trace, gss_matfun_work_t *work)
+{
+    gss_mat6_t as;
+    gss_mat6_t eye;
+    gss_mat6_t hs;
+    double sc[6];
+    double rho;
+    double mu;
+    size_t i;
+    size_t j;
+    gss_status_t st;
+    for (i = 0U; i < 6U; ++i) {
+        sc[i] = (i < 3U) ? 1.0 : (1.0 / w); /* S = diag(1, 1, 1, 1/w, 1/w, 1/w) */
+    }
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            as.m[i][j] = sc[i] * a_c->m[i][j] / sc[j]; /* S A_C S^-1 */
+        }
+    }
+    gss_mat6_identity(&eye);
+    /* In scaled coordinates the disturbance is S B f = B f / w: ||P~ S B|| = ||P~ B|| / w. */
+    st = gss_lyap_limit(&as, &eye, q / w, 1, &hs, &rho, &mu, work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            h_m->m[i][j] = hs.m[i][j] / (sc[i] * sc[j]); /* S^-1 H~ S^-T */
+        }
+    }
+    *pos_trace = h_m->m[0][0] + h_m->m[1][1] + h_m->m[2][2];
+    return GSS_OK;
+}
+
+gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m,
+                                     double *rate_weight_out, gss_matfun_work_t *work)
+{
+    static const double coarse_ratio = 1.333521432163324; /* 10^(1/8) */
+    static const double fine_ratio = 1.036632928437698;   /* 10^(1/64) */
+    gss_mat6_t h;
+    double best_w = 0.0;
+    double best = 0.0;
+    double w = 1e-7;
+    double w_fine;
+    int k;
+    gss_status_t st;
+    int found = 0;
+    if ((a_c == NULL) || (h_m == NULL) || (work == NULL)) {
+        return GSS_EBADARG;
+    }
+    for (k = 0; k <= 48; ++k) { /* 1e-7 .. 1e-1 */
+        double tr;
+        st = lyap_scaled(a_c, q_kmps2, w, &h, &tr, work);
+        if ((st == GSS_ECFG_Q) || (st == GSS_EBADARG)) {
+            return st;
+        }
+        if ((st == GSS_OK) && (!found || (tr < best))) {
+            best = tr;
+            best_w = w;
+            *h_m = h;
+            found = 1;
+        }
+        w *= coarse_ratio;
+    }
+    if (!found) {
+        return GSS_ENOTPD;
+    }
+    w_fine = best_w / coarse_ratio;
+    for (k = 0; k <= 16; ++k) { /* +- one coarse step around the best, 1/64 decade */
+        double tr;
+        st = lyap_scaled(a_c, q_kmps2, w_fine, &h, &tr, work);
+        if ((st == GSS_OK) && (tr < best)) {
+            best = tr;
+            best_w = w_fine;
+            *h_m = h;
+        }
+        w_fine *= fine_ratio;
+    }
+    if (rate_weight_out != NULL) {
+        *rate_weight_out = best_w;
+    }
+    return GSS_OK;
+}

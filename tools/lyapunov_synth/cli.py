@@ -219,13 +219,13 @@ def c_sweep(args, coeffs_nominal, kw) -> list:
                      "J_st_of_this_run_form": float(j_st(d, coeffs_nominal)),
                      "table3_last_row_state_error": table3_error(prob)})
         if not args.quiet:
-            from tools.progress import progress
+            from gsscommon.progress import progress
             progress("condor: c sweep", i + 1, len(C_SWEEP))
     return rows
 
 
 def geo_comparison(design, val_design, coeffs) -> dict:
-    from tools.gss_model import run_design
+    from gsscommon.model import run_design
 
     dj = run_design()
     a_p = coefficients_of(geo.flight_p_nondimensional(dj), design.pairs)

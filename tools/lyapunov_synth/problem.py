@@ -14,7 +14,7 @@ from typing import Callable, Sequence
 import numpy as np
 import scipy.integrate
 
-from tools.progress import progress
+from gsscommon.progress import progress
 
 
 INTEGRATORS = ("dop853", "sequential-euler")

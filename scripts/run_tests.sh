@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Usage: run_tests.sh [--no-pytest] [--check NAME=COMMAND]... UNITY_BINARY|RUNNER@UNITY_BINARY...
 # Runs every Unity suite (RUNNER@BIN runs BIN under RUNNER, e.g. qemu-arm@build/x/test_geo),
-# each --check command (one test each), the flight-symbol check and pytest (unless
-# --no-pytest), then prints one summary line "N passed, N failed" over all of them.
+# each --check command (one test each) and pytest (unless --no-pytest), then prints one summary
+# line "N passed, N failed" over all of them. It runs what make built; it never runs make.
 # Exit status 0 only if nothing failed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -50,12 +50,6 @@ for c in "${checks[@]+"${checks[@]}"}"; do
 done
 
 if [ $pytest -eq 1 ]; then
-    echo "== check-symbols"
-    if make --no-print-directory check-symbols; then
-        passed=$((passed + 1))
-    else
-        failed=$((failed + 1))
-    fi
     echo "== pytest"
     out=$(.venv/bin/python -m pytest tests/python -q -p no:cacheprovider 2>&1); rc=$?
     printf '%s\n' "$out"

@@ -75,6 +75,12 @@ if [ ! -x .venv/bin/python ] || [ "$(cat .venv/.requirements.sha256 2>/dev/null)
     .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt
     echo "$req_hash" > .venv/.requirements.sha256
 fi
+# The project's own Python packages (sil, tools, gsscommon), editable: no path manipulation.
+# pyproject.toml; the venv's own setuptools builds it (nothing fetched).
+if ! (root=$(pwd) && cd / && "$root/.venv/bin/python" -c 'import gsscommon, sil, tools' 2>/dev/null); then
+    say "installing the project's Python packages into .venv (editable)"
+    .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
+fi
 
 # ---- 3. Unity ------------------------------------------------------------------------
 # SHA-256 of the upstream tarball that Debian ships as cjson_1.7.15.orig.tar.gz, and of the

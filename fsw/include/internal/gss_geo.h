@@ -35,18 +35,6 @@
 /** Earth's nominal mean rotation rate, rad/s (IERS Conventions 2010, Table 1.1). */
 #define GSS_EARTH_RATE_RADPS 7.292115e-5
 
-/** The model at one station point. Filled by gss_geo_init; read-only afterwards. */
-typedef struct {
-    double mu_km3ps2;          /**< gravitational parameter, km^3/s^2 */
-    double rate_radps;         /**< Earth rotation rate eps, rad/s */
-    double r_s_km;             /**< station radius (mu/eps^2)^(1/3), km */
-    double lambda_deg;         /**< station longitude, deg east */
-    gss_vec3_t r_station_km;   /**< station point r_S, Greenwich frame, km */
-    gss_mat3_t a_tilde;        /**< A~ of eq. (7), 1/s^2 */
-    gss_mat3_t a_under;        /**< A_ of eq. (7), 1/s */
-    gss_mat6_t a;              /**< A of eq. (7) */
-    gss_mat36_t b_t;           /**< B^T = [0 I] (B of eq. 7 is 6x3) */
-} gss_geo_model_t;
 
 /**
  * Build the model at longitude lambda_deg for the given constants (pass

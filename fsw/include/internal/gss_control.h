@@ -25,30 +25,6 @@
 #include "gss_geo.h"
 #include "gss_matfun.h"
 
-/** Accepted range of alpha: the interval over which seed 000 claims robustness
- *  (eq. 21) and over which the tests verify the continuous loop is Hurwitz. */
-#define GSS_ALPHA_MIN 0.8
-#define GSS_ALPHA_MAX 1.2
-
-/** Configuration (ground-set, validated at init). */
-typedef struct {
-    double lambda_deg;   /**< station longitude, deg east, |lambda| <= 180 (paper: 45) */
-    double s_per_s[3];   /**< kinematic gains s_ii, 1/s, > 0 (paper: 5e-4, 2e-4, 1.5e-4) */
-    double tau_s;        /**< dynamic-loop time constant tau, s, > 0 (paper: 2500) */
-    double alpha;        /**< model-knowledge factor, [GSS_ALPHA_MIN, GSS_ALPHA_MAX] (1) */
-    double period_s;     /**< control period T, s, > 0 (default 60) */
-    double q_kmps2;      /**< disturbance acceleration bound |f| <= q, km/s^2, >= 0 */
-    double umax_kmps2;   /**< thrust acceleration limit, km/s^2, > 0 */
-} gss_ctrl_config_t;
-
-/** Default period, s: ~1/40 of the fastest closed-loop time constant (1/5e-4 = 2000 s). */
-#define GSS_DEFAULT_PERIOD_S 60.0
-/** Default q, km/s^2: the sum of the largest unmodelled accelerations at GEO — Moon
- *  ~7.3e-9, Sun ~3.4e-9, J2 ~8.3e-9 (3/2 J2 mu R_E^2 / r^4), SRP ~1e-10 — rounded up. */
-#define GSS_DEFAULT_Q_KMPS2 2.0e-8
-/** Default thrust limit, km/s^2 (0.1 m/s^2): leaves the paper's transient from
- *  Z0 = (100, 200, 300, 0, 0, 0) unsaturated (peak |U| = 1.78e-5 km/s^2, at t = 0). */
-#define GSS_DEFAULT_UMAX_KMPS2 1.0e-4
 
 /** Fill cfg with the paper's scenario (lambda 45 deg, S = 1e-4 diag(5, 2, 1.5), tau 2500 s,
  *  alpha 1) and the defaults above. */
@@ -57,7 +33,7 @@ void gss_ctrl_config_default(gss_ctrl_config_t *cfg);
 /**
  * Validate a configuration (no side effects).
  * @return GSS_OK or the first failing field's code: GSS_ECFG_LAMBDA, GSS_ECFG_S,
- *         GSS_ECFG_TAU, GSS_ECFG_ALPHA, GSS_ECFG_PERIOD, GSS_ECFG_Q, GSS_ECFG_UMAX;
+ *         GSS_ECFG_TAU, GSS_ECFG_ALPHA, GSS_ECFG_PERIOD, GSS_ECFG_UMAX;
  *         GSS_EBADARG on NULL.
  */
 gss_status_t gss_ctrl_config_validate(const gss_ctrl_config_t *cfg);
@@ -72,18 +48,6 @@ gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3
 /** A_C = A + B K (eqs. 19, 23). Cannot fail for valid pointers. */
 void gss_ctrl_closed_loop(const gss_geo_model_t *model, const gss_mat36_t *k, gss_mat6_t *a_c);
 
-/** Designed controller: configuration and everything derived from it at init. */
-typedef struct {
-    gss_ctrl_config_t cfg;    /**< validated copy */
-    gss_geo_model_t model;    /**< model at the station point */
-    gss_mat36_t k;            /**< gain K, U = K Z */
-    gss_mat6_t a_c;           /**< continuous closed loop A_C(alpha) */
-    gss_mat6_t e_at;          /**< open-loop transition e^{AT} */
-    gss_mat6_t int_e_as;      /**< int_0^T e^{As} ds, s */
-    gss_mat6_t phi;           /**< sampled closed loop Phi */
-    double spectral_radius;   /**< rho(Phi) < 1 */
-    int ready;                /**< 1 after a successful gss_ctrl_init, else 0 */
-} gss_ctrl_t;
 
 /**
  * Validate cfg and design the controller: model, K, A_C (checked Hurwitz), Phi and rho(Phi).

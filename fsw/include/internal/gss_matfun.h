@@ -19,20 +19,6 @@
 
 #include "gss_linalg.h"
 
-/** Largest order of a general matrix here: 12 = the Van Loan block of a 6x6 system. */
-#define GSS_MATN_MAX 12U
-
-/** Square matrix of order n <= GSS_MATN_MAX, row-major, entries beyond n unused. */
-typedef struct {
-    size_t n;
-    double m[GSS_MATN_MAX][GSS_MATN_MAX];
-} gss_matn_t;
-
-/** Scratch for the functions of this module. Contents are meaningless between calls. */
-typedef struct {
-    gss_matn_t t[8];
-    gss_dense_t dense;
-} gss_matfun_work_t;
 
 /** Copy a 6x6 matrix into a gss_matn_t of order 6. */
 void gss_matn_from_mat6(const gss_mat6_t *a, gss_matn_t *out);

@@ -18,7 +18,7 @@
 #ifndef GSS_LINALG_H
 #define GSS_LINALG_H
 
-#include "gss_types.h"
+#include "gss_design_types.h"
 
 /* ---- scalar helpers (builtins: no libm on targets with a hardware sqrt) ---- */
 
@@ -115,20 +115,42 @@ gss_status_t gss_chol6_solve(const gss_mat6_t *l, const gss_vec6_t *b, gss_vec6_
  */
 gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *eigvecs);
 
+/**
+ * Weighted trace sum_i w_i h_ii of a 6x6 matrix (the diagonal weights of a bound rule).
+ * Inline: the per-cycle bound update calls it several times a cycle.
+ */
+static inline double gss_sym6_weighted_trace(const double w[6], const gss_mat6_t *h)
+{
+    double sum = 0.0;
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        sum += w[i] * h->m[i][i];
+    }
+    return sum;
+}
+
+/**
+ * out = a h + b g for symmetric h, g (upper triangle computed, mirrored); out may alias either.
+ * Inline for the same reason.
+ */
+static inline void gss_sym6_combine(double a, const gss_mat6_t *h, double b, const gss_mat6_t *g, gss_mat6_t *out)
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = i; j < 6U; ++j) {
+            const double v = (a * h->m[i][j]) + (b * g->m[i][j]);
+            out->m[i][j] = v;
+            out->m[j][i] = v;
+        }
+    }
+}
+
+/** 1 if every entry of a is finite, else 0. */
+int gss_mat6_all_finite(const gss_mat6_t *a);
+
 /* ---- small dense linear systems ---- */
 
-/** Largest dense system: 21 = unknowns of a symmetric 6x6 Lyapunov equation. */
-#define GSS_DENSE_MAX_N 21U
-/** Largest number of right-hand sides (12 = columns of a 12x12 Pade denominator solve). */
-#define GSS_DENSE_MAX_NRHS 12U
-
-/** A square system a x = b with several right-hand sides, in caller-owned storage. */
-typedef struct {
-    size_t n;                                          /**< order, 1..GSS_DENSE_MAX_N */
-    size_t nrhs;                                       /**< right-hand sides, 1..MAX_NRHS */
-    double a[GSS_DENSE_MAX_N][GSS_DENSE_MAX_N];        /**< matrix, destroyed */
-    double b[GSS_DENSE_MAX_N][GSS_DENSE_MAX_NRHS];     /**< rhs in, solution out */
-} gss_dense_t;
 
 /**
  * Solve sys->a X = sys->b in place by Gaussian elimination with row equilibration and

@@ -15,6 +15,8 @@
 #include <string.h>
 
 #include "gss_flight.h"
+#include "gss_control.h"
+#include "gss_ellipsoid.h"
 
 int main(int argc, char **argv)
 {
@@ -50,7 +52,7 @@ int main(int argc, char **argv)
         bcfg.rule = GSS_BOUND_SCALED_TRACE;
     }
     if (gss_ctrl_init(&ctrl, &cfg, &work) != GSS_OK ||
-        gss_bound_design(&design, &ctrl, &bcfg, &work) != GSS_OK ||
+        gss_bound_design(&design, &ctrl, &bcfg, GSS_DEFAULT_Q_KMPS2, &work) != GSS_OK ||
         gss_ellipsoid_init_nav(&e, &design, &z, 1.0, 1e-4) != GSS_OK) {
         fprintf(stderr, "bench_step: design failed\n");
         return 1;

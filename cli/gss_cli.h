@@ -1,0 +1,63 @@
+/*
+ * Command-line configuration shared by the host programs (gss-design, gss-node): the flags of
+ * the whole flight configuration (control law, disturbance bound, bound rule, navigation,
+ * validity region, fix age, cycle counts), their parsing and validation with messages that
+ * name the flag, and the names of the C enums for the Python side (gss-design --names).
+ * Host code (stdio allowed), not flight code.
+ */
+#ifndef GSS_CLI_H
+#define GSS_CLI_H
+
+#include <stdio.h>
+
+#include "gss_flight.h"
+
+/** A program-specific option: --name (a value unless is_switch). */
+typedef struct {
+    const char *name;         /**< e.g. "--lcm-url" */
+    int is_switch;            /**< 1: takes no value */
+    const char **value;       /**< receives the value (options with a value) */
+    int *present;             /**< set to 1 when given (may be NULL) */
+} gss_cli_option_t;
+
+/** Exit statuses of the host programs (docs/tools.md): 0 ok, 1 rejected or not certified,
+ *  2 bad input, 3 internal error. */
+#define GSS_EXIT_REJECTED 1
+#define GSS_EXIT_USAGE 2
+#define GSS_EXIT_INTERNAL 3
+
+/** Help lines of the shared flags, with units and the defaults in cfg. */
+void gss_cli_print_common_help(FILE *out, const gss_flight_config_t *cfg);
+
+/**
+ * Parse argv into cfg (defaults must be filled first) and the extra options.
+ * --flag value and --flag=value are both accepted. *help is set for --help/-h. When
+ * --max-fix-age-s is not given it becomes one period of the configured T.
+ * @return 0, or GSS_EXIT_USAGE after printing a message naming the bad flag to stderr.
+ */
+int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *cfg,
+                  const gss_cli_option_t *extra, size_t n_extra, int *help);
+
+/** Parse a finite number for flag; prints the error. @return 1 on success. */
+int gss_cli_number(const char *prog, const char *flag, const char *text, double *out);
+
+/** Validate cfg (gss_flight_config_validate); on failure print "PROG: FLAG: RULE (status NAME)".
+ *  @return 0 or GSS_EXIT_USAGE. */
+int gss_cli_validate(const char *prog, const gss_flight_config_t *cfg);
+
+/** Print why gss_flight_init failed, naming the flag where a field is at fault.
+ *  @return the exit status: GSS_EXIT_USAGE for a configuration code, else GSS_EXIT_REJECTED. */
+int gss_cli_report_init(const char *prog, gss_status_t st);
+
+/** Name of a bound rule as used by --method ("paper", "scaled_trace", "normalized"). */
+const char *gss_cli_rule_name(gss_bound_rule_t rule);
+
+/** Name of a flight mode ("nominal", "degraded", "safe"). */
+const char *gss_cli_mode_name(gss_mode_t mode);
+
+/** The names of the C side as one JSON object on out: status names by value, modes, the
+ *  degradation flags, bound rules, output names, the flags with their defaults, the version.
+ *  Python reads this (generated at build time) instead of copying the names. */
+void gss_cli_print_names_json(FILE *out);
+
+#endif

@@ -1,0 +1,329 @@
+/* The per-cycle onboard ellipsoid; see gss_ellipsoid.h and gss_bound_design.h. */
+#include "gss_ellipsoid.h"
+
+#include <float.h>
+
+/* Relative inflation of each predicted shape (covers the update's own rounding, ~20 flops
+ * per entry). */
+#define GSS_STEP_INFLATE (1.0 + 1e-14)
+/* A transient whose weighted trace is below 1e-300 of the limit's adds < 1e-150
+ * relative to any support: treated as zero (avoids overflow of p). */
+#define GSS_TRANSIENT_NEGLIGIBLE 1e-300
+
+static gss_status_t check_shape(const gss_mat6_t *h)
+{
+    return gss_sym6_check_pd(h);
+}
+
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
+gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                const gss_vec6_t *center, const gss_mat6_t *shape)
+{
+    gss_status_t st;
+    size_t i;
+    size_t j;
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape == NULL) || (d->ready != 1) ||
+        (shape == &e->transient)) {
+        return GSS_EBADARG;
+    }
+    e->ready = 0;
+    if (!gss_all_finite(center->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    /* Symmetrized straight into the state (shape may be e->h): no 6x6 on the stack. */
+    for (i = 0U; i < 6U; ++i) {
+        for (j = i; j < 6U; ++j) {
+            const double v = 0.5 * (shape->m[i][j] + shape->m[j][i]);
+            e->transient.m[i][j] = v;
+            e->transient.m[j][i] = v;
+        }
+    }
+    st = check_shape(&e->transient);
+    if (st != GSS_OK) {
+        return st;
+    }
+    e->center = *center;
+    e->h = e->transient;
+    e->steps = 0UL;
+    e->ready = 1;
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                    const gss_vec6_t *z_meas, double pos_err_km,
+                                    double vel_err_kmps)
+{
+    size_t i;
+    if (e == NULL) {
+        return GSS_EBADARG;
+    }
+    e->ready = 0;
+    if (!gss_isfinite(pos_err_km) || !gss_isfinite(vel_err_kmps) || !(pos_err_km > 0.0) ||
+        !(vel_err_kmps > 0.0)) {
+        return GSS_EBADARG;
+    }
+    gss_mat6_zero(&e->h); /* the shape is built in the state: no 6x6 on the stack */
+    for (i = 0U; i < 3U; ++i) {
+        e->h.m[i][i] = 2.0 * pos_err_km * pos_err_km;
+        e->h.m[i + 3U][i + 3U] = 2.0 * vel_err_kmps * vel_err_kmps;
+    }
+    return gss_ellipsoid_init(e, d, z_meas, &e->h);
+}
+
+/* E(m) (+) E(c s) with the weighted-trace p, ts = tr_w (c s) (a negligible transient gives c s
+ * itself). A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD.
+ * out may alias m or s (combine reads each entry of the upper triangle before writing it). */
+static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m, const gss_mat6_t *s,
+                                         double c, double ts, gss_mat6_t *out)
+{
+    const double tm = gss_sym6_weighted_trace(w, m);
+    if (!gss_isfinite(tm) || (tm < 0.0)) {
+        return GSS_ENOTPD;
+    }
+    if (!(tm > (GSS_TRANSIENT_NEGLIGIBLE * ts))) {
+        gss_sym6_combine(c * GSS_STEP_INFLATE, s, 0.0, s, out);
+    } else {
+        const double p = gss_sqrt(ts / tm);
+        gss_sym6_combine((1.0 + p) * GSS_STEP_INFLATE, m, c * (1.0 + (1.0 / p)) * GSS_STEP_INFLATE, s, out);
+    }
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b, double scale_b)
+{
+    double tb;
+    gss_status_t st;
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape_a == NULL) || (shape_b == NULL) ||
+        (d->ready != 1) || !gss_isfinite(scale_b) || (scale_b < 0.0)) {
+        return GSS_EBADARG;
+    }
+    tb = scale_b * gss_sym6_weighted_trace(d->weight[GSS_BOUND_NORMALIZED], shape_b);
+    if (!(tb > 0.0)) {
+        return gss_ellipsoid_init(e, d, center, shape_a);
+    }
+    /* The sum is formed in e->h (shape_a may be e->h itself), then validated by init. */
+    st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], shape_a, shape_b, scale_b, tb, &e->h);
+    if (st != GSS_OK) {
+        e->ready = 0;
+        return st;
+    }
+    return gss_ellipsoid_init(e, d, center, &e->h);
+}
+
+gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
+{
+    return gss_ellipsoid_predict_extra(e, d, 0.0);
+}
+
+gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                         double extra_kmps2)
+{
+    gss_status_t st;
+    if ((e == NULL) || (d == NULL) || (e->ready != 1) || (d->ready != 1) ||
+        !gss_isfinite(extra_kmps2) || (extra_kmps2 < 0.0)) {
+        return GSS_EBADARG;
+    }
+    gss_mat6_mul_vec(&d->phi, &e->center, &e->center);
+    gss_sym6_congruence(&d->phi, &e->transient, &e->transient);
+    if (extra_kmps2 > 0.0) {
+        /* The extra one-step set (extra/q)^2 Q_d joins the transient, which then decays with
+         * Phi like the initial uncertainty; the limits keep covering |f| <= q. Every rule does
+         * this: the direction-tight family reads the transient whatever the single rule is. */
+        const double r2 = (extra_kmps2 / d->q_kmps2) * (extra_kmps2 / d->q_kmps2);
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &d->q_d, r2,
+                                  r2 * d->qd_trace[GSS_BOUND_NORMALIZED], &e->transient);
+        if (st != GSS_OK) {
+            e->ready = 0;
+            return st;
+        }
+    }
+    if (d->cfg.rule == GSS_BOUND_NORMALIZED) {
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient,
+                                  &d->limit[GSS_BOUND_NORMALIZED], 1.0,
+                                  d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
+        if (st != GSS_OK) {
+            e->ready = 0;
+            return st;
+        }
+    } else {
+        const double *w = d->weight[d->cfg.rule];
+        gss_mat6_t f;
+        double p;
+        /* |f| <= q + extra: the one-step set scales with the square of the bound. */
+        const double grow = 1.0 + (extra_kmps2 / d->q_kmps2);
+        gss_sym6_congruence(&d->phi, &e->h, &f);
+        p = gss_sqrt((grow * grow * d->qd_trace[d->cfg.rule]) / gss_sym6_weighted_trace(w, &f));
+        if (!gss_isfinite(p) || !(p > 0.0)) {
+            e->ready = 0;
+            return GSS_ENONFINITE;
+        }
+        gss_sym6_combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + (1.0 / p)) * grow * grow * GSS_STEP_INFLATE,
+                &d->q_d, &e->h);
+    }
+    st = gss_all_finite(e->center.v, 6U) ? check_shape(&e->h) : GSS_ENONFINITE;
+    if (st != GSS_OK) {
+        e->ready = 0;
+        return st;
+    }
+    ++e->steps;
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l,
+                                   double *center_proj, double *half_width)
+{
+    double quad;
+    if ((e == NULL) || (l == NULL) || (center_proj == NULL) || (half_width == NULL) || (e->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    if (!gss_all_finite(l->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    quad = gss_sym6_quad(&e->h, l);
+    *center_proj = gss_vec6_dot(l, &e->center);
+    *half_width = gss_sqrt((quad > 0.0) ? quad : 0.0);
+    return GSS_OK;
+}
+
+/* The rounding of the remainder formulas (a few flops on positive terms) is covered by this. */
+#define GSS_GEO_REM_INFLATE (1.0 + 1e-12)
+#define GSS_DEG_PER_RAD 57.295779513082320877
+
+gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km,
+                                     double normal_km, double rem[3])
+{
+    double r_s;
+    double xm;
+    double u;
+    double s0;
+    if ((d == NULL) || (rem == NULL) || (d->ready != 1) || !gss_isfinite(radial_km) ||
+        !gss_isfinite(along_km) || !gss_isfinite(normal_km) || (radial_km < 0.0) ||
+        (along_km < 0.0) || (normal_km < 0.0)) {
+        return GSS_EBADARG;
+    }
+    r_s = d->r_s_km;
+    xm = gss_sqrt((radial_km * radial_km) + (along_km * along_km) + (normal_km * normal_km));
+    if (!(xm < (0.5 * r_s))) {
+        return GSS_ERANGE;
+    }
+    u = along_km / (r_s - radial_km);
+    s0 = normal_km / (r_s - xm);
+    rem[0] = GSS_DEG_PER_RAD * GSS_GEO_REM_INFLATE *
+             (((along_km * radial_km) / (r_s * (r_s - radial_km))) + ((u * u * u) / 3.0));
+    rem[1] = GSS_DEG_PER_RAD * GSS_GEO_REM_INFLATE *
+             (((normal_km * xm) / (r_s * (r_s - xm))) + ((s0 * s0 * s0) / (6.0 * (1.0 - (s0 * s0)))));
+    rem[2] = GSS_GEO_REM_INFLATE * ((along_km * along_km) + (normal_km * normal_km)) /
+             (2.0 * (r_s - radial_km));
+    return GSS_OK;
+}
+
+/* Extent of output k over both families: |l^T Z| <= |c| + min(h, h_tight). */
+static double extent(const gss_bound_outputs_t *out, size_t k)
+{
+    const double h = out->half_width[k];
+    const double ht = out->tight_half_width[k];
+    return gss_fabs(out->center[k]) + ((ht < h) ? ht : h);
+}
+
+gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_outputs_t *out)
+{
+    double rem[3];
+    if ((d == NULL) || (out == NULL) || (d->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    const gss_status_t st = gss_bound_geo_remainder(d, extent(out, GSS_OUT_RADIUS),
+                                                    extent(out, GSS_OUT_LON) * (d->r_s_km / GSS_DEG_PER_RAD),
+                                                    extent(out, GSS_OUT_Z), rem);
+    if (st != GSS_OK) {
+        size_t k;
+        for (k = GSS_OUT_LON; k <= GSS_OUT_RADIUS; ++k) {
+            out->half_width[k] = DBL_MAX;
+            out->tight_half_width[k] = DBL_MAX;
+        }
+        return GSS_ERANGE;
+    }
+    out->half_width[GSS_OUT_LON] += rem[0];
+    out->tight_half_width[GSS_OUT_LON] += rem[0];
+    out->half_width[GSS_OUT_LAT] += rem[1];
+    out->tight_half_width[GSS_OUT_LAT] += rem[1];
+    /* [c - h, c + h + rem]: centre moved up by rem / 2, both half-widths widened by rem / 2. */
+    out->center[GSS_OUT_RADIUS] += 0.5 * rem[2];
+    out->half_width[GSS_OUT_RADIUS] += 0.5 * rem[2];
+    out->tight_half_width[GSS_OUT_RADIUS] += 0.5 * rem[2];
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                   gss_bound_outputs_t *out)
+{
+    size_t k;
+    if ((e == NULL) || (d == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
+        const double qh = gss_sym6_quad(&e->h, &d->out_dir[k]);
+        const double qm = gss_sym6_quad(&e->transient, &d->out_dir[k]);
+        const double sm = gss_sqrt((qm > 0.0) ? qm : 0.0);
+        out->center[k] = gss_vec6_dot(&d->out_dir[k], &e->center);
+        out->half_width[k] = gss_sqrt((qh > 0.0) ? qh : 0.0);
+        /* Exact support of E(M) (+) E(S_l) along l; no disturbance before the first step. */
+        out->tight_half_width[k] =
+            (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
+    }
+    return gss_bound_widen_geography(d, out);
+}
+
+gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                       size_t k, gss_mat6_t *shape)
+{
+    double qm;
+    double qs;
+    if ((e == NULL) || (d == NULL) || (shape == NULL) || (k >= GSS_BOUND_OUTPUTS) ||
+        (e->ready != 1) || (d->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    if (e->steps == 0UL) {
+        *shape = e->transient;
+        return GSS_OK;
+    }
+    qm = gss_sym6_quad(&e->transient, &d->out_dir[k]);
+    qs = gss_sym6_quad(&d->tight_limit[k], &d->out_dir[k]);
+    if (!(qm > (GSS_TRANSIENT_NEGLIGIBLE * qs))) {
+        gss_sym6_combine(GSS_STEP_INFLATE, &d->tight_limit[k], 0.0, &d->tight_limit[k], shape);
+    } else {
+        const double p = gss_sqrt(qs / qm); /* tight along l: support adds exactly */
+        gss_sym6_combine((1.0 + p) * GSS_STEP_INFLATE, &e->transient, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE,
+                &d->tight_limit[k], shape);
+    }
+    return GSS_OK;
+}
+
+gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape,
+                                 const gss_vec6_t *z, double *level)
+{
+    gss_mat6_t l;
+    gss_vec6_t dz;
+    gss_vec6_t x;
+    size_t i;
+    gss_status_t st;
+    if ((e == NULL) || (z == NULL) || (level == NULL) || (e->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    if (!gss_all_finite(z->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    st = gss_chol6((shape != NULL) ? shape : &e->h, &l);
+    if (st != GSS_OK) {
+        return st;
+    }
+    for (i = 0U; i < 6U; ++i) {
+        dz.v[i] = z->v[i] - e->center.v[i];
+    }
+    st = gss_chol6_solve(&l, &dz, &x);
+    if (st != GSS_OK) {
+        return st;
+    }
+    *level = gss_vec6_dot(&dz, &x);
+    return gss_isfinite(*level) ? GSS_OK : GSS_ENONFINITE;
+}
