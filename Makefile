@@ -229,7 +229,8 @@ LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) scr
           examples/flight_loop.c
 # Every C file of ours that clang-format checks (not third-party, not generated).
 FORMAT_C := $(wildcard fsw/src/*.c fsw/include/*.h fsw/include/internal/*.h cli/*.[ch] tools/gss_design/*.[ch] \
-              sil/node/*.[ch] scripts/bench/*.c examples/*.c tests/unit/*.[ch] tests/fuzz/*.c)
+              sil/node/*.[ch] scripts/bench/*.c examples/*.c tests/unit/*.c tests/unit/test_util.h tests/fuzz/*.c)
+# tests/unit/ref_vectors.h is generated (tests/ref/gen_vectors.py): not formatted.
 export LINT_C FORMAT_C LCMGEN_DIR
 lint: $(LCMGEN_STAMP)
 	LCM_SP=$(LCM_SP) scripts/lint.sh
@@ -327,9 +328,8 @@ test: $(TEST_BUILD)
 COV_DIR := $(BUILD)/coverage
 COV_TESTS := $(patsubst tests/unit/%.c,$(COV_DIR)/%,$(TEST_SRC))
 $(COV_DIR)/test_%: tests/unit/test_%.c $(UNITY_OBJ) $(FSW_SRC) $(FSW_HDR) $(TEST_HDR) $(REF_SRC)
-	@mkdir -p $(COV_DIR)/obj-$*
-	cd $(COV_DIR)/obj-$* && $(CC) $(TEST_FLAGS:-I%=-I$(CURDIR)/%) -O0 --coverage $(abspath $<) \
-	    $(abspath $(TEST_EXTRA_test_$*) $(FSW_SRC) $(UNITY_OBJ)) -lm -o $(abspath $@)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_FLAGS) -O0 --coverage $< $(TEST_EXTRA_test_$*) $(FSW_SRC) $(UNITY_OBJ) -lm -o $@
 coverage: all $(COV_TESTS)
 	scripts/coverage.sh $(COV_DIR) $(COV_TESTS)
 

@@ -6,25 +6,25 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const RULE_NAMES[GSS_BOUND_RULES] = {"paper", "scaled_trace", "normalized"};
-static const char *const MODE_NAMES[GSS_MODE_COUNT] = {"nominal", "degraded", "safe"};
+static const char *const RULE_NAMES[GSS_BOUND_RULES] = { "paper", "scaled_trace", "normalized" };
+static const char *const MODE_NAMES[GSS_MODE_COUNT] = { "nominal", "degraded", "safe" };
 static const struct {
     unsigned int bit;
     const char *name;
-} DEG_FLAGS[] = {{GSS_DEG_PROPAGATED, "propagated"},
-                 {GSS_DEG_INFLATED, "inflated"},
-                 {GSS_DEG_OUTSIDE, "outside"},
-                 {GSS_DEG_SATURATED, "saturated"}};
-static const char *const OUTPUT_NAMES[GSS_BOUND_OUTPUTS] = {"x", "y", "z", "vx", "vy", "vz",
-                                                            "longitude", "latitude", "radius"};
+} DEG_FLAGS[] = { { GSS_DEG_PROPAGATED, "propagated" },
+                  { GSS_DEG_INFLATED, "inflated" },
+                  { GSS_DEG_OUTSIDE, "outside" },
+                  { GSS_DEG_SATURATED, "saturated" } };
+static const char *const OUTPUT_NAMES[GSS_BOUND_OUTPUTS] = { "x",  "y",         "z",        "vx",    "vy",
+                                                             "vz", "longitude", "latitude", "radius" };
 
 /* The flags of the flight configuration: kind, the field each one sets, the help text. */
 typedef enum { FLAG_NUMBER, FLAG_TRIPLE, FLAG_COUNT, FLAG_RULE } flag_kind_t;
 typedef struct {
     const char *flag;
     flag_kind_t kind;
-    double *number;           /* FLAG_NUMBER, FLAG_TRIPLE (3 values) */
-    unsigned int *count;      /* FLAG_COUNT */
+    double *number;      /* FLAG_NUMBER, FLAG_TRIPLE (3 values) */
+    unsigned int *count; /* FLAG_COUNT */
     const char *help;
 } flag_t;
 enum { N_FLAGS = 15 };
@@ -32,24 +32,24 @@ enum { N_FLAGS = 15 };
 static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
 {
     const flag_t table[N_FLAGS] = {
-        {"--lambda-deg", FLAG_NUMBER, &c->ctrl.lambda_deg, NULL, "station longitude, deg east, |X| <= 180"},
-        {"--s", FLAG_TRIPLE, c->ctrl.s_per_s, NULL, "kinematic gains s_11,s_22,s_33, 1/s, > 0"},
-        {"--tau-s", FLAG_NUMBER, &c->ctrl.tau_s, NULL, "dynamic-loop time constant tau, s, > 0"},
-        {"--alpha", FLAG_NUMBER, &c->ctrl.alpha, NULL, "model-knowledge factor, 0.8..1.2"},
-        {"--period-s", FLAG_NUMBER, &c->ctrl.period_s, NULL, "control period T (zero-order hold), s, > 0"},
-        {"--umax-kmps2", FLAG_NUMBER, &c->ctrl.umax_kmps2, NULL, "thrust acceleration limit, km/s^2, > 0"},
-        {"--q-kmps2", FLAG_NUMBER, &c->q_kmps2, NULL, "disturbance acceleration bound q, km/s^2, > 0"},
-        {"--method", FLAG_RULE, NULL, NULL, "onboard bound rule: normalized, scaled_trace, paper"},
-        {"--nav-pos-err-km", FLAG_NUMBER, &c->nav_pos_err_km, NULL, "navigation position error bound, km, > 0"},
-        {"--nav-vel-err-kmps", FLAG_NUMBER, &c->nav_vel_err_kmps, NULL, "navigation velocity error bound, km/s, > 0"},
-        {"--max-dev-pos-km", FLAG_NUMBER, &c->max_dev_pos_km, NULL,
-         "validity region |X| <= X, km, 0 < X < r_S / 2 (its linearization error joins q_eff)"},
-        {"--max-dev-vel-kmps", FLAG_NUMBER, &c->max_dev_vel_kmps, NULL, "validity region |V| <= X, km/s, > 0"},
-        {"--max-fix-age-s", FLAG_NUMBER, &c->max_fix_age_s, NULL,
-         "oldest usable navigation fix, s, 0..T (default: one period)"},
-        {"--max-propagated-cycles", FLAG_COUNT, NULL, &c->max_propagated_cycles, NULL},
-        {"--safe-exit-cycles", FLAG_COUNT, NULL, &c->safe_exit_good_cycles,
-         "consecutive usable fixes to leave SAFE, >= 1"},
+        { "--lambda-deg", FLAG_NUMBER, &c->ctrl.lambda_deg, NULL, "station longitude, deg east, |X| <= 180" },
+        { "--s", FLAG_TRIPLE, c->ctrl.s_per_s, NULL, "kinematic gains s_11,s_22,s_33, 1/s, > 0" },
+        { "--tau-s", FLAG_NUMBER, &c->ctrl.tau_s, NULL, "dynamic-loop time constant tau, s, > 0" },
+        { "--alpha", FLAG_NUMBER, &c->ctrl.alpha, NULL, "model-knowledge factor, 0.8..1.2" },
+        { "--period-s", FLAG_NUMBER, &c->ctrl.period_s, NULL, "control period T (zero-order hold), s, > 0" },
+        { "--umax-kmps2", FLAG_NUMBER, &c->ctrl.umax_kmps2, NULL, "thrust acceleration limit, km/s^2, > 0" },
+        { "--q-kmps2", FLAG_NUMBER, &c->q_kmps2, NULL, "disturbance acceleration bound q, km/s^2, > 0" },
+        { "--method", FLAG_RULE, NULL, NULL, "onboard bound rule: normalized, scaled_trace, paper" },
+        { "--nav-pos-err-km", FLAG_NUMBER, &c->nav_pos_err_km, NULL, "navigation position error bound, km, > 0" },
+        { "--nav-vel-err-kmps", FLAG_NUMBER, &c->nav_vel_err_kmps, NULL, "navigation velocity error bound, km/s, > 0" },
+        { "--max-dev-pos-km", FLAG_NUMBER, &c->max_dev_pos_km, NULL,
+          "validity region |X| <= X, km, 0 < X < r_S / 2 (its linearization error joins q_eff)" },
+        { "--max-dev-vel-kmps", FLAG_NUMBER, &c->max_dev_vel_kmps, NULL, "validity region |V| <= X, km/s, > 0" },
+        { "--max-fix-age-s", FLAG_NUMBER, &c->max_fix_age_s, NULL,
+          "oldest usable navigation fix, s, 0..T (default: one period)" },
+        { "--max-propagated-cycles", FLAG_COUNT, NULL, &c->max_propagated_cycles, NULL },
+        { "--safe-exit-cycles", FLAG_COUNT, NULL, &c->safe_exit_good_cycles,
+          "consecutive usable fixes to leave SAFE, >= 1" },
     };
     size_t k;
     for (k = 0U; k < (size_t)N_FLAGS; ++k) {
@@ -65,11 +65,6 @@ static const char *flag_help(const flag_t *f)
 const char *gss_cli_rule_name(gss_bound_rule_t rule)
 {
     return ((int)rule >= 0 && rule < GSS_BOUND_RULES) ? RULE_NAMES[rule] : "unknown";
-}
-
-const char *gss_cli_mode_name(gss_mode_t mode)
-{
-    return ((int)mode >= 0 && (unsigned int)mode < GSS_MODE_COUNT) ? MODE_NAMES[mode] : "unknown";
 }
 
 /* The current value of a flag, as text (for the help and for --names). */
@@ -214,8 +209,8 @@ static int set_flag(const char *prog, const flag_t *f, const char *value, gss_fl
     }
 }
 
-int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *cfg,
-                  const gss_cli_option_t *extra, size_t n_extra, int *help)
+int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *cfg, const gss_cli_option_t *extra,
+                  size_t n_extra, int *help)
 {
     flag_t t[N_FLAGS];
     int age_given = 0;
@@ -296,18 +291,18 @@ static const struct {
     const char *flag;
     const char *rule;
 } CONFIG_RULES[] = {
-    {GSS_ECFG_LAMBDA, "--lambda-deg", "must be within [-180, 180] deg"},
-    {GSS_ECFG_S, "--s", "each s_ii must be > 0"},
-    {GSS_ECFG_TAU, "--tau-s", "must be > 0"},
-    {GSS_ECFG_ALPHA, "--alpha", "must be within [0.8, 1.2]"},
-    {GSS_ECFG_PERIOD, "--period-s", "must be > 0"},
-    {GSS_ECFG_Q, "--q-kmps2", "must be > 0 (a zero bound has no ellipsoid)"},
-    {GSS_ECFG_UMAX, "--umax-kmps2", "must be > 0"},
-    {GSS_ECFG_NAV, "--nav-pos-err-km / --nav-vel-err-kmps", "must be > 0"},
-    {GSS_ECFG_REGION, "--max-dev-pos-km / --max-dev-vel-kmps",
-     "must be > 0, with the position region and its one-period reach below r_S / 2 (21,082 km)"},
-    {GSS_ECFG_FIX_AGE, "--max-fix-age-s", "must be within [0, T] (one control period)"},
-    {GSS_ECFG_CYCLES, "--max-propagated-cycles / --safe-exit-cycles", "must be within 1..1000 / >= 1"},
+    { GSS_ECFG_LAMBDA, "--lambda-deg", "must be within [-180, 180] deg" },
+    { GSS_ECFG_S, "--s", "each s_ii must be > 0" },
+    { GSS_ECFG_TAU, "--tau-s", "must be > 0" },
+    { GSS_ECFG_ALPHA, "--alpha", "must be within [0.8, 1.2]" },
+    { GSS_ECFG_PERIOD, "--period-s", "must be > 0" },
+    { GSS_ECFG_Q, "--q-kmps2", "must be > 0 (a zero bound has no ellipsoid)" },
+    { GSS_ECFG_UMAX, "--umax-kmps2", "must be > 0" },
+    { GSS_ECFG_NAV, "--nav-pos-err-km / --nav-vel-err-kmps", "must be > 0" },
+    { GSS_ECFG_REGION, "--max-dev-pos-km / --max-dev-vel-kmps",
+      "must be > 0, with the position region and its one-period reach below r_S / 2 (21,082 km)" },
+    { GSS_ECFG_FIX_AGE, "--max-fix-age-s", "must be within [0, T] (one control period)" },
+    { GSS_ECFG_CYCLES, "--max-propagated-cycles / --safe-exit-cycles", "must be within 1..1000 / >= 1" },
 };
 
 int gss_cli_report_init(const char *prog, gss_status_t st)
@@ -321,8 +316,10 @@ int gss_cli_report_init(const char *prog, gss_status_t st)
         }
     }
     if (st == GSS_EUNSTABLE) {
-        fprintf(stderr, "%s: design rejected: closed loop not stable (status %s); "
-                "for a sampled loop shorten --period-s\n", prog, gss_status_name(st));
+        fprintf(stderr,
+                "%s: design rejected: closed loop not stable (status %s); "
+                "for a sampled loop shorten --period-s\n",
+                prog, gss_status_name(st));
     } else {
         fprintf(stderr, "%s: flight software design failed (status %s)\n", prog, gss_status_name(st));
     }

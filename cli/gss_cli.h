@@ -14,10 +14,10 @@
 
 /** A program-specific option: --name (a value unless is_switch). */
 typedef struct {
-    const char *name;         /**< e.g. "--lcm-url" */
-    int is_switch;            /**< 1: takes no value */
-    const char **value;       /**< receives the value (options with a value) */
-    int *present;             /**< set to 1 when given (may be NULL) */
+    const char *name;   /**< e.g. "--lcm-url" */
+    int is_switch;      /**< 1: takes no value */
+    const char **value; /**< receives the value (options with a value) */
+    int *present;       /**< set to 1 when given (may be NULL) */
 } gss_cli_option_t;
 
 /** Exit statuses of the host programs (docs/tools.md): 0 ok, 1 rejected or not certified,
@@ -35,8 +35,8 @@ void gss_cli_print_common_help(FILE *out, const gss_flight_config_t *cfg);
  * --max-fix-age-s is not given it becomes one period of the configured T.
  * @return 0, or GSS_EXIT_USAGE after printing a message naming the bad flag to stderr.
  */
-int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *cfg,
-                  const gss_cli_option_t *extra, size_t n_extra, int *help);
+int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *cfg, const gss_cli_option_t *extra,
+                  size_t n_extra, int *help);
 
 /** Parse a finite number for flag; prints the error. @return 1 on success. */
 int gss_cli_number(const char *prog, const char *flag, const char *text, double *out);
@@ -51,9 +51,6 @@ int gss_cli_report_init(const char *prog, gss_status_t st);
 
 /** Name of a bound rule as used by --method ("paper", "scaled_trace", "normalized"). */
 const char *gss_cli_rule_name(gss_bound_rule_t rule);
-
-/** Name of a flight mode ("nominal", "degraded", "safe"). */
-const char *gss_cli_mode_name(gss_mode_t mode);
 
 /** The names of the C side as one JSON object on out: status names by value, modes, the
  *  degradation flags, bound rules, output names, the flags with their defaults, the version.

@@ -14,8 +14,8 @@
 
 #include "gss_flight.h"
 
-#define CYCLES 2880L       /* two days at the default T = 60 s */
-#define SUBSTEPS_PER_S 1L  /* toy plant: one Euler step per second */
+#define CYCLES 2880L      /* two days at the default T = 60 s */
+#define SUBSTEPS_PER_S 1L /* toy plant: one Euler step per second */
 
 /* Toy plant: Z' = A Z + B u with the model the flight software designed (eq. 7). */
 static void plant_period(const gss_geo_model_t *m, double period_s, const gss_vec3_t *u, gss_vec6_t *z)
@@ -49,7 +49,7 @@ int main(void)
     gss_flight_output_t out;
     double box[GSS_BOUND_OUTPUTS];
     double box_tight[GSS_BOUND_OUTPUTS];
-    gss_vec6_t z = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+    gss_vec6_t z = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
     gss_status_t st;
     long k;
     size_t i;
@@ -84,8 +84,8 @@ int main(void)
             return 1;
         }
         if ((k % 480L) == 0L) {
-            printf("  t = %5.1f h  mode %d  longitude error %+.3e deg, guaranteed +- %.3e%s\n",
-                   in.t_s / 3600.0, (int)out.mode, out.bounds.center[GSS_OUT_LON], out.bounds.half_width[GSS_OUT_LON],
+            printf("  t = %5.1f h  mode %d  longitude error %+.3e deg, guaranteed +- %.3e%s\n", in.t_s / 3600.0,
+                   (int)out.mode, out.bounds.center[GSS_OUT_LON], out.bounds.half_width[GSS_OUT_LON],
                    out.bound_valid ? "" : " (not guaranteed)");
         }
         plant_period(&flight.ctrl.model, cfg.ctrl.period_s, &out.accel_cmd_kmps2, &z);
@@ -95,8 +95,8 @@ int main(void)
            flight.q_eff_kmps2, box[GSS_OUT_LON], box[GSS_OUT_LAT], box[GSS_OUT_RADIUS]);
     printf("flight_loop: after %ld cycles: mode %d, bound %s, |longitude error| %.3e deg\n", CYCLES, (int)out.mode,
            out.bound_valid ? "guaranteed" : "not guaranteed", out.bounds.center[GSS_OUT_LON]);
-    return (out.bound_valid && (out.mode == GSS_MODE_NOMINAL) &&
-            (out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]) && (-out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]))
+    return (out.bound_valid && (out.mode == GSS_MODE_NOMINAL) && (out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]) &&
+            (-out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]))
                ? 0
                : 1;
 }

@@ -17,7 +17,7 @@
 from __future__ import annotations
 
 import math
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import numpy as np
 
@@ -119,7 +119,7 @@ class Gravity:
 
 
 def julian_date(t: datetime) -> float:
-    t = t.astimezone(timezone.utc)
+    t = t.astimezone(UTC)
     return 2440587.5 + t.timestamp() / 86400.0
 
 

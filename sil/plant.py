@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import DOP853
 
-from sil import forces
 from gsscommon.model import R_S_KM, RATE_RADPS, geo_model
+from sil import forces
 
 
 @dataclass

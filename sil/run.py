@@ -19,7 +19,6 @@ command arrives for a step the actuator holds the last one, as the flight softwa
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import shutil
@@ -157,6 +156,113 @@ class NodeProcess:
         return status
 
 
+class Link:
+    """The runner's side of the lockstep exchange over LCM: publish the state, wait for the node's
+    command and telemetry of the same step. Writes the event log (the one process that sees every
+    message, so none is lost to a lagging UDP receiver). All LCM calls on this thread."""
+
+    def __init__(self, lcm_mod, command_t, telemetry_t, log_path: Path):
+        self.log = lcm_mod.EventLog(str(log_path), "w", overwrite=True)
+        self.lc = lcm_mod.LCM(LCM_URL)
+        self.replies = {"command": None, "telemetry": None}
+        self._types = {"GSS_COMMAND": ("command", command_t), "GSS_TELEMETRY": ("telemetry", telemetry_t)}
+        for channel in self._types:
+            self.lc.subscribe(channel, self._on_reply)
+
+    def _on_reply(self, channel, data):
+        self.log.write_event(time.time_ns() // 1000, channel, data)
+        key, typ = self._types[channel]
+        self.replies[key] = typ.decode(data)
+
+    def publish(self, channel: str, data: bytes) -> None:
+        self.lc.publish(channel, data)
+        self.log.write_event(time.time_ns() // 1000, channel, data)
+
+    def clear(self) -> None:
+        self.replies["command"] = None
+        self.replies["telemetry"] = None
+
+    def wait_reply(self, k: int, timeout_s: float) -> bool:
+        """True when the command and the telemetry of step k arrived within timeout_s."""
+        deadline = time.monotonic() + timeout_s
+        while not (self.replies["command"] is not None and self.replies["command"].step == k and
+                   self.replies["telemetry"] is not None and self.replies["telemetry"].step == k):
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return False
+            self.lc.handle_timeout(max(1, int(remaining * 1000)))
+        return True
+
+    def close(self) -> None:
+        self.log.close()
+
+
+class FaultInjector:
+    """The scenario's faults on the state messages: one draw per step (its own random stream,
+    seeded by faults.seed) decides drop, duplicate, corrupt, delay, reorder or invalid."""
+
+    def __init__(self, faults: Faults, link: Link):
+        self.faults = faults
+        self.link = link
+        self.rng = np.random.default_rng(faults.seed)
+        self.reordered = None
+        self.log = {kind: {"injected": 0} for kind in FAULT_KINDS}
+        self.log["corrupt"]["accepted_by_node"] = 0
+        self.log["restart"] = {"injected": 0}
+
+    def draw(self) -> str | None:
+        """This step's fault kind (None: none)."""
+        if not self.faults.any():
+            return None
+        draw = self.rng.random()
+        edge = 0.0
+        for name in FAULT_KINDS:
+            edge += getattr(self.faults, name)
+            if draw < edge:
+                return name
+        return None
+
+    def deliver(self, data: bytes, kind: str | None) -> bool:
+        """Send this step's state message as the fault says; True when a reply is expected."""
+        publish = self.link.publish
+        expect = True
+        if kind is not None:
+            self.log[kind]["injected"] += 1
+        if kind == "drop":
+            expect = False
+        elif kind == "corrupt":
+            publish("GSS_STATE", corrupt_bytes(data, self.rng))
+            expect = False
+        elif kind == "reorder":
+            expect = False
+        elif kind == "delay":
+            time.sleep(self.faults.delay_s)
+            publish("GSS_STATE", data)
+        elif kind == "duplicate":
+            publish("GSS_STATE", data)
+            publish("GSS_STATE", data)
+        else:
+            publish("GSS_STATE", data)
+        if self.reordered is not None:  # last step's held-back message arrives after this one
+            publish("GSS_STATE", self.reordered)
+            self.reordered = None
+        if kind == "reorder":
+            self.reordered = data
+        return expect
+
+
+def node_command(sc: Scenario, alpha: float) -> list[str]:
+    """The flight node's command line for this scenario and alpha."""
+    # The oldest fix the flight software accepts defaults to the scenario's navigation latency
+    # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
+    fix_age = [] if sc.flight.max_fix_age_s is not None else \
+        ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
+    return [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), *fix_age,
+            "--lcm-url", LCM_URL,
+            "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
+            "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
+
+
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
             kill_node_at: int | None, inject_malformed: int, quiet: bool) -> dict:
     """One lockstep run for one alpha; writes its outputs to out and returns the summary."""
@@ -168,59 +274,17 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     n_steps = int(round(duration_days * 86400.0 / period))
     plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol)
     rng = np.random.default_rng(7)
-    frng = np.random.default_rng(sc.faults.seed)
     (out / "node.log").write_text("")
-    # The oldest fix the flight software accepts defaults to the scenario's navigation latency
-    # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
-    fix_age = [] if sc.flight.max_fix_age_s is not None else \
-        ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
-    node_cmd = [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), *fix_age,
-                "--lcm-url", LCM_URL,
-                "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
-                "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
-    node = NodeProcess(node_cmd, out / "node.log")
-    # The event log is written here, by the one process that sees every message (it publishes
-    # the states and waits for the replies), so no message is lost to a lagging UDP receiver.
-    log = lcm.EventLog(str(out / "sil.lcmlog"), "w", overwrite=True)
-    lc = lcm.LCM(LCM_URL)
-    replies = {"command": None, "telemetry": None}
-
-    def publish(channel, data):
-        lc.publish(channel, data)
-        log.write_event(time.time_ns() // 1000, channel, data)
-
-    def on_command(ch, data):
-        log.write_event(time.time_ns() // 1000, ch, data)
-        replies["command"] = command_t.decode(data)
-
-    def on_telemetry(ch, data):
-        log.write_event(time.time_ns() // 1000, ch, data)
-        replies["telemetry"] = telemetry_t.decode(data)
-
-    lc.subscribe("GSS_COMMAND", on_command)
-    lc.subscribe("GSS_TELEMETRY", on_telemetry)
-
-    def wait_reply(k, timeout_s):
-        deadline = time.monotonic() + timeout_s
-        while not (replies["command"] is not None and replies["command"].step == k and
-                   replies["telemetry"] is not None and replies["telemetry"].step == k):
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                return False
-            lc.handle_timeout(max(1, int(remaining * 1000)))
-        return True
-
+    node = NodeProcess(node_command(sc, alpha), out / "node.log")
+    link = Link(lcm, command_t, telemetry_t, out / "sil.lcmlog")
+    injector = FaultInjector(sc.faults, link)
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
     rec = report.Recorder(n_steps)
     errors = []
-    fault_log = {kind: {"injected": 0} for kind in FAULT_KINDS}
-    fault_log["corrupt"]["accepted_by_node"] = 0
-    fault_log["restart"] = {"injected": 0}
     crashes = 0
     nonfinite = 0
     held = np.zeros(3)  # the actuator holds the last command until a new one arrives
-    reordered = None
     restarts = set(sc.faults.restart_node_at_steps)
     t = 0.0
     # Navigation latency: each fix is the state `latency` before the cycle that receives it (the
@@ -231,54 +295,23 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     try:
         node.start()
         for _ in range(inject_malformed):
-            publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
+            link.publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
         for k in range(n_steps):
             if k in restarts:
                 node.kill()
                 node.start()
-                fault_log["restart"]["injected"] += 1
+                injector.log["restart"]["injected"] += 1
             if kill_node_at is not None and k == kill_node_at:
                 node.kill()
             noise_r = rng.uniform(-1, 1, 3) * sc.nav_pos_err_km / math.sqrt(3) if sc.nav_pos_err_km else 0.0
             noise_v = rng.uniform(-1, 1, 3) * sc.nav_vel_err_kmps / math.sqrt(3) if sc.nav_vel_err_kmps else 0.0
-            kind = None
-            if sc.faults.any():
-                draw = frng.random()
-                edge = 0.0
-                for name in FAULT_KINDS:
-                    edge += getattr(sc.faults, name)
-                    if draw < edge:
-                        kind = name
-                        break
+            kind = injector.draw()
             data = encode_state(state_t, k, t, fix_t, r_fix + noise_r, v_fix + noise_v, kind != "invalid")
-            replies["command"] = None
-            replies["telemetry"] = None
-            expect = True
-            if kind is not None:
-                fault_log[kind]["injected"] += 1
-            if kind == "drop":
-                expect = False
-            elif kind == "corrupt":
-                publish("GSS_STATE", corrupt_bytes(data, frng))
-                expect = False
-            elif kind == "reorder":
-                expect = False
-            elif kind == "delay":
-                time.sleep(sc.faults.delay_s)
-                publish("GSS_STATE", data)
-            elif kind == "duplicate":
-                publish("GSS_STATE", data)
-                publish("GSS_STATE", data)
-            else:
-                publish("GSS_STATE", data)
-            if reordered is not None:  # last step's held-back message arrives after this one
-                publish("GSS_STATE", reordered)
-                reordered = None
-            if kind == "reorder":
-                reordered = data
+            link.clear()
+            expect = injector.deliver(data, kind)
             got = False
             if expect:
-                got = wait_reply(k, reply_timeout_s)
+                got = link.wait_reply(k, reply_timeout_s)
                 if not got:
                     status = node.proc.poll()
                     if status is not None:
@@ -286,11 +319,11 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
                         raise Fault(f"timeout: no reply for step {k} within {reply_timeout_s} s "
                                     f"(node exited with status {status})")
                     raise Fault(f"timeout: no reply for step {k} within {reply_timeout_s} s (node hung)")
-            elif kind == "corrupt" and wait_reply(k, 0.05):
-                fault_log["corrupt"]["accepted_by_node"] += 1  # must stay 0: the CRC catches it
+            elif kind == "corrupt" and link.wait_reply(k, 0.05):
+                injector.log["corrupt"]["accepted_by_node"] += 1  # must stay 0: the CRC catches it
                 got = True
-            cmd = replies["command"] if got else None
-            tel = replies["telemetry"] if got else None
+            cmd = link.replies["command"] if got else None
+            tel = link.replies["telemetry"] if got else None
             if cmd is not None:
                 u = np.array(cmd.accel_kmps2)
                 if not np.all(np.isfinite(u)):
@@ -315,8 +348,8 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     finally:
         wall = time.monotonic() - wall0
         node_status = node.stop()
-        log.close()
-    injected = {"faults": fault_log, "crashes": crashes, "nonfinite_commands": nonfinite,
+        link.close()
+    injected = {"faults": injector.log, "crashes": crashes, "nonfinite_commands": nonfinite,
                 "node_starts": node.starts}
     summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected)
     return summary

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from gsscommon import names
@@ -142,7 +142,7 @@ def load(path: str | Path) -> Scenario:
     except ValueError:
         raise ScenarioError(f"epoch: not an ISO 8601 time: {data.get('epoch')!r}") from None
     if epoch.tzinfo is None:
-        epoch = epoch.replace(tzinfo=timezone.utc)
+        epoch = epoch.replace(tzinfo=UTC)
     c = data.get("control", {})
     alphas = c.get("alphas", [c.get("alpha", names.names()["defaults"]["alpha"])])
     if not isinstance(alphas, list) or not alphas or not all(isinstance(a, (int, float)) for a in alphas):

@@ -22,10 +22,10 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-
 from gsscommon.model import GSS_DESIGN
 from gsscommon.progress import progress
+
+ROOT = Path(__file__).resolve().parents[1]
 
 PAPER_S = (5e-4, 2e-4, 1.5e-4)
 GROUPS = {"positions": "position_km", "velocities": "velocity_kmps", "longitude": "longitude_deg",
@@ -68,7 +68,7 @@ def run_one(p: dict) -> dict:
         for g, key in GROUPS.items():
             b, e = blk[key], exact[key]
             if isinstance(b, list):
-                ratios[m][g] = [bi / ei for bi, ei in zip(b, e)]
+                ratios[m][g] = [bi / ei for bi, ei in zip(b, e, strict=False)]
             else:
                 ratios[m][g] = [b / e]
     return {"point": p, "ratios": ratios}

@@ -28,9 +28,9 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-ROOT = Path(__file__).resolve().parents[1]
-
 from gsscommon.model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions
+
+ROOT = Path(__file__).resolve().parents[1]
 
 GSS_NODE = ROOT / "build" / "bin" / "gss-node"
 N_SUB = 8  # sub-intervals per period on which the adversary may change f (realizable exactly)
@@ -211,7 +211,6 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
     period = case.period_s
     lin = LinearPlant(case.lambda_deg, period)
     plant = NonlinearPlant(case.lambda_deg, period, node.r_station) if case.plant == "nonlinear" else lin
-    a = lin.a
     # The disturbance budget the flight software must cover: q plus the linearization term, all
     # of it used by the adversary on the linear plant (the nonlinear plant makes its own).
     q_dist = case.extra_q_factor * (case.q_kmps2 + (node.q_lin if case.plant == "linear" else 0.0))
@@ -234,6 +233,7 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
             m = m @ node.phi
     z = np.array(case.z0, dtype=float)
     u = np.zeros(3)
+    z_prev, f_prev = z, None  # the previous period's start and disturbance (used from k = 1)
     # level_predicted leaves out the cycles where a bound (re)starts from a fix, whose level is 1
     # by construction when the navigation error sits at the corner of its set.
     worst = {"level": 0.0, "level_predicted": 0.0, "single": np.zeros(9), "tight": np.zeros(9)}

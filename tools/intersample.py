@@ -20,9 +20,9 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-ROOT = Path(__file__).resolve().parents[1]
-
 from gsscommon.model import OUTPUT_NAMES, exact_support, gain_eq22, output_directions, sampled_loop
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def excess(lambda_deg=45.0, s=(5e-4, 2e-4, 1.5e-4), tau_s=2500.0, alpha=1.0, period_s=60.0, q=2e-8,
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
         ap.error("--period-s must be > 0 and --offsets >= 2")
     s = tuple(x * args.s_scale for x in (5e-4, 2e-4, 1.5e-4))
     ex = excess(args.lambda_deg, s, args.tau_s, args.alpha, args.period_s, offsets=args.offsets)
-    for name, x in zip(OUTPUT_NAMES, ex):
+    for name, x in zip(OUTPUT_NAMES, ex, strict=False):
         print(f"{name:10s} between-sample worst case / sampled worst case - 1 = {x: .3e}")
     return 0
 

@@ -22,10 +22,10 @@
 
 /** A square system a x = b with several right-hand sides, in caller-owned storage. */
 typedef struct {
-    size_t n;                                          /**< order, 1..GSS_DENSE_MAX_N */
-    size_t nrhs;                                       /**< right-hand sides, 1..MAX_NRHS */
-    double a[GSS_DENSE_MAX_N][GSS_DENSE_MAX_N];        /**< matrix, destroyed */
-    double b[GSS_DENSE_MAX_N][GSS_DENSE_MAX_NRHS];     /**< rhs in, solution out */
+    size_t n;                                      /**< order, 1..GSS_DENSE_MAX_N */
+    size_t nrhs;                                   /**< right-hand sides, 1..MAX_NRHS */
+    double a[GSS_DENSE_MAX_N][GSS_DENSE_MAX_N];    /**< matrix, destroyed */
+    double b[GSS_DENSE_MAX_N][GSS_DENSE_MAX_NRHS]; /**< rhs in, solution out */
 } gss_dense_t;
 
 /* ---- matrix functions (gss_matfun.h) ---- */
@@ -49,15 +49,15 @@ typedef struct {
 
 /** The model at one station point. Filled by gss_geo_init; read-only afterwards. */
 typedef struct {
-    double mu_km3ps2;          /**< gravitational parameter, km^3/s^2 */
-    double rate_radps;         /**< Earth rotation rate eps, rad/s */
-    double r_s_km;             /**< station radius (mu/eps^2)^(1/3), km */
-    double lambda_deg;         /**< station longitude, deg east */
-    gss_vec3_t r_station_km;   /**< station point r_S, Greenwich frame, km */
-    gss_mat3_t a_tilde;        /**< A~ of eq. (7), 1/s^2 */
-    gss_mat3_t a_under;        /**< A_ of eq. (7), 1/s */
-    gss_mat6_t a;              /**< A of eq. (7) */
-    gss_mat36_t b_t;           /**< B^T = [0 I] (B of eq. 7 is 6x3) */
+    double mu_km3ps2;        /**< gravitational parameter, km^3/s^2 */
+    double rate_radps;       /**< Earth rotation rate eps, rad/s */
+    double r_s_km;           /**< station radius (mu/eps^2)^(1/3), km */
+    double lambda_deg;       /**< station longitude, deg east */
+    gss_vec3_t r_station_km; /**< station point r_S, Greenwich frame, km */
+    gss_mat3_t a_tilde;      /**< A~ of eq. (7), 1/s^2 */
+    gss_mat3_t a_under;      /**< A_ of eq. (7), 1/s */
+    gss_mat6_t a;            /**< A of eq. (7) */
+    gss_mat36_t b_t;         /**< B^T = [0 I] (B of eq. 7 is 6x3) */
 } gss_geo_model_t;
 
 /* ---- control law (gss_control.h) ---- */
@@ -70,12 +70,12 @@ typedef struct {
 /** Configuration of the control law (ground-set, validated at init). The disturbance bound q
  *  belongs to the bounds: gss_flight_config_t.q_kmps2. */
 typedef struct {
-    double lambda_deg;   /**< station longitude, deg east, |lambda| <= 180 (paper: 45) */
-    double s_per_s[3];   /**< kinematic gains s_ii, 1/s, > 0 (paper: 5e-4, 2e-4, 1.5e-4) */
-    double tau_s;        /**< dynamic-loop time constant tau, s, > 0 (paper: 2500) */
-    double alpha;        /**< model-knowledge factor, [GSS_ALPHA_MIN, GSS_ALPHA_MAX] (1) */
-    double period_s;     /**< control period T, s, > 0 (default 60) */
-    double umax_kmps2;   /**< thrust acceleration limit, km/s^2, > 0 */
+    double lambda_deg; /**< station longitude, deg east, |lambda| <= 180 (paper: 45) */
+    double s_per_s[3]; /**< kinematic gains s_ii, 1/s, > 0 (paper: 5e-4, 2e-4, 1.5e-4) */
+    double tau_s;      /**< dynamic-loop time constant tau, s, > 0 (paper: 2500) */
+    double alpha;      /**< model-knowledge factor, [GSS_ALPHA_MIN, GSS_ALPHA_MAX] (1) */
+    double period_s;   /**< control period T, s, > 0 (default 60) */
+    double umax_kmps2; /**< thrust acceleration limit, km/s^2, > 0 */
 } gss_ctrl_config_t;
 
 /** Default period, s: ~1/40 of the fastest closed-loop time constant (1/5e-4 = 2000 s). */
@@ -89,15 +89,15 @@ typedef struct {
 
 /** Designed controller: configuration and everything derived from it at init. */
 typedef struct {
-    gss_ctrl_config_t cfg;    /**< validated copy */
-    gss_geo_model_t model;    /**< model at the station point */
-    gss_mat36_t k;            /**< gain K, U = K Z */
-    gss_mat6_t a_c;           /**< continuous closed loop A_C(alpha) */
-    gss_mat6_t e_at;          /**< open-loop transition e^{AT} */
-    gss_mat6_t int_e_as;      /**< int_0^T e^{As} ds, s */
-    gss_mat6_t phi;           /**< sampled closed loop Phi */
-    double spectral_radius;   /**< rho(Phi) < 1 */
-    int ready;                /**< 1 after a successful gss_ctrl_init, else 0 */
+    gss_ctrl_config_t cfg;  /**< validated copy */
+    gss_geo_model_t model;  /**< model at the station point */
+    gss_mat36_t k;          /**< gain K, U = K Z */
+    gss_mat6_t a_c;         /**< continuous closed loop A_C(alpha) */
+    gss_mat6_t e_at;        /**< open-loop transition e^{AT} */
+    gss_mat6_t int_e_as;    /**< int_0^T e^{As} ds, s */
+    gss_mat6_t phi;         /**< sampled closed loop Phi */
+    double spectral_radius; /**< rho(Phi) < 1 */
+    int ready;              /**< 1 after a successful gss_ctrl_init, else 0 */
 } gss_ctrl_t;
 
 /* ---- bounds (gss_bound_design.h, gss_ellipsoid.h) ---- */
@@ -137,38 +137,38 @@ typedef struct {
 /** Everything computed at init from the designed controller (read-only afterwards). */
 typedef struct {
     gss_bound_config_t cfg;
-    double q_kmps2;                          /**< disturbance bound the design covers, km/s^2
+    double q_kmps2;                             /**< disturbance bound the design covers, km/s^2
                                                   (the flight passes its q_eff) */
-    double period_s;                         /**< T, s */
-    gss_mat6_t phi;                          /**< sampled closed loop */
-    gss_mat6_t q_d;                          /**< one-step disturbance shape q^2 T G_T (inflated) */
-    gss_vec6_t out_dir[GSS_BOUND_OUTPUTS];   /**< output directions (per km, per km/s) */
-    double weight[GSS_BOUND_RULES][6];       /**< diagonal trace weights of each rule */
-    double qd_trace[GSS_BOUND_RULES];        /**< tr_w Q_d per rule (constant, used each step) */
-    double limit_trace[GSS_BOUND_RULES];     /**< tr_w of each rule's limit (idem) */
-    gss_mat6_t limit[GSS_BOUND_RULES];       /**< sound steady-state shape of each rule */
-    gss_mat6_t tight_limit[GSS_BOUND_OUTPUTS];   /**< direction-tight limit S_l per output */
-    double tight_support[GSS_BOUND_OUTPUTS];     /**< sqrt(l^T S_l l): its bound along l */
-    unsigned long limit_steps[GSS_BOUND_RULES];  /**< steps each limit took */
-    unsigned long tight_steps;                   /**< steps of the direction-tight pass */
-    double tail_eps_max;                     /**< largest tail factor eps applied */
-    double r_s_km;                           /**< station radius (geographic outputs), km */
-    int ready;                               /**< 1 after a successful design */
+    double period_s;                            /**< T, s */
+    gss_mat6_t phi;                             /**< sampled closed loop */
+    gss_mat6_t q_d;                             /**< one-step disturbance shape q^2 T G_T (inflated) */
+    gss_vec6_t out_dir[GSS_BOUND_OUTPUTS];      /**< output directions (per km, per km/s) */
+    double weight[GSS_BOUND_RULES][6];          /**< diagonal trace weights of each rule */
+    double qd_trace[GSS_BOUND_RULES];           /**< tr_w Q_d per rule (constant, used each step) */
+    double limit_trace[GSS_BOUND_RULES];        /**< tr_w of each rule's limit (idem) */
+    gss_mat6_t limit[GSS_BOUND_RULES];          /**< sound steady-state shape of each rule */
+    gss_mat6_t tight_limit[GSS_BOUND_OUTPUTS];  /**< direction-tight limit S_l per output */
+    double tight_support[GSS_BOUND_OUTPUTS];    /**< sqrt(l^T S_l l): its bound along l */
+    unsigned long limit_steps[GSS_BOUND_RULES]; /**< steps each limit took */
+    unsigned long tight_steps;                  /**< steps of the direction-tight pass */
+    double tail_eps_max;                        /**< largest tail factor eps applied */
+    double r_s_km;                              /**< station radius (geographic outputs), km */
+    int ready;                                  /**< 1 after a successful design */
 } gss_bound_design_t;
 
 /** Per-step state of the onboard bound: Z is in E(center, h) and in every E(center, H_l). */
 typedef struct {
-    gss_vec6_t center;       /**< Z^, km and km/s */
-    gss_mat6_t h;            /**< shape of the single ellipsoid of d->cfg.rule */
-    gss_mat6_t transient;    /**< M = Phi^k H_0 Phi^kT (accumulation-form rules, tight family) */
-    unsigned long steps;     /**< predict steps since init */
-    int ready;               /**< 1 while the bound is valid */
+    gss_vec6_t center;    /**< Z^, km and km/s */
+    gss_mat6_t h;         /**< shape of the single ellipsoid of d->cfg.rule */
+    gss_mat6_t transient; /**< M = Phi^k H_0 Phi^kT (accumulation-form rules, tight family) */
+    unsigned long steps;  /**< predict steps since init */
+    int ready;            /**< 1 while the bound is valid */
 } gss_ellipsoid_t;
 
 /** Bounds of every output, centre +- half-width. */
 typedef struct {
-    double center[GSS_BOUND_OUTPUTS];        /**< l^T Z^ */
-    double half_width[GSS_BOUND_OUTPUTS];    /**< single ellipsoid: sqrt(l^T h l) */
+    double center[GSS_BOUND_OUTPUTS];           /**< l^T Z^ */
+    double half_width[GSS_BOUND_OUTPUTS];       /**< single ellipsoid: sqrt(l^T h l) */
     double tight_half_width[GSS_BOUND_OUTPUTS]; /**< tight family: sqrt(l^T M l) + sqrt(l^T S_l l) */
 } gss_bound_outputs_t;
 

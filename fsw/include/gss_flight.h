@@ -76,11 +76,7 @@
 #include "gss_version.h"
 
 /** Flight modes (see the file comment for what each does and the transitions). */
-typedef enum {
-    GSS_MODE_NOMINAL = 0,
-    GSS_MODE_DEGRADED = 1,
-    GSS_MODE_SAFE = 2
-} gss_mode_t;
+typedef enum { GSS_MODE_NOMINAL = 0, GSS_MODE_DEGRADED = 1, GSS_MODE_SAFE = 2 } gss_mode_t;
 
 /** Upper limit of max_propagated_cycles (bounds the per-cycle work of a gap). */
 #define GSS_FLIGHT_MAX_PROPAGATED 1000U
@@ -96,17 +92,17 @@ typedef enum {
 
 /** Configuration of the flight software. */
 typedef struct {
-    gss_ctrl_config_t ctrl;       /**< control law */
-    gss_bound_config_t bound;     /**< onboard bound rule */
-    double q_kmps2;               /**< bound on the unmodelled acceleration |f| <= q, km/s^2, > 0
+    gss_ctrl_config_t ctrl;             /**< control law */
+    gss_bound_config_t bound;           /**< onboard bound rule */
+    double q_kmps2;                     /**< bound on the unmodelled acceleration |f| <= q, km/s^2, > 0
                                        (the bound covers q_eff >= q: see the file comment) */
-    double nav_pos_err_km;        /**< bound on the navigation position error, km, > 0 */
-    double nav_vel_err_kmps;      /**< bound on the navigation velocity error, km/s, > 0 */
-    double max_dev_pos_km;        /**< validity region: |X| <= this, km, in (0, r_S / 2) */
-    double max_dev_vel_kmps;      /**< validity region: |V| <= this, km/s, > 0 */
-    double max_fix_age_s;         /**< oldest usable fix, s, in [0, T] (its cost is q_age) */
-    unsigned int max_propagated_cycles;  /**< cycles without a usable fix before SAFE, >= 1 */
-    unsigned int safe_exit_good_cycles;  /**< consecutive usable fixes to leave SAFE, >= 1 */
+    double nav_pos_err_km;              /**< bound on the navigation position error, km, > 0 */
+    double nav_vel_err_kmps;            /**< bound on the navigation velocity error, km/s, > 0 */
+    double max_dev_pos_km;              /**< validity region: |X| <= this, km, in (0, r_S / 2) */
+    double max_dev_vel_kmps;            /**< validity region: |V| <= this, km/s, > 0 */
+    double max_fix_age_s;               /**< oldest usable fix, s, in [0, T] (its cost is q_age) */
+    unsigned int max_propagated_cycles; /**< cycles without a usable fix before SAFE, >= 1 */
+    unsigned int safe_exit_good_cycles; /**< consecutive usable fixes to leave SAFE, >= 1 */
 } gss_flight_config_t;
 
 /**
@@ -123,62 +119,62 @@ void gss_flight_config_default(gss_flight_config_t *cfg);
 /** Flight state (caller-owned). */
 typedef struct {
     gss_flight_config_t cfg;
-    gss_ctrl_t ctrl;              /**< the designed law */
-    gss_bound_design_t design;    /**< the bound's design, for |f| <= q_eff (design.q_kmps2) */
-    gss_ellipsoid_t bound;        /**< bound.ready = 0 while not guaranteed */
-    gss_mat6_t lyap_p;            /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
-    double q_eff_kmps2;           /**< q + navigation + linearization + fix-age terms */
-    double q_lin_kmps2;           /**< the linearization term of q_eff (taken at x_reach_km) */
-    double x_reach_km;            /**< |X| bound over one period started inside the region */
-    double v_reach_kmps;          /**< |V| bound over one period started inside the region */
-    double u_bound_kmps2;         /**< |u| bound of any command flown from inside the region */
-    double q_age_kmps2;           /**< the fix-age term of q_eff (0 when max_fix_age_s = 0) */
-    unsigned int age_terms;       /**< Taylor terms of the fix propagation (0: ages not allowed) */
-    gss_mode_t mode;              /**< mode of the last cycle (SAFE before the first) */
-    gss_vec3_t last_cmd_kmps2;    /**< command of the last cycle (held by the actuator) */
-    double pending_extra_kmps2;   /**< extra disturbance of the period after the last cycle */
-    double last_t_s;              /**< time of the last accepted cycle */
-    long long last_step;          /**< step of the last accepted cycle, -1 before the first */
-    unsigned int propagated_run;  /**< consecutive cycles without a usable fix */
-    unsigned int good_run;        /**< consecutive usable fixes (leaving SAFE) */
-    unsigned long steps;          /**< cycles accepted */
+    gss_ctrl_t ctrl;             /**< the designed law */
+    gss_bound_design_t design;   /**< the bound's design, for |f| <= q_eff (design.q_kmps2) */
+    gss_ellipsoid_t bound;       /**< bound.ready = 0 while not guaranteed */
+    gss_mat6_t lyap_p;           /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
+    double q_eff_kmps2;          /**< q + navigation + linearization + fix-age terms */
+    double q_lin_kmps2;          /**< the linearization term of q_eff (taken at x_reach_km) */
+    double x_reach_km;           /**< |X| bound over one period started inside the region */
+    double v_reach_kmps;         /**< |V| bound over one period started inside the region */
+    double u_bound_kmps2;        /**< |u| bound of any command flown from inside the region */
+    double q_age_kmps2;          /**< the fix-age term of q_eff (0 when max_fix_age_s = 0) */
+    unsigned int age_terms;      /**< Taylor terms of the fix propagation (0: ages not allowed) */
+    gss_mode_t mode;             /**< mode of the last cycle (SAFE before the first) */
+    gss_vec3_t last_cmd_kmps2;   /**< command of the last cycle (held by the actuator) */
+    double pending_extra_kmps2;  /**< extra disturbance of the period after the last cycle */
+    double last_t_s;             /**< time of the last accepted cycle */
+    long long last_step;         /**< step of the last accepted cycle, -1 before the first */
+    unsigned int propagated_run; /**< consecutive cycles without a usable fix */
+    unsigned int good_run;       /**< consecutive usable fixes (leaving SAFE) */
+    unsigned long steps;         /**< cycles accepted */
     unsigned long saturated_steps;
-    unsigned long gaps;           /**< missed periods propagated over */
-    unsigned long invalid_fixes;  /**< fixes flagged invalid or not finite */
-    unsigned long stale_fixes;    /**< fixes older than max_fix_age_s (or from the future) */
-    unsigned long outside_fixes;  /**< fixes outside the validity region */
-    unsigned long time_rejects;   /**< cycles rejected for time not increasing */
-    unsigned long propagated_cycles; /**< cycles flown on the propagated estimate */
-    unsigned long aged_fixes;     /**< usable fixes propagated over a non-zero age */
-    unsigned long timing_restarts; /**< bounds restarted for a period off by more than rounding */
-    unsigned long inhibited_cycles; /**< cycles with the thrusters inhibited */
-    unsigned long mode_changes;   /**< cycles whose mode differs from the previous one */
-    unsigned long mode_entries[GSS_MODE_COUNT];   /**< entries into each mode */
+    unsigned long gaps;                            /**< missed periods propagated over */
+    unsigned long invalid_fixes;                   /**< fixes flagged invalid or not finite */
+    unsigned long stale_fixes;                     /**< fixes older than max_fix_age_s (or from the future) */
+    unsigned long outside_fixes;                   /**< fixes outside the validity region */
+    unsigned long time_rejects;                    /**< cycles rejected for time not increasing */
+    unsigned long propagated_cycles;               /**< cycles flown on the propagated estimate */
+    unsigned long aged_fixes;                      /**< usable fixes propagated over a non-zero age */
+    unsigned long timing_restarts;                 /**< bounds restarted for a period off by more than rounding */
+    unsigned long inhibited_cycles;                /**< cycles with the thrusters inhibited */
+    unsigned long mode_changes;                    /**< cycles whose mode differs from the previous one */
+    unsigned long mode_entries[GSS_MODE_COUNT];    /**< entries into each mode */
     unsigned long status_counts[GSS_STATUS_COUNT]; /**< cycles by returned status */
     int ready;
 } gss_flight_t;
 
 /** Everything one cycle reports. */
 typedef struct {
-    gss_vec3_t accel_cmd_kmps2;   /**< command for the coming period (always finite) */
-    int saturated;                /**< thrust limit applied */
+    gss_vec3_t accel_cmd_kmps2; /**< command for the coming period (always finite) */
+    int saturated;              /**< thrust limit applied */
     gss_mode_t mode;
-    unsigned int degraded;        /**< GSS_DEG_* flags (0 in NOMINAL and SAFE) */
-    gss_status_t status;          /**< status of this cycle (the fix's, or a fault's) */
-    gss_bound_outputs_t bounds;   /**< current bounds (guaranteed when bound_valid) */
-    int bound_valid;              /**< 1: the true deviation is guaranteed inside the bounds */
-    double lyapunov_value;        /**< Z^T P Z of the deviation used for the command */
+    unsigned int degraded;      /**< GSS_DEG_* flags (0 in NOMINAL and SAFE) */
+    gss_status_t status;        /**< status of this cycle (the fix's, or a fault's) */
+    gss_bound_outputs_t bounds; /**< current bounds (guaranteed when bound_valid) */
+    int bound_valid;            /**< 1: the true deviation is guaranteed inside the bounds */
+    double lyapunov_value;      /**< Z^T P Z of the deviation used for the command */
 } gss_flight_output_t;
 
 /** One cycle's input. */
 typedef struct {
-    long long step;               /**< control cycle counter, >= 0, increasing */
-    double t_s;                   /**< time of this cycle, s */
-    double fix_t_s;               /**< time the fix was taken, s */
-    gss_vec3_t r_km;              /**< position fix, Greenwich frame, km */
-    gss_vec3_t v_kmps;            /**< velocity fix, km/s */
-    int valid;                    /**< the navigation's own validity flag (0: no fix) */
-    int thrust_inhibited;         /**< 1: the actuator will not fly this cycle's command
+    long long step;       /**< control cycle counter, >= 0, increasing */
+    double t_s;           /**< time of this cycle, s */
+    double fix_t_s;       /**< time the fix was taken, s */
+    gss_vec3_t r_km;      /**< position fix, Greenwich frame, km */
+    gss_vec3_t v_kmps;    /**< velocity fix, km/s */
+    int valid;            /**< the navigation's own validity flag (0: no fix) */
+    int thrust_inhibited; /**< 1: the actuator will not fly this cycle's command
                                        (thrusters inhibited): SAFE, no guarantee */
 } gss_flight_input_t;
 
@@ -205,8 +201,7 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
 
 /** Steady-state guaranteed box of the single ellipsoid and of the tight family (half-widths);
  *  the geographic ones include the nonlinear remainder (gss_bound_geo_remainder). */
-gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS],
-                            double box_tight[GSS_BOUND_OUTPUTS]);
+gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS], double box_tight[GSS_BOUND_OUTPUTS]);
 
 /**
  * One control cycle. Always fills out (a zero command on any rejection).

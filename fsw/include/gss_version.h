@@ -10,12 +10,16 @@
 #ifndef GSS_VERSION_H
 #define GSS_VERSION_H
 
+/* cppcheck-suppress misra-c2012-2.5 ; D3 public API for the integrator */
 #define GSS_VERSION_MAJOR 1
+/* cppcheck-suppress misra-c2012-2.5 ; D3 public API for the integrator */
 #define GSS_VERSION_MINOR 0
+/* cppcheck-suppress misra-c2012-2.5 ; D3 public API for the integrator */
 #define GSS_VERSION_PATCH 0
 /** The version as text, "MAJOR.MINOR.PATCH". */
 #define GSS_VERSION_STRING "1.0.0"
 /** One integer that orders versions: MAJOR * 10000 + MINOR * 100 + PATCH. */
+/* cppcheck-suppress misra-c2012-2.5 ; D3 public API for the integrator */
 #define GSS_VERSION_NUMBER ((GSS_VERSION_MAJOR * 10000) + (GSS_VERSION_MINOR * 100) + GSS_VERSION_PATCH)
 
 /**

@@ -73,8 +73,7 @@ static void whiten(const gss_mat6_t *l, const gss_mat6_t *g, gss_mat6_t *x)
 
 /* Make the bound of S_n (shape h) a bound of S_inf: h <- h / (1 - eps)^2 with
  * eps^2 = lambda_max(h^-1/2 Phi^n h Phi^nT h^-1/2) (see gss_bounds.h). */
-static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *h,
-                               double *eps_out)
+static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *h, double *eps_out)
 {
     gss_mat6_t phi_n;
     gss_mat6_t g;
@@ -106,8 +105,7 @@ static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_
 
 /* Turn sum_j D_j / s_j (in shape) into the sound limit: scale by sigma = sum_j s_j, then
  * close the tail after n terms. Returns the tail factor eps. */
-static gss_status_t finish_sum(gss_bound_design_t *d, unsigned long n, double sigma,
-                               gss_mat6_t *shape, double *eps)
+static gss_status_t finish_sum(gss_bound_design_t *d, unsigned long n, double sigma, gss_mat6_t *shape, double *eps)
 {
     gss_status_t st;
     gss_sym6_combine(sigma, shape, 0.0, shape, shape);
@@ -133,9 +131,8 @@ static unsigned int calm_count(unsigned int quiet, int calm)
  * (direction-tight) or, when dirs is NULL, s_kj = sqrt(sum_i w_i (D_j)_ii). Stops when every
  * newest s_kj is below GSS_LIMIT_TERM_TOL of its sigma for GSS_LIMIT_CONSECUTIVE steps;
  * *steps = terms used. */
-static gss_status_t accumulate(const gss_bound_design_t *d, size_t count, const gss_vec6_t *dirs,
-                               const double *w, gss_mat6_t *shapes, double *sigma,
-                               unsigned long *steps)
+static gss_status_t accumulate(const gss_bound_design_t *d, size_t count, const gss_vec6_t *dirs, const double *w,
+                               gss_mat6_t *shapes, double *sigma, unsigned long *steps)
 {
     gss_mat6_t dj;
     unsigned long j;
@@ -177,8 +174,7 @@ static gss_status_t tight_pass(gss_bound_design_t *d)
 {
     double sigma[GSS_BOUND_OUTPUTS];
     size_t k;
-    gss_status_t st = accumulate(d, GSS_BOUND_OUTPUTS, d->out_dir, NULL, d->tight_limit, sigma,
-                                 &d->tight_steps);
+    gss_status_t st = accumulate(d, GSS_BOUND_OUTPUTS, d->out_dir, NULL, d->tight_limit, sigma, &d->tight_steps);
     for (k = 0U; (k < GSS_BOUND_OUTPUTS) && (st == GSS_OK); ++k) {
         double eps;
         st = finish_sum(d, d->tight_steps, sigma[k], &d->tight_limit[k], &eps);
@@ -188,8 +184,7 @@ static gss_status_t tight_pass(gss_bound_design_t *d)
 }
 
 /* Accumulation-form limit with s_j = sqrt(sum_i w_i (D_j)_ii). */
-static gss_status_t accumulate_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit,
-                                     unsigned long *steps)
+static gss_status_t accumulate_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit, unsigned long *steps)
 {
     double sigma;
     double eps;
@@ -199,8 +194,7 @@ static gss_status_t accumulate_limit(gss_bound_design_t *d, const double w[6], g
 
 /* Forward-rule limit: iterate H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d from H = Q_d (which
  * bounds S_1; after K steps H bounds S_{K+1}) with p = sqrt(tr_w Q_d / tr_w Phi H Phi^T). */
-static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit,
-                                  unsigned long *steps)
+static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_mat6_t *limit, unsigned long *steps)
 {
     gss_mat6_t h;
     gss_mat6_t f;
@@ -223,8 +217,7 @@ static gss_status_t forward_limit(gss_bound_design_t *d, const double w[6], gss_
         gss_sym6_combine(1.0 + p, &f, 1.0 + (1.0 / p), &d->q_d, &f);
         for (i = 0U; i < 6U; ++i) {
             for (j = 0U; j < 6U; ++j) {
-                const double rel = gss_fabs(f.m[i][j] - h.m[i][j]) /
-                                   gss_sqrt(f.m[i][i] * f.m[j][j]);
+                const double rel = gss_fabs(f.m[i][j] - h.m[i][j]) / gss_sqrt(f.m[i][i] * f.m[j][j]);
                 if (rel > change) {
                     change = rel;
                 }
@@ -266,15 +259,14 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl, con
         return GSS_EBADARG;
     }
     {
-        const gss_bound_design_t zero = {0};
+        const gss_bound_design_t zero = { 0 };
         *d = zero;
     }
     q = q_kmps2;
     if (!gss_isfinite(q) || !(q > 0.0)) {
         return GSS_ECFG_Q;
     }
-    if (!gss_isfinite(cfg->vel_weight) || !(cfg->vel_weight > 0.0) ||
-        !gss_isfinite(cfg->rate_weight_radps)) {
+    if (!gss_isfinite(cfg->vel_weight) || !(cfg->vel_weight > 0.0) || !gss_isfinite(cfg->rate_weight_radps)) {
         return GSS_ENONFINITE;
     }
     d->cfg = *cfg;
@@ -349,8 +341,7 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl, con
     if (st != GSS_OK) {
         return st;
     }
-    st = forward_limit(d, d->weight[GSS_BOUND_PAPER], &d->limit[GSS_BOUND_PAPER],
-                       &d->limit_steps[GSS_BOUND_PAPER]);
+    st = forward_limit(d, d->weight[GSS_BOUND_PAPER], &d->limit[GSS_BOUND_PAPER], &d->limit_steps[GSS_BOUND_PAPER]);
     if (st != GSS_OK) {
         return st;
     }

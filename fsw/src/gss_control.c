@@ -57,8 +57,8 @@ gss_status_t gss_ctrl_config_validate(const gss_ctrl_config_t *cfg)
 }
 
 /* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
-gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3], double tau_s,
-                            double alpha, gss_mat36_t *k)
+gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3], double tau_s, double alpha,
+                            gss_mat36_t *k)
 {
     gss_status_t st;
     size_t i;
@@ -159,8 +159,7 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
     return GSS_OK;
 }
 
-gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
-                              gss_vec3_t *accel_cmd_kmps2, int *saturated)
+gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z, gss_vec3_t *accel_cmd_kmps2, int *saturated)
 {
     gss_vec3_t u;
     double norm;
@@ -174,8 +173,7 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
     if (saturated != NULL) {
         *saturated = 0;
     }
-    if ((ctrl == NULL) || (z == NULL) || (accel_cmd_kmps2 == NULL) || (saturated == NULL) ||
-        (ctrl->ready != 1)) {
+    if ((ctrl == NULL) || (z == NULL) || (accel_cmd_kmps2 == NULL) || (saturated == NULL) || (ctrl->ready != 1)) {
         return GSS_EBADARG;
     }
     if (!gss_all_finite(z->v, 6U)) {
@@ -189,7 +187,7 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
         u.v[i] = sum;
     }
     if (!gss_all_finite(u.v, 3U)) {
-       
+
         return GSS_ENONFINITE; /* |z| near DBL_MAX overflowed */
     }
     norm = gss_vec3_norm(&u);

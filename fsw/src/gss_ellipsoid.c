@@ -10,14 +10,11 @@
  * relative to any support: treated as zero (avoids overflow of p). */
 #define GSS_TRANSIENT_NEGLIGIBLE 1e-300
 
-static gss_status_t check_shape(const gss_mat6_t *h)
-{
-    return gss_sym6_check_pd(h);
-}
+static gss_status_t check_shape(const gss_mat6_t *h) { return gss_sym6_check_pd(h); }
 
 /* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
-gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                const gss_vec6_t *center, const gss_mat6_t *shape)
+gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                const gss_mat6_t *shape)
 {
     gss_status_t st;
     size_t i;
@@ -49,17 +46,15 @@ gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
     return GSS_OK;
 }
 
-gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                    const gss_vec6_t *z_meas, double pos_err_km,
-                                    double vel_err_kmps)
+gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *z_meas,
+                                    double pos_err_km, double vel_err_kmps)
 {
     size_t i;
     if (e == NULL) {
         return GSS_EBADARG;
     }
     e->ready = 0;
-    if (!gss_isfinite(pos_err_km) || !gss_isfinite(vel_err_kmps) || !(pos_err_km > 0.0) ||
-        !(vel_err_kmps > 0.0)) {
+    if (!gss_isfinite(pos_err_km) || !gss_isfinite(vel_err_kmps) || !(pos_err_km > 0.0) || !(vel_err_kmps > 0.0)) {
         return GSS_EBADARG;
     }
     gss_mat6_zero(&e->h); /* the shape is built in the state: no 6x6 on the stack */
@@ -73,8 +68,8 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
 /* E(m) (+) E(c s) with the weighted-trace p, ts = tr_w (c s) (a negligible transient gives c s
  * itself). A negative or non-finite weighted trace means m lost definiteness: GSS_ENOTPD.
  * out may alias m or s (combine reads each entry of the upper triangle before writing it). */
-static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m, const gss_mat6_t *s,
-                                         double c, double ts, gss_mat6_t *out)
+static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m, const gss_mat6_t *s, double c,
+                                         double ts, gss_mat6_t *out)
 {
     const double tm = gss_sym6_weighted_trace(w, m);
     if (!gss_isfinite(tm) || (tm < 0.0)) {
@@ -94,8 +89,8 @@ gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t
 {
     double tb;
     gss_status_t st;
-    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape_a == NULL) || (shape_b == NULL) ||
-        (d->ready != 1) || !gss_isfinite(scale_b) || (scale_b < 0.0)) {
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape_a == NULL) || (shape_b == NULL) || (d->ready != 1) ||
+        !gss_isfinite(scale_b) || (scale_b < 0.0)) {
         return GSS_EBADARG;
     }
     tb = scale_b * gss_sym6_weighted_trace(d->weight[GSS_BOUND_NORMALIZED], shape_b);
@@ -116,12 +111,11 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
     return gss_ellipsoid_predict_extra(e, d, 0.0);
 }
 
-gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                         double extra_kmps2)
+gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d, double extra_kmps2)
 {
     gss_status_t st;
-    if ((e == NULL) || (d == NULL) || (e->ready != 1) || (d->ready != 1) ||
-        !gss_isfinite(extra_kmps2) || (extra_kmps2 < 0.0)) {
+    if ((e == NULL) || (d == NULL) || (e->ready != 1) || (d->ready != 1) || !gss_isfinite(extra_kmps2) ||
+        (extra_kmps2 < 0.0)) {
         return GSS_EBADARG;
     }
     gss_mat6_mul_vec(&d->phi, &e->center, &e->center);
@@ -139,8 +133,7 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
         }
     }
     if (d->cfg.rule == GSS_BOUND_NORMALIZED) {
-        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient,
-                                  &d->limit[GSS_BOUND_NORMALIZED], 1.0,
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &d->limit[GSS_BOUND_NORMALIZED], 1.0,
                                   d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
         if (st != GSS_OK) {
             e->ready = 0;
@@ -158,8 +151,8 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
             e->ready = 0;
             return GSS_ENONFINITE;
         }
-        gss_sym6_combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + (1.0 / p)) * grow * grow * GSS_STEP_INFLATE,
-                &d->q_d, &e->h);
+        gss_sym6_combine((1.0 + p) * GSS_STEP_INFLATE, &f, (1.0 + (1.0 / p)) * grow * grow * GSS_STEP_INFLATE, &d->q_d,
+                         &e->h);
     }
     st = gss_all_finite(e->center.v, 6U) ? check_shape(&e->h) : GSS_ENONFINITE;
     if (st != GSS_OK) {
@@ -170,8 +163,8 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
     return GSS_OK;
 }
 
-gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l,
-                                   double *center_proj, double *half_width)
+gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l, double *center_proj,
+                                   double *half_width)
 {
     double quad;
     if ((e == NULL) || (l == NULL) || (center_proj == NULL) || (half_width == NULL) || (e->ready != 1)) {
@@ -190,16 +183,16 @@ gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l
 #define GSS_GEO_REM_INFLATE (1.0 + 1e-12)
 #define GSS_DEG_PER_RAD 57.295779513082320877
 
-gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km,
-                                     double normal_km, double rem[3])
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
+gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km, double normal_km,
+                                     double rem[3])
 {
     double r_s;
     double xm;
     double u;
     double s0;
-    if ((d == NULL) || (rem == NULL) || (d->ready != 1) || !gss_isfinite(radial_km) ||
-        !gss_isfinite(along_km) || !gss_isfinite(normal_km) || (radial_km < 0.0) ||
-        (along_km < 0.0) || (normal_km < 0.0)) {
+    if ((d == NULL) || (rem == NULL) || (d->ready != 1) || !gss_isfinite(radial_km) || !gss_isfinite(along_km) ||
+        !gss_isfinite(normal_km) || (radial_km < 0.0) || (along_km < 0.0) || (normal_km < 0.0)) {
         return GSS_EBADARG;
     }
     r_s = d->r_s_km;
@@ -213,8 +206,7 @@ gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_
              (((along_km * radial_km) / (r_s * (r_s - radial_km))) + ((u * u * u) / 3.0));
     rem[1] = GSS_DEG_PER_RAD * GSS_GEO_REM_INFLATE *
              (((normal_km * xm) / (r_s * (r_s - xm))) + ((s0 * s0 * s0) / (6.0 * (1.0 - (s0 * s0)))));
-    rem[2] = GSS_GEO_REM_INFLATE * ((along_km * along_km) + (normal_km * normal_km)) /
-             (2.0 * (r_s - radial_km));
+    rem[2] = GSS_GEO_REM_INFLATE * ((along_km * along_km) + (normal_km * normal_km)) / (2.0 * (r_s - radial_km));
     return GSS_OK;
 }
 
@@ -232,9 +224,9 @@ gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_ou
     if ((d == NULL) || (out == NULL) || (d->ready != 1)) {
         return GSS_EBADARG;
     }
-    const gss_status_t st = gss_bound_geo_remainder(d, extent(out, GSS_OUT_RADIUS),
-                                                    extent(out, GSS_OUT_LON) * (d->r_s_km / GSS_DEG_PER_RAD),
-                                                    extent(out, GSS_OUT_Z), rem);
+    const gss_status_t st =
+        gss_bound_geo_remainder(d, extent(out, GSS_OUT_RADIUS),
+                                extent(out, GSS_OUT_LON) * (d->r_s_km / GSS_DEG_PER_RAD), extent(out, GSS_OUT_Z), rem);
     if (st != GSS_OK) {
         size_t k;
         for (k = GSS_OUT_LON; k <= GSS_OUT_RADIUS; ++k) {
@@ -254,8 +246,7 @@ gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_ou
     return GSS_OK;
 }
 
-gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                   gss_bound_outputs_t *out)
+gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d, gss_bound_outputs_t *out)
 {
     size_t k;
     if ((e == NULL) || (d == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
@@ -268,19 +259,18 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
         out->center[k] = gss_vec6_dot(&d->out_dir[k], &e->center);
         out->half_width[k] = gss_sqrt((qh > 0.0) ? qh : 0.0);
         /* Exact support of E(M) (+) E(S_l) along l; no disturbance before the first step. */
-        out->tight_half_width[k] =
-            (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
+        out->tight_half_width[k] = (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
     }
     return gss_bound_widen_geography(d, out);
 }
 
-gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                       size_t k, gss_mat6_t *shape)
+gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d, size_t k,
+                                       gss_mat6_t *shape)
 {
     double qm;
     double qs;
-    if ((e == NULL) || (d == NULL) || (shape == NULL) || (k >= GSS_BOUND_OUTPUTS) ||
-        (e->ready != 1) || (d->ready != 1)) {
+    if ((e == NULL) || (d == NULL) || (shape == NULL) || (k >= GSS_BOUND_OUTPUTS) || (e->ready != 1) ||
+        (d->ready != 1)) {
         return GSS_EBADARG;
     }
     if (e->steps == 0UL) {
@@ -294,13 +284,12 @@ gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound
     } else {
         const double p = gss_sqrt(qs / qm); /* tight along l: support adds exactly */
         gss_sym6_combine((1.0 + p) * GSS_STEP_INFLATE, &e->transient, (1.0 + (1.0 / p)) * GSS_STEP_INFLATE,
-                &d->tight_limit[k], shape);
+                         &d->tight_limit[k], shape);
     }
     return GSS_OK;
 }
 
-gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape,
-                                 const gss_vec6_t *z, double *level)
+gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape, const gss_vec6_t *z, double *level)
 {
     gss_mat6_t l;
     gss_vec6_t dz;

@@ -145,8 +145,8 @@ static gss_status_t reach_region(gss_flight_t *f)
 static void scaled_norms(const gss_geo_model_t *m, double *norm_1, double *norm_inf)
 {
     const double w = m->rate_radps;
-    double col[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    double row[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double col[6] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
+    double row[6] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
     size_t i;
     size_t j;
     for (i = 0U; i < 6U; ++i) {
@@ -261,8 +261,7 @@ static gss_status_t age_bound(gss_flight_t *f, double age_max, gss_matfun_work_t
 }
 
 /* v = phi1(A a) g by Horner: v <- g + a / (n + 1) A v for n = N .. 1. */
-static void phi1_apply(const gss_mat6_t *a_mat, double age, unsigned int terms, const gss_vec6_t *g,
-                       gss_vec6_t *v)
+static void phi1_apply(const gss_mat6_t *a_mat, double age, unsigned int terms, const gss_vec6_t *g, gss_vec6_t *v)
 {
     unsigned int i;
     size_t k;
@@ -307,7 +306,7 @@ static void move_diagonal_shape(const gss_flight_t *f, double age, gss_mat6_t *h
     }
     gss_mat6_zero(h);
     for (j = 0U; j < 6U; ++j) {
-        gss_vec6_t col = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        gss_vec6_t col = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
         gss_vec6_t v;
         gss_vec6_t av;
         col.v[j] = 1.0;
@@ -325,11 +324,9 @@ static void move_diagonal_shape(const gss_flight_t *f, double age, gss_mat6_t *h
 }
 
 /* The only place the flight code ends a guarantee (the ellipsoid module starts one). */
-static void drop_bound(gss_flight_t *f)
-{
-    f->bound.ready = 0;
-}
+static void drop_bound(gss_flight_t *f) { f->bound.ready = 0; }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
 {
     gss_status_t st;
@@ -352,9 +349,9 @@ gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
                            !(cfg->max_fix_age_s <= cfg->ctrl.period_s))) {
         st = GSS_ECFG_FIX_AGE;
     }
-    if ((st == GSS_OK) && ((cfg->max_propagated_cycles < 1U) ||
-                           (cfg->max_propagated_cycles > GSS_FLIGHT_MAX_PROPAGATED) ||
-                           (cfg->safe_exit_good_cycles < 1U))) {
+    if ((st == GSS_OK) &&
+        ((cfg->max_propagated_cycles < 1U) || (cfg->max_propagated_cycles > GSS_FLIGHT_MAX_PROPAGATED) ||
+         (cfg->safe_exit_good_cycles < 1U))) {
         st = GSS_ECFG_CYCLES;
     }
     return st;
@@ -397,8 +394,7 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
         return st;
     }
     f->q_eff_kmps2 = cfg->q_kmps2 + (block_frobenius(&f->ctrl.k, 0U) * cfg->nav_pos_err_km) +
-                     (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps) + f->q_lin_kmps2 +
-                     f->q_age_kmps2;
+                     (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps) + f->q_lin_kmps2 + f->q_age_kmps2;
     st = gss_bound_design(&f->design, &f->ctrl, &cfg->bound, f->q_eff_kmps2, work);
     if (st != GSS_OK) {
         return st;
@@ -441,8 +437,7 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     return GSS_OK;
 }
 
-gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS],
-                            double box_tight[GSS_BOUND_OUTPUTS])
+gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS], double box_tight[GSS_BOUND_OUTPUTS])
 {
     /* The steady state is centred on the station; the geographic box holds for the true
      * geography (gss_bound_widen_geography), as |c| + h after the widening. */
@@ -525,8 +520,8 @@ static int time_check(const gss_flight_t *f, const gss_flight_input_t *in)
         const double elapsed = in->t_s - f->last_t_s;
         const double expected = steps_to_double(in->step - f->last_step) * period;
         const double slack = gss_fabs(elapsed - expected);
-        const double rounding = GSS_TIME_ROUNDING_ULPS * DBL_EPSILON *
-                                (gss_fabs(in->t_s) + gss_fabs(f->last_t_s) + expected);
+        const double rounding =
+            GSS_TIME_ROUNDING_ULPS * DBL_EPSILON * (gss_fabs(in->t_s) + gss_fabs(f->last_t_s) + expected);
         if (!(elapsed > 0.0) || !(slack <= (1e-3 * period))) {
             ok = 0;
         } else if (slack > rounding) {
@@ -538,10 +533,7 @@ static int time_check(const gss_flight_t *f, const gss_flight_input_t *in)
     return ok;
 }
 
-static double vec3_norm_of(const double *x)
-{
-    return gss_sqrt((x[0] * x[0]) + (x[1] * x[1]) + (x[2] * x[2]));
-}
+static double vec3_norm_of(const double *x) { return gss_sqrt((x[0] * x[0]) + (x[1] * x[1]) + (x[2] * x[2])); }
 
 /* Classify the fix: GSS_OK (usable, inside the region), GSS_ERANGE (usable, outside),
  * GSS_ENONFINITE (flagged invalid or not finite), GSS_ESTALE (too old, from the future, or taken
@@ -549,8 +541,8 @@ static double vec3_norm_of(const double *x)
  * is brought to the cycle time (propagate_fix) over its age (*age_out); it must be inside the
  * region both when taken and now, and the command held meanwhile within the bound the region's
  * reach assumes. held_since_s: time of the previous accepted cycle (ignored when first). */
-static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t *in, int first,
-                                 double held_since_s, gss_vec6_t *z, double *age_out)
+static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t *in, int first, double held_since_s,
+                                 gss_vec6_t *z, double *age_out)
 {
     gss_status_t st = GSS_ENONFINITE;
     double age = 0.0;
@@ -600,8 +592,7 @@ static gss_status_t start_bound(gss_flight_t *f, const gss_vec6_t *z, double age
     gss_status_t st = gss_ellipsoid_init_nav(&f->bound, &f->design, z, e_pos, e_vel);
     if ((st == GSS_OK) && (age > 0.0)) {
         move_diagonal_shape(f, age, &f->bound.h); /* e^{Aa} E_nav e^{Aa}^T (E_nav is diagonal) */
-        st = gss_ellipsoid_init_sum(&f->bound, &f->design, z, &f->bound.h, &f->design.q_d,
-                                    age / f->cfg.ctrl.period_s);
+        st = gss_ellipsoid_init_sum(&f->bound, &f->design, z, &f->bound.h, &f->design.q_d, age / f->cfg.ctrl.period_s);
     }
     return st;
 }
@@ -636,8 +627,8 @@ static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *infl
         if (bound_in_region(f) == 0) {
             *inside = 0;
         } else {
-            const double extra = command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->bound.center) +
-                                 gain_spread(&f->ctrl.k, &f->bound.h);
+            const double extra =
+                command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->bound.center) + gain_spread(&f->ctrl.k, &f->bound.h);
             st = gss_ellipsoid_predict_extra(&f->bound, &f->design, extra);
             *inflated = 1;
         }
@@ -663,8 +654,7 @@ static void count_fix(gss_flight_t *f, gss_status_t fix_st)
 
 /* Mode decision for a cycle whose bound update succeeded. Returns 1 when a command is flown
  * (0: SAFE, zero thrust); *propagated when it uses the propagated centre (then z_cmd holds it). */
-static int decide(gss_flight_t *f, gss_status_t fix_st, gss_vec6_t *z_cmd, int *propagated,
-                  unsigned int *flags)
+static int decide(gss_flight_t *f, gss_status_t fix_st, gss_vec6_t *z_cmd, int *propagated, unsigned int *flags)
 {
     int command = 1;
     if (f->mode == GSS_MODE_SAFE) {

@@ -38,8 +38,7 @@ static double cube_root(double c_in)
     return x * scale;
 }
 
-gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_km3ps2,
-                          double rate_radps)
+gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_km3ps2, double rate_radps)
 {
     double s;
     double c;
@@ -51,14 +50,13 @@ gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_k
         return GSS_EBADARG;
     }
     {
-        const gss_geo_model_t zero = {0};
+        const gss_geo_model_t zero = { 0 };
         *model = zero;
     }
     if (!gss_isfinite(lambda_deg) || gss_fabs(lambda_deg) > 180.0) {
         return GSS_ECFG_LAMBDA;
     }
-    if (!gss_isfinite(mu_km3ps2) || !(mu_km3ps2 > 0.0) || !gss_isfinite(rate_radps) ||
-        !(rate_radps > 0.0)) {
+    if (!gss_isfinite(mu_km3ps2) || !(mu_km3ps2 > 0.0) || !gss_isfinite(rate_radps) || !(rate_radps > 0.0)) {
         return GSS_ENONFINITE;
     }
     st = gss_sincos_deg(lambda_deg, &s, &c);
@@ -77,7 +75,7 @@ gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_k
      * u = r_S / |r_S| (eq. 7). */
     k = 3.0 * mu_km3ps2 / (model->r_s_km * model->r_s_km * model->r_s_km);
     {
-        const double u[3] = {c, s, 0.0};
+        const double u[3] = { c, s, 0.0 };
         for (i = 0U; i < 3U; ++i) {
             for (j = 0U; j < 3U; ++j) {
                 model->a_tilde.m[i][j] = k * u[i] * u[j];
@@ -102,14 +100,13 @@ gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_k
     return GSS_OK;
 }
 
-gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
-                           const gss_vec3_t *v_kmps, const gss_vec3_t *u_kmps2,
-                           gss_vec3_t *accel_kmps2)
+gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps,
+                           const gss_vec3_t *u_kmps2, gss_vec3_t *accel_kmps2)
 {
     double rho;
     double g;
     const double eps = (model != NULL) ? model->rate_radps : 0.0;
-    gss_vec3_t u = {{0.0, 0.0, 0.0}};
+    gss_vec3_t u = { { 0.0, 0.0, 0.0 } };
     if ((model == NULL) || (r_km == NULL) || (v_kmps == NULL) || (accel_kmps2 == NULL)) {
         return GSS_EBADARG;
     }
@@ -119,8 +116,7 @@ gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
     if (u_kmps2 != NULL) {
         u = *u_kmps2;
     }
-    if (!gss_all_finite(r_km->v, 3U) || !gss_all_finite(v_kmps->v, 3U) ||
-        !gss_all_finite(u.v, 3U)) {
+    if (!gss_all_finite(r_km->v, 3U) || !gss_all_finite(v_kmps->v, 3U) || !gss_all_finite(u.v, 3U)) {
         return GSS_ENONFINITE;
     }
     rho = gss_vec3_norm(r_km);
@@ -134,8 +130,8 @@ gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
     return GSS_OK;
 }
 
-gss_status_t gss_geo_deviation(const gss_geo_model_t *model, const gss_vec3_t *r_km,
-                               const gss_vec3_t *v_kmps, gss_vec6_t *z)
+gss_status_t gss_geo_deviation(const gss_geo_model_t *model, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps,
+                               gss_vec6_t *z)
 {
     size_t i;
     if ((model == NULL) || (r_km == NULL) || (v_kmps == NULL) || (z == NULL)) {

@@ -74,10 +74,22 @@ gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out)
     sincos_small(reduced_deg * (pi / 180.0), &s, &c);
     quadrant = ((q % 4L) + 4L) % 4L;
     switch (quadrant) {
-    case 0L: *sin_out = s; *cos_out = c; break;
-    case 1L: *sin_out = c; *cos_out = -s; break;
-    case 2L: *sin_out = -s; *cos_out = -c; break;
-    default: *sin_out = -c; *cos_out = s; break;
+    case 0L:
+        *sin_out = s;
+        *cos_out = c;
+        break;
+    case 1L:
+        *sin_out = c;
+        *cos_out = -s;
+        break;
+    case 2L:
+        *sin_out = -s;
+        *cos_out = -c;
+        break;
+    default:
+        *sin_out = -c;
+        *cos_out = s;
+        break;
     }
     return GSS_OK;
 }
@@ -105,10 +117,7 @@ static double scaled_norm(const double *x, size_t n)
     return scale * gss_sqrt(sum);
 }
 
-double gss_vec3_norm(const gss_vec3_t *a)
-{
-    return scaled_norm(a->v, 3U);
-}
+double gss_vec3_norm(const gss_vec3_t *a) { return scaled_norm(a->v, 3U); }
 
 double gss_vec6_dot(const gss_vec6_t *a, const gss_vec6_t *b)
 {
@@ -120,10 +129,7 @@ double gss_vec6_dot(const gss_vec6_t *a, const gss_vec6_t *b)
     return sum;
 }
 
-double gss_vec6_norm(const gss_vec6_t *a)
-{
-    return scaled_norm(a->v, 6U);
-}
+double gss_vec6_norm(const gss_vec6_t *a) { return scaled_norm(a->v, 6U); }
 
 /* ---- 3x3 ---- */
 
@@ -279,16 +285,16 @@ void gss_sym6_congruence(const gss_mat6_t *f, const gss_mat6_t *h, gss_mat6_t *o
     for (i = 0U; i < 6U; ++i) { /* f h, fully read before out (which may alias h) is written */
         const double *fi = f->m[i];
         for (j = 0U; j < 6U; ++j) {
-            fh[i][j] = (fi[0] * h->m[0][j]) + (fi[1] * h->m[1][j]) + (fi[2] * h->m[2][j]) +
-                       (fi[3] * h->m[3][j]) + (fi[4] * h->m[4][j]) + (fi[5] * h->m[5][j]);
+            fh[i][j] = (fi[0] * h->m[0][j]) + (fi[1] * h->m[1][j]) + (fi[2] * h->m[2][j]) + (fi[3] * h->m[3][j]) +
+                       (fi[4] * h->m[4][j]) + (fi[5] * h->m[5][j]);
         }
     }
     for (i = 0U; i < 6U; ++i) { /* (f h) f^T, upper triangle mirrored */
         const double *gi = fh[i];
         for (j = i; j < 6U; ++j) {
             const double *fj = f->m[j];
-            const double sum = (gi[0] * fj[0]) + (gi[1] * fj[1]) + (gi[2] * fj[2]) + (gi[3] * fj[3]) +
-                               (gi[4] * fj[4]) + (gi[5] * fj[5]);
+            const double sum = (gi[0] * fj[0]) + (gi[1] * fj[1]) + (gi[2] * fj[2]) + (gi[3] * fj[3]) + (gi[4] * fj[4]) +
+                               (gi[5] * fj[5]);
             out->m[i][j] = sum;
             out->m[j][i] = sum;
         }
@@ -299,7 +305,7 @@ double gss_sym6_quad(const gss_mat6_t *h, const gss_vec6_t *l)
 {
     /* Only the non-zero components of l take part (output directions are sparse: a unit
      * vector costs one term); symmetric: l^T h l = sum_i h_ii l_i^2 + 2 sum_{i<j} h_ij l_i l_j. */
-    size_t idx[6] = {0U, 0U, 0U, 0U, 0U, 0U};
+    size_t idx[6] = { 0U, 0U, 0U, 0U, 0U, 0U };
     size_t nnz = 0U;
     double sum = 0.0;
     size_t a;
@@ -337,7 +343,7 @@ static gss_status_t chol6_core(const gss_mat6_t *a, double l[6][6])
             pivot -= l[j][k] * l[j][k];
         }
         if (!(pivot > (8.0 * DBL_EPSILON * gss_fabs(a->m[j][j]))) || !(pivot > 0.0)) {
-           
+
             return gss_isfinite(pivot) ? GSS_ENOTPD : GSS_ENONFINITE;
         }
         l[j][j] = gss_sqrt(pivot);
@@ -509,8 +515,7 @@ gss_status_t gss_sym6_eig(const gss_mat6_t *a, double eigvals[6], gss_mat6_t *ei
         for (p = 0U; p < 5U; ++p) {
             for (q = p + 1U; q < 6U; ++q) {
                 const double apq = gss_fabs(w.m[p][q]);
-                const double rel = DBL_EPSILON * gss_sqrt(gss_fabs(w.m[p][p])) *
-                                   gss_sqrt(gss_fabs(w.m[q][q]));
+                const double rel = DBL_EPSILON * gss_sqrt(gss_fabs(w.m[p][p])) * gss_sqrt(gss_fabs(w.m[q][q]));
                 /* Relative test first; absolute floor after the relative sweeps. */
                 double absolute = 1e-300 * fro;
                 if (sweep >= GSS_JACOBI_RELATIVE_SWEEPS) {

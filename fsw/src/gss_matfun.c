@@ -15,10 +15,7 @@ void gss_matn_from_mat6(const gss_mat6_t *a, gss_matn_t *out)
     }
 }
 
-static int matn_valid(const gss_matn_t *a)
-{
-    return (a != NULL) && (a->n > 0U) && (a->n <= GSS_MATN_MAX);
-}
+static int matn_valid(const gss_matn_t *a) { return (a != NULL) && (a->n > 0U) && (a->n <= GSS_MATN_MAX); }
 
 static int matn_finite(const gss_matn_t *a)
 {
@@ -240,8 +237,7 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
         for (i = 0U; i < n; ++i) {
             for (j = 0U; j < n; ++j) {
                 const double id = (i == j) ? 1.0 : 0.0;
-                hold->m[i][j] += (c[7] * x6->m[i][j]) + (c[5] * x4->m[i][j]) + (c[3] * x2->m[i][j]) +
-                                 (c[1] * id);
+                hold->m[i][j] += (c[7] * x6->m[i][j]) + (c[5] * x4->m[i][j]) + (c[3] * x2->m[i][j]) + (c[1] * id);
             }
         }
         matn_mul(x, hold, prod); /* prod = U */
@@ -249,8 +245,8 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
         for (i = 0U; i < n; ++i) {
             for (j = 0U; j < n; ++j) {
                 const double id = (i == j) ? 1.0 : 0.0;
-                const double vij = hold->m[i][j] + (c[6] * x6->m[i][j]) + (c[4] * x4->m[i][j]) +
-                                   (c[2] * x2->m[i][j]) + (c[0] * id);
+                const double vij =
+                    hold->m[i][j] + (c[6] * x6->m[i][j]) + (c[4] * x4->m[i][j]) + (c[2] * x2->m[i][j]) + (c[0] * id);
                 work->dense.a[i][j] = vij - prod->m[i][j]; /* denominator V - U */
                 work->dense.b[i][j] = vij + prod->m[i][j]; /* numerator V + U */
             }
@@ -285,13 +281,10 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
     return matn_finite(out) ? GSS_OK : GSS_ENONFINITE;
 }
 
-static int period_valid(double period_s)
-{
-    return gss_isfinite(period_s) && (period_s > 0.0);
-}
+static int period_valid(double period_s) { return gss_isfinite(period_s) && (period_s > 0.0); }
 
-gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_at,
-                            gss_mat6_t *int_e_as, gss_matfun_work_t *work)
+gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_at, gss_mat6_t *int_e_as,
+                            gss_matfun_work_t *work)
 {
     gss_matn_t block;
     gss_status_t st;
@@ -329,8 +322,8 @@ gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_
     return GSS_OK;
 }
 
-gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period_s,
-                         gss_mat6_t *g, gss_matfun_work_t *work)
+gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period_s, gss_mat6_t *g,
+                         gss_matfun_work_t *work)
 {
     gss_matn_t block;
     gss_mat6_t f22_t;
@@ -378,8 +371,7 @@ static size_t sym_index(size_t i, size_t j)
     return ((r * (11U - r)) / 2U) + c; /* sum_{t<r} (6 - t) + (c - r) */
 }
 
-gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
-                       gss_matfun_work_t *work)
+gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p, gss_matfun_work_t *work)
 {
     gss_matn_t ab;
     double d[GSS_MATN_MAX];
@@ -485,8 +477,7 @@ static int householder(const double *x, size_t len, double *v, double *beta)
 }
 
 /* h <- (I - beta v v^T) h on rows r0..r0+len-1, columns c0..c1. */
-static void reflect_rows(gss_matn_t *h, const double *v, double beta, size_t len, size_t r0,
-                         size_t c0, size_t c1)
+static void reflect_rows(gss_matn_t *h, const double *v, double beta, size_t len, size_t r0, size_t c0, size_t c1)
 {
     size_t j;
     size_t i;
@@ -503,8 +494,7 @@ static void reflect_rows(gss_matn_t *h, const double *v, double beta, size_t len
 }
 
 /* h <- h (I - beta v v^T) on columns c0..c0+len-1, rows r0..r1. */
-static void reflect_cols(gss_matn_t *h, const double *v, double beta, size_t len, size_t c0,
-                         size_t r0, size_t r1)
+static void reflect_cols(gss_matn_t *h, const double *v, double beta, size_t len, size_t c0, size_t r0, size_t r1)
 {
     size_t i;
     size_t j;
@@ -544,8 +534,7 @@ static void hessenberg(gss_matn_t *h)
 }
 
 /* Eigenvalues of the 2x2 block [[a, b], [c, d]], without cancellation in the real case. */
-static void eig2(double a, double b, double c, double d, double *re1, double *im1, double *re2,
-                 double *im2)
+static void eig2(double a, double b, double c, double d, double *re1, double *im1, double *re2, double *im2)
 {
     const double p = 0.5 * (a - d);
     const double bc = b * c;
@@ -570,8 +559,7 @@ static void eig2(double a, double b, double c, double d, double *re1, double *im
     }
 }
 
-gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX],
-                     gss_matfun_work_t *work)
+gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX], gss_matfun_work_t *work)
 {
     gss_matn_t *h;
     double d[GSS_MATN_MAX];
@@ -626,8 +614,8 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
                 --hi;
             }
         } else if ((l + 1U) == hi) {
-            eig2(h->m[hi - 1U][hi - 1U], h->m[hi - 1U][hi], h->m[hi][hi - 1U], h->m[hi][hi],
-                 &re[hi - 1U], &im[hi - 1U], &re[hi], &im[hi]);
+            eig2(h->m[hi - 1U][hi - 1U], h->m[hi - 1U][hi], h->m[hi][hi - 1U], h->m[hi][hi], &re[hi - 1U], &im[hi - 1U],
+                 &re[hi], &im[hi]);
             iter = 0;
             if (hi < 2U) {
                 done = 1;
@@ -639,8 +627,7 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
         } else {
             /* Francis double shift on the active window l..hi. */
             double shift_sum = h->m[hi - 1U][hi - 1U] + h->m[hi][hi];
-            double shift_prod = (h->m[hi - 1U][hi - 1U] * h->m[hi][hi]) -
-                                (h->m[hi - 1U][hi] * h->m[hi][hi - 1U]);
+            double shift_prod = (h->m[hi - 1U][hi - 1U] * h->m[hi][hi]) - (h->m[hi - 1U][hi] * h->m[hi][hi - 1U]);
             double vec[3];
             double v[3];
             double beta;
@@ -653,8 +640,8 @@ gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS
                 shift_sum = 1.5 * sigma;
                 shift_prod = sigma * sigma;
             }
-            vec[0] = (h->m[l][l] * h->m[l][l]) + (h->m[l][l + 1U] * h->m[l + 1U][l]) -
-                     (shift_sum * h->m[l][l]) + shift_prod;
+            vec[0] =
+                (h->m[l][l] * h->m[l][l]) + (h->m[l][l + 1U] * h->m[l + 1U][l]) - (shift_sum * h->m[l][l]) + shift_prod;
             vec[1] = h->m[l + 1U][l] * (h->m[l][l] + h->m[l + 1U][l + 1U] - shift_sum);
             vec[2] = h->m[l + 1U][l] * h->m[l + 2U][l + 1U];
             for (k = l; (k + 2U) <= hi; ++k) {

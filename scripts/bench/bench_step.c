@@ -31,7 +31,7 @@ int main(int argc, char **argv)
     gss_bound_config_t bcfg;
     gss_ellipsoid_t e;
     gss_bound_outputs_t out;
-    gss_vec6_t z = {{100.0, 200.0, 300.0, 0.0, 0.0, 0.0}};
+    gss_vec6_t z = { { 100.0, 200.0, 300.0, 0.0, 0.0, 0.0 } };
     gss_vec3_t u;
     double checksum = 0.0;
     long n;

@@ -68,8 +68,8 @@ static void print_numbers(const double *x, size_t n)
 /* One input line: an integer, eight numbers, two flags (strtoll / strtod, every field checked). */
 static int parse_cycle(const char *line, gss_flight_input_t *in, int *valid, int *inhibited)
 {
-    double *const nums[8] = {&in->t_s, &in->fix_t_s, &in->r_km.v[0], &in->r_km.v[1], &in->r_km.v[2],
-                             &in->v_kmps.v[0], &in->v_kmps.v[1], &in->v_kmps.v[2]};
+    double *const nums[8] = { &in->t_s,       &in->fix_t_s,     &in->r_km.v[0],   &in->r_km.v[1],
+                              &in->r_km.v[2], &in->v_kmps.v[0], &in->v_kmps.v[1], &in->v_kmps.v[2] };
     const char *p = line;
     char *end = NULL;
     long long flag;
@@ -125,15 +125,16 @@ static int run_pipe(gss_node_core_t *core, int zero_thrust)
         int inhibited = 0;
         ++lineno;
         if (parse_cycle(line, &in, &valid, &inhibited) != 0) {
-            fprintf(stderr, "gss-node: --pipe: line %lu: expected 11 fields "
-                    "(step t_s fix_t_s rx ry rz vx vy vz valid thrust_inhibited)\n", lineno);
+            fprintf(stderr,
+                    "gss-node: --pipe: line %lu: expected 11 fields "
+                    "(step t_s fix_t_s rx ry rz vx vy vz valid thrust_inhibited)\n",
+                    lineno);
             return GSS_EXIT_USAGE;
         }
         in.valid = valid ? 1 : 0;
         in.thrust_inhibited = (inhibited || zero_thrust) ? 1 : 0;
         (void)gss_flight_step(f, &in, &o);
-        printf("%lld %d %d %u %d %d", in.step, (int)o.status, (int)o.mode, o.degraded, o.bound_valid,
-               o.saturated);
+        printf("%lld %d %d %u %d %d", in.step, (int)o.status, (int)o.mode, o.degraded, o.bound_valid, o.saturated);
         print_numbers(o.accel_cmd_kmps2.v, 3U);
         print_numbers(o.bounds.center, GSS_BOUND_OUTPUTS);
         print_numbers(o.bounds.half_width, GSS_BOUND_OUTPUTS);
@@ -181,14 +182,13 @@ int main(int argc, char **argv)
     gss_status_t st;
     struct sigaction sa;
     const gss_cli_option_t extra[] = {
-        {"--lcm-url", 0, &url, NULL},
-        {"--verbose", 1, NULL, &verbose},
-        {"--zero-thrust", 1, NULL, &zero_thrust},
-        {"--pipe", 1, NULL, &pipe_mode},
+        { "--lcm-url", 0, &url, NULL },
+        { "--verbose", 1, NULL, &verbose },
+        { "--zero-thrust", 1, NULL, &zero_thrust },
+        { "--pipe", 1, NULL, &pipe_mode },
     };
     gss_flight_config_default(&cfg);
-    rc = gss_cli_parse("gss-node", argc, argv, &cfg, extra,
-                       sizeof extra / sizeof extra[0], &help);
+    rc = gss_cli_parse("gss-node", argc, argv, &cfg, extra, sizeof extra / sizeof extra[0], &help);
     if (rc != 0) {
         return rc;
     }
@@ -230,8 +230,8 @@ int main(int argc, char **argv)
         }
     }
     fprintf(stderr, "gss-node: stopping after %lu steps (%d malformed, %d corrupt, %d duplicate, %d stale)\n",
-            node.core.flight.steps, (int)node.core.malformed, (int)node.core.corrupt,
-            (int)node.core.duplicates, (int)node.core.stale);
+            node.core.flight.steps, (int)node.core.malformed, (int)node.core.corrupt, (int)node.core.duplicates,
+            (int)node.core.stale);
     lcm_destroy(node.lcm);
     return stop_requested ? 0 : GSS_EXIT_REJECTED;
 }

@@ -4,10 +4,11 @@
 #include <string.h>
 
 /* The telemetry's fixed-size arrays must match the flight counters (compile-time check). */
-typedef char gss_status_counts_fit[(sizeof(((gss_telemetry_t *)0)->status_counts) ==
-                                    GSS_STATUS_COUNT * sizeof(int32_t)) ? 1 : -1];
-typedef char gss_mode_entries_fit[(sizeof(((gss_telemetry_t *)0)->mode_entries) ==
-                                   GSS_MODE_COUNT * sizeof(int32_t)) ? 1 : -1];
+typedef char gss_status_counts_fit[(sizeof(((gss_telemetry_t *)0)->status_counts) == GSS_STATUS_COUNT * sizeof(int32_t))
+                                       ? 1
+                                       : -1];
+typedef char
+    gss_mode_entries_fit[(sizeof(((gss_telemetry_t *)0)->mode_entries) == GSS_MODE_COUNT * sizeof(int32_t)) ? 1 : -1];
 
 uint32_t gss_crc32(const uint8_t *data, size_t len)
 {
@@ -24,8 +25,8 @@ uint32_t gss_crc32(const uint8_t *data, size_t len)
     return crc ^ 0xFFFFFFFFU;
 }
 
-gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg,
-                                gss_matfun_work_t *work, int zero_thrust)
+gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg, gss_matfun_work_t *work,
+                                int zero_thrust)
 {
     gss_status_t st;
     memset(n, 0, sizeof *n);
@@ -87,8 +88,8 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
     }
 }
 
-gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len,
-                                        gss_command_t *cmd, gss_telemetry_t *tel)
+gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len, gss_command_t *cmd,
+                                        gss_telemetry_t *tel)
 {
     gss_state_t s;
     gss_flight_input_t in;

@@ -40,20 +40,20 @@ typedef struct {
 
 /** What to do with a message. */
 typedef enum {
-    GSS_NODE_IGNORED = 0,   /**< malformed, corrupt or stale: counted, nothing to send */
-    GSS_NODE_STEPPED = 1,   /**< a new step ran: send *cmd and *tel */
-    GSS_NODE_REPEAT = 2     /**< duplicate: send *cmd (the cached command) again */
+    GSS_NODE_IGNORED = 0, /**< malformed, corrupt or stale: counted, nothing to send */
+    GSS_NODE_STEPPED = 1, /**< a new step ran: send *cmd and *tel */
+    GSS_NODE_REPEAT = 2   /**< duplicate: send *cmd (the cached command) again */
 } gss_node_action_t;
 
 /** CRC-32 of len bytes (IEEE 802.3, reflected, initial and final xor 0xFFFFFFFF). */
 uint32_t gss_crc32(const uint8_t *data, size_t len);
 
 /** Design the flight software into n. @return the gss_flight_init status. */
-gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg,
-                                gss_matfun_work_t *work, int zero_thrust);
+gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg, gss_matfun_work_t *work,
+                                int zero_thrust);
 
 /** Handle one received state message (data, len); fills cmd and tel as the action says. */
-gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len,
-                                        gss_command_t *cmd, gss_telemetry_t *tel);
+gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len, gss_command_t *cmd,
+                                        gss_telemetry_t *tel);
 
 #endif

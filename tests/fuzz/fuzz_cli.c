@@ -31,8 +31,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int extra_switch = 0;
     int help = 0;
     const gss_cli_option_t extra[] = {
-        {"--lcm-url", 0, &extra_value, NULL},
-        {"--verbose", 1, NULL, &extra_switch},
+        { "--lcm-url", 0, &extra_value, NULL },
+        { "--verbose", 1, NULL, &extra_switch },
     };
     memcpy(text, data, n);
     text[n] = '\0';
@@ -45,8 +45,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     argv[argc] = NULL;
     gss_flight_config_default(&cfg);
-    if (gss_cli_parse("fuzz", argc, argv, &cfg, extra, 2U, &help) == 0 &&
-        gss_cli_validate("fuzz", &cfg) == 0) {
+    if (gss_cli_parse("fuzz", argc, argv, &cfg, extra, 2U, &help) == 0 && gss_cli_validate("fuzz", &cfg) == 0) {
         gss_ctrl_t ctrl;
         if (!isfinite(cfg.ctrl.period_s) || !isfinite(cfg.q_kmps2) || !isfinite(cfg.ctrl.alpha) ||
             !(cfg.max_fix_age_s <= cfg.ctrl.period_s)) {

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import math
 import struct
-import sys
 import zlib
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
 from gss import state_t
+
+ROOT = Path(__file__).resolve().parents[2]
 
 R_S = (398600.4418 / 7.292115e-5 ** 2) ** (1.0 / 3.0)
 STATION = [R_S * math.cos(math.radians(45.0)), R_S * math.sin(math.radians(45.0)), 0.0]
@@ -20,7 +20,7 @@ STATION = [R_S * math.cos(math.radians(45.0)), R_S * math.sin(math.radians(45.0)
 def encoded(step, t, fix_t, dr, v, valid=True):
     msg = state_t()
     msg.step, msg.t_s, msg.fix_t_s = step, t, fix_t
-    msg.r_km = [s + d for s, d in zip(STATION, dr)]
+    msg.r_km = [s + d for s, d in zip(STATION, dr, strict=False)]
     msg.v_kmps = list(v)
     msg.valid = valid
     msg.crc = 0
@@ -30,7 +30,7 @@ def encoded(step, t, fix_t, dr, v, valid=True):
 
 
 def fields(step, t, fix_t, dr, v, valid=1):
-    r = [s + d for s, d in zip(STATION, dr)]
+    r = [s + d for s, d in zip(STATION, dr, strict=False)]
     return struct.pack("<qdd3d3dB", step, t, fix_t, *r, *v, valid)
 
 

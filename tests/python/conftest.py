@@ -3,14 +3,13 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-
 from gsscommon.model import GSS_DESIGN, gain_eq22, geo_model  # noqa: F401  (re-exported)
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run_design(*args: str, check: bool = True) -> subprocess.CompletedProcess:

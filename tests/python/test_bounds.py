@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import design_json, run_design
+
 from gsscommon.model import exact_support, output_directions, sampled_loop
 
 REQUIRED = ["discrete_paper", "discrete_default", "discrete_tight", "continuous_eq28",
@@ -37,8 +37,11 @@ def designs():
 
 
 def test_bounds_json_has_every_method(designs):
-    b = designs[(1.0, 60.0)]["bounds"]
-    assert b["q_kmps2"] == 2e-8
+    d = designs[(1.0, 60.0)]
+    b = d["bounds"]
+    # Every method is computed at the q the flight's bound covers: q_eff = q + its terms.
+    assert d["config"]["q_kmps2"] == 2e-8
+    assert b["q_kmps2"] == d["disturbance"]["q_eff_kmps2"] > 2e-8
     assert b["onboard_method"] == "normalized"
     for name in REQUIRED:
         for field in FIELDS:

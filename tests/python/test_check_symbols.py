@@ -6,7 +6,7 @@ import subprocess
 
 from conftest import ROOT
 
-SCRIPT = ROOT / "tools" / "check_symbols.sh"
+SCRIPT = ROOT / "scripts" / "check_symbols.sh"
 
 
 def build(tmp_path, name, body):

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import numpy as np
 import pytest
@@ -93,7 +93,7 @@ def test_j2_gives_textbook_node_regression():
 
 def test_sun_and_moon_ephemeris_sanity():
     def at(iso):
-        jd = forces.julian_date(datetime.fromisoformat(iso).replace(tzinfo=timezone.utc))
+        jd = forces.julian_date(datetime.fromisoformat(iso).replace(tzinfo=UTC))
         return forces.sun_eci_km(jd + forces.TT_MINUS_UTC_S / 86400), forces.moon_eci_km(jd + forces.TT_MINUS_UTC_S / 86400)
 
     def dec(v):

@@ -3,13 +3,13 @@ and the zero-order-hold sampled loop."""
 from __future__ import annotations
 
 import json
+import subprocess
 
 import numpy as np
 import pytest
 import scipy.integrate
 import scipy.linalg
-
-from conftest import design_json, gain_eq22, geo_model, run_design
+from conftest import ROOT, design_json, gain_eq22, geo_model, run_design
 
 PAPER_POLES = np.array([-5e-4, -2e-4, -1.5e-4, -2e-4, -2e-4, -2e-4])
 
@@ -122,3 +122,23 @@ def test_text_output_lists_poles():
     out = run_design().stdout
     assert "spectral radius" in out
     assert out.count("e-04") >= 6
+
+
+@pytest.mark.parametrize("flags", [[], ["--period-s", "10", "--max-fix-age-s", "0", "--nav-pos-err-km", "0.01"],
+                                   ["--method", "paper", "--alpha", "0.8", "--max-dev-pos-km", "20"]])
+def test_onboard_numbers_are_the_flights(flags):
+    """gss-design's onboard box and q_eff are what the flight software itself computes at init:
+    gss-node --pipe (gss_flight_init in the node) prints its q_eff and gss_flight_box first."""
+    d = json.loads(run_design("--json", *flags).stdout)
+    node = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--pipe", *flags], input="",
+                          capture_output=True, text=True, timeout=120, check=True)
+    head = node.stdout.splitlines()[0].split()
+    assert head[:2] == ["gss-node-pipe", "1"]
+    vals = [float(x) for x in head[2:]]
+    q_eff, box, box_tight = vals[0], vals[-18:-9], vals[-9:]
+    assert d["disturbance"]["q_eff_kmps2"] == q_eff  # both %.17g of the same double
+    keys = ("position_km", "velocity_kmps")
+    for family, node_box in (("box", box), ("box_tight", box_tight)):
+        mine = d["onboard"][family]
+        flat = mine[keys[0]] + mine[keys[1]] + [mine["longitude_deg"], mine["latitude_deg"], mine["radius_km"]]
+        assert flat == node_box, family

@@ -11,8 +11,8 @@ code inflates its own shapes for its rounding).
 from __future__ import annotations
 
 import pytest
-
 from conftest import ROOT  # noqa: F401  (puts the project on sys.path)
+
 from tools.flight_audit import Case, audit, grid_cases
 
 TOL = 1e-9
@@ -25,7 +25,7 @@ def worst_use(r: dict) -> float:
 def assert_sound(r: dict, case: Case, min_guaranteed: float = 0.9):
     assert r["level"] <= 1 + TOL, (case, r["level"])
     for fam in ("single", "tight"):
-        for name, use in zip(("x", "y", "z", "vx", "vy", "vz", "lon", "lat", "radius"), r[fam]):
+        for name, use in zip(("x", "y", "z", "vx", "vy", "vz", "lon", "lat", "radius"), r[fam], strict=False):
             assert use <= 1 + TOL, (case, fam, name, use)
     assert r["guaranteed"] >= min_guaranteed * r["cycles"], (case, r["guaranteed"], r["cycles"])
 
@@ -140,8 +140,9 @@ def test_linearization_term_covers_the_whole_period(period_s, max_dev_vel):
     remainder along the way."""
     import numpy as np
     import scipy.integrate
-    from tools.flight_audit import PipeNode
+
     from gsscommon.model import MU_KM3PS2, RATE_RADPS
+    from tools.flight_audit import PipeNode
 
     case = Case(period_s=period_s, max_dev_vel_kmps=max_dev_vel)
     node = PipeNode(case.flags())

@@ -10,11 +10,20 @@ import mpmath
 import numpy as np
 import pytest
 import scipy.linalg
-
 from conftest import ROOT, design_json
+
 from tools.lyapunov_synth import condor, geo
-from tools.lyapunov_synth.problem import (Factor, Problem, ProblemError, coefficients_of, design_matrices,
-                                          form_matrix, j_st, sample, sequential_euler)
+from tools.lyapunov_synth.problem import (
+    Factor,
+    Problem,
+    ProblemError,
+    coefficients_of,
+    design_matrices,
+    form_matrix,
+    j_st,
+    sample,
+    sequential_euler,
+)
 from tools.lyapunov_synth.synth import lp_margin, synth_lp, synth_statistical
 
 
@@ -235,5 +244,5 @@ def test_form_matrix_and_coefficients_round_trip():
     assert np.allclose(coefficients_of(b, pairs), a, rtol=0, atol=1e-15)
     for _ in range(5):
         x = rng.normal(size=6)
-        direct = sum(c * x[i] * x[j] for c, (i, j) in zip(a, pairs))
+        direct = sum(c * x[i] * x[j] for c, (i, j) in zip(a, pairs, strict=False))
         assert x @ b @ x == pytest.approx(direct, rel=1e-12)

@@ -8,9 +8,7 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import ROOT
-
 
 
 def run_sil(tmp_path, name, *args, timeout=600):

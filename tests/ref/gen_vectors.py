@@ -19,7 +19,7 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-from gsscommon.model import geo_model  (the model written from eq. 7 in numpy)
+from gsscommon.model import geo_model  # the model written from eq. 7 in numpy
 
 
 def geo_a(lambda_deg: float) -> np.ndarray:

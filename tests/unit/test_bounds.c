@@ -41,8 +41,7 @@ static void design_for(double alpha, double period_s)
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_init(&ctrl, &cfg, &work));
     gss_bound_config_default(&bcfg);
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_design(&design, &ctrl, &bcfg, GSS_DEFAULT_Q_KMPS2, &work));
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_discretize(&ctrl.model.a, period_s / (double)GSS_SUB, NULL,
-                                                 &gam_h, &work));
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_discretize(&ctrl.model.a, period_s / (double)GSS_SUB, NULL, &gam_h, &work));
     for (j = 0U; j < GSS_SUB; ++j) {
         const double rest = period_s - period_s * (double)(j + 1U) / (double)GSS_SUB;
         size_t r;
@@ -73,8 +72,8 @@ static double rnd(unsigned long long *state)
 }
 
 enum { DIST_WORST_X, DIST_WORST_LON, DIST_WORST_LAT, DIST_BANG, DIST_CONST, DIST_RANDOM, DIST_COUNT };
-static const char *const DIST_NAMES[DIST_COUNT] = {"worst_x", "worst_lon", "worst_lat",
-                                                   "bang_bang", "constant", "random"};
+static const char *const DIST_NAMES[DIST_COUNT] = { "worst_x",   "worst_lon", "worst_lat",
+                                                    "bang_bang", "constant",  "random" };
 
 /* Acceleration on sub-interval j of step k, |f| = q. */
 static void disturbance(int kind, size_t k, size_t j, unsigned long long *seed, double q, double f[3])
@@ -130,9 +129,9 @@ static double run_case(int kind, double *worst_level, double *worst_tight)
     static gss_bound_design_t by_rule[GSS_BOUND_RULES];
     gss_ellipsoid_t e[GSS_BOUND_RULES];
     gss_bound_outputs_t out;
-    gss_vec6_t z = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+    gss_vec6_t z = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
     unsigned long long seed = 12345ULL;
-    const size_t target = (kind == DIST_WORST_LON) ? (size_t)GSS_OUT_LON
+    const size_t target = (kind == DIST_WORST_LON)   ? (size_t)GSS_OUT_LON
                           : (kind == DIST_WORST_LAT) ? (size_t)GSS_OUT_LAT
                                                      : (size_t)GSS_OUT_X;
     size_t r;
@@ -153,7 +152,7 @@ static double run_case(int kind, double *worst_level, double *worst_tight)
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_init_nav(&e[r], &by_rule[r], &z, 0.01, 1e-6));
     }
     for (k = 0U; k < STEPS; ++k) {
-        gss_vec6_t w = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        gss_vec6_t w = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
         size_t j;
         for (j = 0U; j < GSS_SUB; ++j) {
             double f[3];
@@ -173,8 +172,8 @@ static double run_case(int kind, double *worst_level, double *worst_tight)
             *worst_level = fmax(*worst_level, level);
             TEST_ASSERT_TRUE_MESSAGE(level <= 1.0, "state left a single ellipsoid");
         }
-        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_outputs(&e[GSS_BOUND_NORMALIZED],
-                                                            &by_rule[GSS_BOUND_NORMALIZED], &out));
+        TEST_ASSERT_EQUAL_INT(GSS_OK,
+                              gss_ellipsoid_outputs(&e[GSS_BOUND_NORMALIZED], &by_rule[GSS_BOUND_NORMALIZED], &out));
         for (i = 0U; i < GSS_BOUND_OUTPUTS; ++i) {
             const double dev = fabs(gss_vec6_dot(&design.out_dir[i], &z) - out.center[i]);
             const double used = dev / out.tight_half_width[i];
@@ -186,8 +185,8 @@ static double run_case(int kind, double *worst_level, double *worst_tight)
     for (i = 0U; i < GSS_BOUND_OUTPUTS; ++i) {
         gss_mat6_t h;
         double level;
-        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_tight_shape(&e[GSS_BOUND_NORMALIZED],
-                                                                &by_rule[GSS_BOUND_NORMALIZED], i, &h));
+        TEST_ASSERT_EQUAL_INT(
+            GSS_OK, gss_ellipsoid_tight_shape(&e[GSS_BOUND_NORMALIZED], &by_rule[GSS_BOUND_NORMALIZED], i, &h));
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_level(&e[GSS_BOUND_NORMALIZED], &h, &z, &level));
         TEST_ASSERT_TRUE(level <= 1.0);
     }
@@ -197,8 +196,8 @@ static double run_case(int kind, double *worst_level, double *worst_tight)
 
 static void test_soundness_under_adversarial_disturbances(void)
 {
-    static const double alphas[3] = {0.8, 1.0, 1.2};
-    static const double periods[3] = {10.0, 60.0, 600.0};
+    static const double alphas[3] = { 0.8, 1.0, 1.2 };
+    static const double periods[3] = { 10.0, 60.0, 600.0 };
     size_t a;
     size_t t;
     int kind;
@@ -209,8 +208,8 @@ static void test_soundness_under_adversarial_disturbances(void)
                 double worst_level = 0.0;
                 double worst_tight = 0.0;
                 const double ratio = run_case(kind, &worst_level, &worst_tight);
-                printf("  alpha %.1f T %5.0f %-10s max level %.6f  max tight use %.6f", alphas[a],
-                       periods[t], DIST_NAMES[kind], worst_level, worst_tight);
+                printf("  alpha %.1f T %5.0f %-10s max level %.6f  max tight use %.6f", alphas[a], periods[t],
+                       DIST_NAMES[kind], worst_level, worst_tight);
                 if (kind <= DIST_WORST_LAT) {
                     printf("  reached %.6f of the tight bound", ratio);
                     /* The adversary must actually reach the worst case, or the test proves
@@ -232,7 +231,7 @@ static void test_tight_bounds_match_closed_form(void)
      * coupling through the orbital terms (~eps^2/s^2) by ~1e-4. Tolerance 1e-3 relative. */
     const double q = 2e-8;
     const double tau = 2500.0;
-    const double s[3] = {5e-4, 2e-4, 1.5e-4};
+    const double s[3] = { 5e-4, 2e-4, 1.5e-4 };
     size_t i;
     design_for(1.0, 10.0);
     for (i = 0U; i < 3U; ++i) {
@@ -255,7 +254,7 @@ static void test_forward_predict_formula(void)
 {
     /* One forward step written out: H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d, p from the trace. */
     gss_ellipsoid_t e;
-    gss_vec6_t c = {{1.0, -2.0, 0.5, 1e-4, 0.0, -2e-4}};
+    gss_vec6_t c = { { 1.0, -2.0, 0.5, 1e-4, 0.0, -2e-4 } };
     gss_mat6_t h0;
     gss_mat6_t f;
     size_t i;
@@ -305,7 +304,7 @@ static void test_normalized_converges_to_its_limit(void)
     /* The transient M = Phi^k H_0 Phi^kT dies out; h -> the stored limit (times the 1e-14
      * rounding inflation). 3000 steps of 60 s = 50 h >> the slowest time constant (1.9 h). */
     gss_ellipsoid_t e;
-    gss_vec6_t c = {{10.0, -5.0, 2.0, 0.0, 0.0, 0.0}};
+    gss_vec6_t c = { { 10.0, -5.0, 2.0, 0.0, 0.0, 0.0 } };
     gss_bound_outputs_t out;
     size_t k;
     design_for(1.0, 60.0);
@@ -327,8 +326,7 @@ static void test_normalized_converges_to_its_limit(void)
         TEST_ASSERT_TRUE(out.half_width[k] >= lim * (1.0 - 1e-9));
         TEST_ASSERT_DOUBLE_WITHIN(geo * lim, lim, out.half_width[k]);
         TEST_ASSERT_TRUE(out.tight_half_width[k] >= design.tight_support[k] * (1.0 - 1e-9));
-        TEST_ASSERT_DOUBLE_WITHIN(geo * design.tight_support[k], design.tight_support[k],
-                                  out.tight_half_width[k]);
+        TEST_ASSERT_DOUBLE_WITHIN(geo * design.tight_support[k], design.tight_support[k], out.tight_half_width[k]);
         TEST_ASSERT_TRUE(out.tight_half_width[k] <= out.half_width[k]);
         TEST_ASSERT_DOUBLE_WITHIN(geo * lim, 0.0, out.center[k]); /* centre decays to 0 */
     }
@@ -391,14 +389,14 @@ static double asin_small(double x)
  * atan and asin, libm's sqrt: an independent evaluation), and is not loose by more than 3x. */
 static void test_geographic_remainder(void)
 {
-    static const double boxes[3][3] = {{50.0, 50.0, 50.0}, {0.4, 0.5, 0.7}, {10.0, 30.0, 0.0}};
+    static const double boxes[3][3] = { { 50.0, 50.0, 50.0 }, { 0.4, 0.5, 0.7 }, { 10.0, 30.0, 0.0 } };
     const double deg = 180.0 / TEST_PI;
     unsigned long long seed = 99U;
     size_t b;
     design_for(1.0, 60.0);
     for (b = 0U; b < 3U; ++b) {
         double rem[3];
-        double worst[3] = {0.0, 0.0, 0.0};
+        double worst[3] = { 0.0, 0.0, 0.0 };
         const double r_s = ctrl.model.r_s_km;
         int n;
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_geo_remainder(&design, boxes[b][0], boxes[b][1], boxes[b][2], rem));
@@ -406,8 +404,8 @@ static void test_geographic_remainder(void)
             double p[3];
             size_t i;
             for (i = 0U; i < 3U; ++i) { /* 27 grid points (corners, edges, centre), then random */
-                const double frac = (n < 27) ? (double)((n / (int)(i == 0U ? 1 : (i == 1U ? 3 : 9))) % 3) - 1.0
-                                             : rnd(&seed);
+                const double frac =
+                    (n < 27) ? (double)((n / (int)(i == 0U ? 1 : (i == 1U ? 3 : 9))) % 3) - 1.0 : rnd(&seed);
                 p[i] = frac * boxes[b][i];
             }
             {
@@ -427,8 +425,8 @@ static void test_geographic_remainder(void)
             }
         }
         printf("  geo remainder box (%g, %g, %g) km: lon %.3e deg (bound %.3e), lat %.3e (%.3e), "
-               "radius %.3e km (%.3e)\n", boxes[b][0], boxes[b][1], boxes[b][2], worst[0], rem[0],
-               worst[1], rem[1], worst[2], rem[2]);
+               "radius %.3e km (%.3e)\n",
+               boxes[b][0], boxes[b][1], boxes[b][2], worst[0], rem[0], worst[1], rem[1], worst[2], rem[2]);
         for (n = 0; n < 3; ++n) {
             TEST_ASSERT_TRUE((rem[n] == 0.0) || (worst[n] >= rem[n] / 3.0));
         }
@@ -448,7 +446,7 @@ static void test_tight_family_absorbs_extras_under_every_rule(void)
 {
     gss_bound_outputs_t out[GSS_BOUND_RULES];
     gss_bound_outputs_t calm;
-    gss_vec6_t c = {{1.0, 2.0, 0.5, 0.0, 0.0, 0.0}};
+    gss_vec6_t c = { { 1.0, 2.0, 0.5, 0.0, 0.0, 0.0 } };
     size_t r;
     size_t k;
     int n;
@@ -515,8 +513,8 @@ static void test_lyapunov_limit_paper(void)
         gss_mat6_t hi;
         double wr;
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_lyap_limit_improved(&ctrl.a_c, 2e-8, &hi, &wr, &work));
-        printf("  lyapunov x bound: paper %.3e km, improved %.3e km (w = %.3e rad/s)\n",
-               sqrt(h.m[0][0]), sqrt(hi.m[0][0]), wr);
+        printf("  lyapunov x bound: paper %.3e km, improved %.3e km (w = %.3e rad/s)\n", sqrt(h.m[0][0]),
+               sqrt(hi.m[0][0]), wr);
         TEST_ASSERT_TRUE(sqrt(hi.m[0][0]) < 1e-5 * sqrt(h.m[0][0]));
         /* and still above the exact worst case of the loop (continuous closed form 0.2 km) */
         TEST_ASSERT_TRUE(sqrt(hi.m[0][0]) > 0.2);
@@ -532,7 +530,7 @@ static void test_bad_input_and_loss_of_definiteness(void)
     gss_bound_design_t d2;
     gss_bound_config_t bcfg;
     gss_ctrl_config_t cfg;
-    gss_vec6_t c = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+    gss_vec6_t c = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
     gss_mat6_t h;
     double level;
     design_for(1.0, 60.0);

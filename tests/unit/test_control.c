@@ -51,8 +51,8 @@ static void test_closed_loop_poles_at_alpha_1(void)
     gss_matn_t a;
     double re[GSS_MATN_MAX];
     double im[GSS_MATN_MAX];
-    const double ref_re[6] = {-5e-4, -2e-4, -1.5e-4, -2e-4, -2e-4, -2e-4};
-    const double ref_im[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double ref_re[6] = { -5e-4, -2e-4, -1.5e-4, -2e-4, -2e-4, -2e-4 };
+    const double ref_im[6] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
     double err;
     gss_ctrl_config_default(&cfg);
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_init(&ctrl, &cfg, &work));
@@ -69,7 +69,7 @@ static void test_closed_loop_hurwitz_over_alpha_range(void)
 {
     /* alpha in [0.8, 1.2], several stations: every pole in the open left half plane, and
      * (Lyapunov's theorem, independent of the eigen-solver) A_C^T P + P A_C = -I has P > 0. */
-    static const double lambdas[] = {-170.0, 0.0, 45.0, 100.0};
+    static const double lambdas[] = { -170.0, 0.0, 45.0, 100.0 };
     double worst_re = -INFINITY;
     size_t c;
     int k;
@@ -106,7 +106,7 @@ static void test_gain_formula_eq22(void)
     /* K from eq. (22) written out independently: K = -[a A~ + S/2tau, a A_ + S + I/2tau]. */
     gss_geo_model_t m;
     gss_mat36_t k;
-    const double s[3] = {3e-4, 4e-4, 6e-4};
+    const double s[3] = { 3e-4, 4e-4, 6e-4 };
     const double tau = 1800.0;
     const double alpha = 0.85;
     size_t i;
@@ -137,8 +137,8 @@ static void test_sampled_loop_against_scipy(void)
         gss_ctrl_config_default(&cfg);
         cfg.period_s = r->period_s;
         st = gss_ctrl_init(&ctrl, &cfg, &work);
-        printf("  T = %7.0f s: rho %.15f (scipy %.15f) status %s\n", r->period_s,
-               ctrl.spectral_radius, r->spectral_radius, gss_status_name(st));
+        printf("  T = %7.0f s: rho %.15f (scipy %.15f) status %s\n", r->period_s, ctrl.spectral_radius,
+               r->spectral_radius, gss_status_name(st));
         /* Phi's entries span 1e-8..1e4; expm and quadrature agree to ~1e-14 relative. The
          * eigenvalues include the defective pair (rho error ~ sqrt(eps) ~ 1e-8 relative). */
         TEST_ASSERT_TRUE(rel_err_mat(&ctrl.phi.m[0][0], &r->phi[0][0], 6U, 6U, 6U) < 1e-12);
@@ -177,7 +177,7 @@ static void test_sampled_loop_tends_to_continuous_for_small_T(void)
 static void test_command_and_saturation(void)
 {
     gss_ctrl_config_t cfg;
-    gss_vec6_t z = {{100.0, 200.0, 300.0, 0.0, 0.0, 0.0}}; /* paper's Z0 */
+    gss_vec6_t z = { { 100.0, 200.0, 300.0, 0.0, 0.0, 0.0 } }; /* paper's Z0 */
     gss_vec3_t u;
     gss_vec3_t u_small;
     int sat = -1;
@@ -205,8 +205,7 @@ static void test_command_and_saturation(void)
     norm = sqrt(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
     TEST_ASSERT_DOUBLE_WITHIN(1e-15 * cfg.umax_kmps2, cfg.umax_kmps2, norm);
     {
-        const double ns = sqrt(u_small.v[0] * u_small.v[0] + u_small.v[1] * u_small.v[1] +
-                               u_small.v[2] * u_small.v[2]);
+        const double ns = sqrt(u_small.v[0] * u_small.v[0] + u_small.v[1] * u_small.v[1] + u_small.v[2] * u_small.v[2]);
         for (i = 0U; i < 3U; ++i) {
             TEST_ASSERT_DOUBLE_WITHIN(1e-14, u_small.v[i] / ns, u.v[i] / norm);
         }
@@ -230,20 +229,20 @@ static void test_config_validation_names_each_field(void)
 {
     gss_ctrl_config_t base;
     gss_ctrl_config_t cfg;
-    gss_vec6_t z = {{1.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+    gss_vec6_t z = { { 1.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
     gss_vec3_t u;
     int sat;
     gss_ctrl_config_default(&base);
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ctrl_config_validate(&base));
-#define EXPECT_BAD(field_expr, code)                                       \
-    do {                                                                   \
-        cfg = base;                                                        \
-        field_expr;                                                        \
-        TEST_ASSERT_EQUAL_INT((code), gss_ctrl_config_validate(&cfg));     \
-        TEST_ASSERT_EQUAL_INT((code), gss_ctrl_init(&ctrl, &cfg, &work));  \
-        TEST_ASSERT_EQUAL_INT(0, ctrl.ready);                              \
-        TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_ctrl_command(&ctrl, &z, &u, &sat)); \
-        TEST_ASSERT_EQUAL_DOUBLE(0.0, u.v[0]);                             \
+#define EXPECT_BAD(field_expr, code)                                                                                   \
+    do {                                                                                                               \
+        cfg = base;                                                                                                    \
+        field_expr;                                                                                                    \
+        TEST_ASSERT_EQUAL_INT((code), gss_ctrl_config_validate(&cfg));                                                 \
+        TEST_ASSERT_EQUAL_INT((code), gss_ctrl_init(&ctrl, &cfg, &work));                                              \
+        TEST_ASSERT_EQUAL_INT(0, ctrl.ready);                                                                          \
+        TEST_ASSERT_EQUAL_INT(GSS_EBADARG, gss_ctrl_command(&ctrl, &z, &u, &sat));                                     \
+        TEST_ASSERT_EQUAL_DOUBLE(0.0, u.v[0]);                                                                         \
     } while (0)
     EXPECT_BAD(cfg.lambda_deg = 180.01, GSS_ECFG_LAMBDA);
     EXPECT_BAD(cfg.lambda_deg = -181.0, GSS_ECFG_LAMBDA);

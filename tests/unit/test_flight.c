@@ -51,8 +51,8 @@ static gss_status_t step_z(long long k, const double z[6], int valid, double age
     return gss_flight_step(&fl, &in, o);
 }
 
-static const double z_in[6] = {1.0, -2.0, 0.5, 1e-4, 0.0, -1e-4}; /* inside the 50 km region */
-static const double z_out[6] = {80.0, 0.0, 0.0, 0.0, 0.0, 0.0};    /* outside it */
+static const double z_in[6] = { 1.0, -2.0, 0.5, 1e-4, 0.0, -1e-4 }; /* inside the 50 km region */
+static const double z_out[6] = { 80.0, 0.0, 0.0, 0.0, 0.0, 0.0 };   /* outside it */
 
 static void assert_finite_command(const gss_flight_output_t *o)
 {
@@ -64,8 +64,7 @@ static void assert_finite_command(const gss_flight_output_t *o)
 
 static double cmd_norm(const gss_flight_output_t *o)
 {
-    return sqrt(o->accel_cmd_kmps2.v[0] * o->accel_cmd_kmps2.v[0] +
-                o->accel_cmd_kmps2.v[1] * o->accel_cmd_kmps2.v[1] +
+    return sqrt(o->accel_cmd_kmps2.v[0] * o->accel_cmd_kmps2.v[0] + o->accel_cmd_kmps2.v[1] * o->accel_cmd_kmps2.v[1] +
                 o->accel_cmd_kmps2.v[2] * o->accel_cmd_kmps2.v[2]);
 }
 
@@ -97,12 +96,12 @@ static void test_init_is_safe_and_validates_config(void)
                                   pow(fl.ctrl.model.r_s_km - fl.x_reach_km, 4.0),
                               fl.q_lin_kmps2);
     /* Each bad field has its own code, from validate and from init alike. */
-#define EXPECT_BAD(field_assignment, code)                                        \
-    do {                                                                          \
-        bad = cfg;                                                                \
-        field_assignment;                                                         \
-        TEST_ASSERT_EQUAL_INT((code), gss_flight_config_validate(&bad));          \
-        TEST_ASSERT_EQUAL_INT((code), gss_flight_init(&fl, &bad, &work));         \
+#define EXPECT_BAD(field_assignment, code)                                                                             \
+    do {                                                                                                               \
+        bad = cfg;                                                                                                     \
+        field_assignment;                                                                                              \
+        TEST_ASSERT_EQUAL_INT((code), gss_flight_config_validate(&bad));                                               \
+        TEST_ASSERT_EQUAL_INT((code), gss_flight_init(&fl, &bad, &work));                                              \
     } while (0)
     EXPECT_BAD(bad.max_fix_age_s = 1.5 * cfg.ctrl.period_s, GSS_ECFG_FIX_AGE); /* older than one period */
     EXPECT_BAD(bad.max_fix_age_s = NAN, GSS_ECFG_FIX_AGE);
@@ -184,7 +183,7 @@ static void test_outside_region(void)
     TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
     /* NOMINAL -> DEGRADED(OUTSIDE): a velocity beyond the region counts too. */
     {
-        double z_fast[6] = {1.0, 0.0, 0.0, 0.2, 0.0, 0.0};
+        double z_fast[6] = { 1.0, 0.0, 0.0, 0.2, 0.0, 0.0 };
         TEST_ASSERT_EQUAL_INT(GSS_ERANGE, step_z(4, z_fast, 1, 0.0, &o));
     }
     TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
@@ -283,7 +282,7 @@ static void test_gap_propagated_and_long_gap(void)
 static void test_saturation(void)
 {
     gss_flight_output_t o;
-    const double z_big[6] = {40.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double z_big[6] = { 40.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
     long long k;
     cfg.ctrl.umax_kmps2 = 1e-7; /* |K z| ~ 4e-6 km/s^2 at 40 km */
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
@@ -296,7 +295,7 @@ static void test_saturation(void)
     TEST_ASSERT_DOUBLE_WITHIN(1e-12 * 1e-7, 1e-7, cmd_norm(&o));
     TEST_ASSERT_TRUE(fl.pending_extra_kmps2 > 0.0);
     {
-        const double z_small[6] = {0.1, 0.0, 0.0, 0.0, 0.0, 0.0}; /* |K z| ~ 1e-8: not saturated */
+        const double z_small[6] = { 0.1, 0.0, 0.0, 0.0, 0.0, 0.0 }; /* |K z| ~ 1e-8: not saturated */
         TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_small, 1, 0.0, &o));
     }
     TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded);
@@ -314,15 +313,15 @@ static void test_time_rejects(void)
     const long long k = reach_nominal();
     const unsigned long steps = fl.steps;
     TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_in, 1, 0.0, &last));
-    TEST_ASSERT_EQUAL_INT(GSS_ETIME, step_z(k, z_in, 1, 0.0, &o));       /* duplicate */
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, step_z(k, z_in, 1, 0.0, &o)); /* duplicate */
     TEST_ASSERT_EQUAL_DOUBLE(last.accel_cmd_kmps2.v[0], o.accel_cmd_kmps2.v[0]);
-    TEST_ASSERT_EQUAL_INT(GSS_ETIME, step_z(k - 1, z_in, 1, 0.0, &o));   /* older */
+    TEST_ASSERT_EQUAL_INT(GSS_ETIME, step_z(k - 1, z_in, 1, 0.0, &o)); /* older */
     in = input(k + 1, z_in, 1, 0.0);
-    in.t_s = in.t_s - cfg.ctrl.period_s;                                 /* time did not move */
+    in.t_s = in.t_s - cfg.ctrl.period_s; /* time did not move */
     in.fix_t_s = in.t_s;
     TEST_ASSERT_EQUAL_INT(GSS_ETIME, gss_flight_step(&fl, &in, &o));
     in = input(k + 1, z_in, 1, 0.0);
-    in.t_s += 0.5 * cfg.ctrl.period_s;                                   /* not one period */
+    in.t_s += 0.5 * cfg.ctrl.period_s; /* not one period */
     in.fix_t_s = in.t_s;
     TEST_ASSERT_EQUAL_INT(GSS_ETIME, gss_flight_step(&fl, &in, &o));
     in = input(k + 1, z_in, 1, 0.0);
@@ -368,10 +367,18 @@ static void test_command_always_finite(void)
             s ^= s >> 7;
             s ^= s << 17;
             switch (s % 6U) {
-            case 0U: memcpy(&z[i], &s, sizeof z[i]); break; /* any bit pattern */
-            case 1U: z[i] = NAN; break;
-            case 2U: z[i] = ((s & 1U) != 0U) ? (double)INFINITY : -1e300; break;
-            default: z[i] = ((double)(s % 2001U) - 1000.0) * ((i < 3U) ? 0.05 : 1e-4); break;
+            case 0U:
+                memcpy(&z[i], &s, sizeof z[i]);
+                break; /* any bit pattern */
+            case 1U:
+                z[i] = NAN;
+                break;
+            case 2U:
+                z[i] = ((s & 1U) != 0U) ? (double)INFINITY : -1e300;
+                break;
+            default:
+                z[i] = ((double)(s % 2001U) - 1000.0) * ((i < 3U) ? 0.05 : 1e-4);
+                break;
             }
         }
         k += (long long)(1U + ((s >> 8) % 3U)) - ((s % 17U == 0U) ? 3 : 0);
@@ -387,8 +394,8 @@ static void test_command_always_finite(void)
 static void test_bound_sound_under_faults(void)
 {
     uint64_t s = 12345U;
-    double z[6] = {3.0, -4.0, 2.0, 2e-4, -1e-4, 0.0};
-    gss_vec3_t u = {{0.0, 0.0, 0.0}};
+    double z[6] = { 3.0, -4.0, 2.0, 2e-4, -1e-4, 0.0 };
+    gss_vec3_t u = { { 0.0, 0.0, 0.0 } };
     const double q = cfg.q_kmps2;
     double worst = 0.0;
     double worst_predicted = 0.0;
@@ -448,7 +455,8 @@ static void test_bound_sound_under_faults(void)
         memcpy(z, znext, sizeof z);
     }
     printf("flight soundness: %lu guaranteed cycles checked, worst level %.9f (1 at a start from a "
-           "worst-case navigation error), worst on predicted bounds %.6f\n", checked, worst, worst_predicted);
+           "worst-case navigation error), worst on predicted bounds %.6f\n",
+           checked, worst, worst_predicted);
     TEST_ASSERT_TRUE(checked > 3000UL);
     TEST_ASSERT_TRUE(fl.propagated_cycles > 100UL);
     TEST_ASSERT_TRUE(fl.gaps > 100UL);
@@ -495,14 +503,14 @@ static double level_of(const double z[6])
  * propagation inflation (gss_ellipsoid_predict_extra) pays for. */
 static void test_bound_sound_over_held_command_gap(void)
 {
-    double z[6] = {40.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double z[6] = { 40.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
     const double q = cfg.q_kmps2;
-    gss_vec3_t u = {{0.0, 0.0, 0.0}};
+    gss_vec3_t u = { { 0.0, 0.0, 0.0 } };
     gss_flight_output_t o;
     double worst = 0.0;
     long long k;
     for (k = 0; k < 60; ++k) {
-        const double zero[3] = {0.0, 0.0, 0.0};
+        const double zero[3] = { 0.0, 0.0, 0.0 };
         const int missing = (k >= 20) && (k < 20 + (long long)cfg.max_propagated_cycles);
         const int invalid = (k >= 40) && (k < 40 + (long long)cfg.max_propagated_cycles);
         if (!missing) {
@@ -616,7 +624,7 @@ static void test_fix_before_the_previous_cycle_is_stale(void)
     gss_flight_input_t in;
     long long k = reach_nominal();
     in = input(k++, z_in, 1, 0.0);
-    in.t_s -= 0.9e-3 * cfg.ctrl.period_s; /* early, within the accepted 1e-3 T */
+    in.t_s -= 0.9e-3 * cfg.ctrl.period_s;    /* early, within the accepted 1e-3 T */
     in.fix_t_s = in.t_s - cfg.ctrl.period_s; /* one period old: before the previous cycle */
     TEST_ASSERT_EQUAL_INT(GSS_ESTALE, gss_flight_step(&fl, &in, &o));
     TEST_ASSERT_EQUAL_INT(0, o.bound_valid); /* the slack dropped the bound, no fix restarts it */
@@ -655,7 +663,7 @@ static void test_thrust_inhibited_is_safe(void)
  * off in a 5 km region with a 0.2 km navigation error has states 5.1 km off in its set. */
 static void test_bound_set_outside_the_region(void)
 {
-    const double z_edge[6] = {4.8, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double z_edge[6] = { 4.8, 0.0, 0.0, 0.0, 0.0, 0.0 };
     gss_flight_output_t o;
     long long k;
     memset(&o, 0, sizeof o);
@@ -668,7 +676,7 @@ static void test_bound_set_outside_the_region(void)
     TEST_ASSERT_EQUAL_INT(GSS_MODE_DEGRADED, o.mode);
     TEST_ASSERT_TRUE((o.degraded & GSS_DEG_OUTSIDE) != 0U);
     TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
-    TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0); /* the law still flies */
+    TEST_ASSERT_TRUE(cmd_norm(&o) > 0.0);                       /* the law still flies */
     TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_in, 1, 0.0, &o)); /* 2.3 km: set inside */
     TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
 }

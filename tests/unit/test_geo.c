@@ -17,14 +17,13 @@ static gss_geo_model_t model;
 
 static void test_station_point_is_an_equilibrium(void)
 {
-    static const double lambdas[] = {-180.0, -97.5, 0.0, 45.0, 135.0, 180.0};
+    static const double lambdas[] = { -180.0, -97.5, 0.0, 45.0, 135.0, 180.0 };
     size_t c;
     for (c = 0U; c < sizeof lambdas / sizeof lambdas[0]; ++c) {
-        const gss_vec3_t zero = {{0.0, 0.0, 0.0}};
+        const gss_vec3_t zero = { { 0.0, 0.0, 0.0 } };
         gss_vec3_t acc;
         const double lam = lambdas[c] * TEST_PI / 180.0;
-        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_geo_init(&model, lambdas[c], GSS_MU_EARTH_KM3PS2,
-                                                    GSS_EARTH_RATE_RADPS));
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_geo_init(&model, lambdas[c], GSS_MU_EARTH_KM3PS2, GSS_EARTH_RATE_RADPS));
         /* r_S from mu/eps^2 = r^3 in closed form (libm cbrt) */
         TEST_ASSERT_DOUBLE_WITHIN(1e-10, cbrt(GSS_MU_EARTH_KM3PS2 / (GSS_EARTH_RATE_RADPS * GSS_EARTH_RATE_RADPS)),
                                   model.r_s_km);
@@ -69,7 +68,7 @@ static void test_linearization_closed_form_at_greenwich(void)
 
 static void test_linearization_matches_numerical_jacobian(void)
 {
-    static const double lambdas[] = {-180.0, -97.5, 0.0, 45.0, 135.0, 180.0};
+    static const double lambdas[] = { -180.0, -97.5, 0.0, 45.0, 135.0, 180.0 };
     /* Central differences: position step 0.25 km, velocity step 1e-3 km/s. Truncation error
      * ~ h^2 |f'''| / 6 with |f'''| ~ 15 mu / r^5 = 4.5e-17: ~5e-19 km/s^2 per km; rounding
      * ~ 4 ulp(2.2e-4) / (2h) ~ 2e-19 (position) and ~5e-17 (velocity, h = 1e-3). The
@@ -81,13 +80,12 @@ static void test_linearization_matches_numerical_jacobian(void)
         double worst_pos = 0.0;
         double worst_vel = 0.0;
         size_t col;
-        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_geo_init(&model, lambdas[c], GSS_MU_EARTH_KM3PS2,
-                                                    GSS_EARTH_RATE_RADPS));
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_geo_init(&model, lambdas[c], GSS_MU_EARTH_KM3PS2, GSS_EARTH_RATE_RADPS));
         for (col = 0U; col < 6U; ++col) {
             gss_vec3_t rp = model.r_station_km;
             gss_vec3_t rm = model.r_station_km;
-            gss_vec3_t vp = {{0.0, 0.0, 0.0}};
-            gss_vec3_t vm = {{0.0, 0.0, 0.0}};
+            gss_vec3_t vp = { { 0.0, 0.0, 0.0 } };
+            gss_vec3_t vm = { { 0.0, 0.0, 0.0 } };
             gss_vec3_t ap;
             gss_vec3_t am;
             const double h = (col < 3U) ? h_pos : h_vel;
@@ -119,8 +117,8 @@ static void test_linearization_matches_numerical_jacobian(void)
 
 static void test_control_input_enters_as_acceleration(void)
 {
-    const gss_vec3_t v = {{0.01, -0.02, 0.003}};
-    const gss_vec3_t u = {{1e-6, -2e-6, 3e-6}};
+    const gss_vec3_t v = { { 0.01, -0.02, 0.003 } };
+    const gss_vec3_t u = { { 1e-6, -2e-6, 3e-6 } };
     gss_vec3_t a0;
     gss_vec3_t a1;
     size_t i;
@@ -137,8 +135,8 @@ static void test_control_input_enters_as_acceleration(void)
 
 static void test_bad_input(void)
 {
-    const gss_vec3_t zero = {{0.0, 0.0, 0.0}};
-    const gss_vec3_t bad = {{NAN, 0.0, 0.0}};
+    const gss_vec3_t zero = { { 0.0, 0.0, 0.0 } };
+    const gss_vec3_t bad = { { NAN, 0.0, 0.0 } };
     gss_vec3_t acc;
     gss_vec6_t z;
     TEST_ASSERT_EQUAL_INT(GSS_ECFG_LAMBDA, gss_geo_init(&model, 180.5, GSS_MU_EARTH_KM3PS2, GSS_EARTH_RATE_RADPS));

@@ -62,15 +62,15 @@ static void test_sincos_deg_rejects_bad_input(void)
 
 static void test_vector_norms_do_not_overflow(void)
 {
-    const gss_vec3_t big = {{3e200, 4e200, 0.0}};
-    const gss_vec3_t tiny = {{3e-200, 0.0, 4e-200}};
-    const gss_vec6_t v = {{1.0, 2.0, 2.0, 0.0, 4.0, 0.0}};
+    const gss_vec3_t big = { { 3e200, 4e200, 0.0 } };
+    const gss_vec3_t tiny = { { 3e-200, 0.0, 4e-200 } };
+    const gss_vec6_t v = { { 1.0, 2.0, 2.0, 0.0, 4.0, 0.0 } };
     TEST_ASSERT_DOUBLE_WITHIN(5e200 * 1e-15, 5e200, gss_vec3_norm(&big));
     TEST_ASSERT_DOUBLE_WITHIN(5e-200 * 1e-15, 5e-200, gss_vec3_norm(&tiny));
     TEST_ASSERT_DOUBLE_WITHIN(1e-15, 5.0, gss_vec6_norm(&v));
     TEST_ASSERT_EQUAL_DOUBLE(25.0, gss_vec6_dot(&v, &v));
-    TEST_ASSERT_EQUAL_INT(0, gss_all_finite((const double[]){1.0, NAN}, 2U));
-    TEST_ASSERT_EQUAL_INT(1, gss_all_finite((const double[]){1.0, -3.0}, 2U));
+    TEST_ASSERT_EQUAL_INT(0, gss_all_finite((const double[]){ 1.0, NAN }, 2U));
+    TEST_ASSERT_EQUAL_INT(1, gss_all_finite((const double[]){ 1.0, -3.0 }, 2U));
 }
 
 static void fill_test_matrix(gss_mat6_t *a, double seed)
@@ -123,7 +123,7 @@ static void test_cholesky_closed_form(void)
     gss_mat6_t l_ref;
     gss_mat6_t a;
     gss_mat6_t l;
-    gss_vec6_t x_ref = {{1.0, -2.0, 3.0, -4.0, 5.0, -6.0}};
+    gss_vec6_t x_ref = { { 1.0, -2.0, 3.0, -4.0, 5.0, -6.0 } };
     gss_vec6_t b;
     gss_vec6_t x;
     size_t i;
@@ -247,8 +247,8 @@ static void test_jacobi_against_lapack(void)
                 ortho = fmax(ortho, fabs(vv - ((i == k) ? 1.0 : 0.0)));
             }
         }
-        printf("  jacobi %-22s |dw|/||a|| %.2e  resid/||a|| %.2e  orth %.2e\n", r->name,
-               worst / norm, resid / norm, ortho);
+        printf("  jacobi %-22s |dw|/||a|| %.2e  resid/||a|| %.2e  orth %.2e\n", r->name, worst / norm, resid / norm,
+               ortho);
         /* Both Jacobi and LAPACK are backward stable: |dw| <= c n eps ||a||, c ~ 10. */
         TEST_ASSERT_TRUE(worst <= 1e-14 * norm);
         TEST_ASSERT_TRUE(resid <= 1e-14 * norm);

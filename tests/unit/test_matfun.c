@@ -292,17 +292,25 @@ static void test_eig_closed_forms(void)
     gss_matn_t a;
     double re[GSS_MATN_MAX];
     double im[GSS_MATN_MAX];
-    const double ref_re[5] = {-1.0, -1.0, 0.5, 0.5, 3.0};
-    const double ref_im[5] = {2.0, -2.0, 0.25, -0.25, 0.0};
+    const double ref_re[5] = { -1.0, -1.0, 0.5, 0.5, 3.0 };
+    const double ref_im[5] = { 2.0, -2.0, 0.25, -0.25, 0.0 };
     double err;
     memset(&a, 0, sizeof a);
     a.n = 5U;
     /* blocks */
-    a.m[0][0] = -1.0; a.m[0][1] = 2.0; a.m[1][0] = -2.0; a.m[1][1] = -1.0;
-    a.m[2][2] = 0.5; a.m[2][3] = 0.25; a.m[3][2] = -0.25; a.m[3][3] = 0.5;
+    a.m[0][0] = -1.0;
+    a.m[0][1] = 2.0;
+    a.m[1][0] = -2.0;
+    a.m[1][1] = -1.0;
+    a.m[2][2] = 0.5;
+    a.m[2][3] = 0.25;
+    a.m[3][2] = -0.25;
+    a.m[3][3] = 0.5;
     a.m[4][4] = 3.0;
     /* upper-triangular coupling keeps the spectrum (block upper triangular) */
-    a.m[0][4] = 7.0; a.m[1][3] = -4.0; a.m[0][2] = 1.5;
+    a.m[0][4] = 7.0;
+    a.m[1][3] = -4.0;
+    a.m[0][2] = 1.5;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_eig(&a, re, im, &work));
     err = eig_set_err(re, im, ref_re, ref_im, 5U);
     REPORT("eig block-triangular closed form", err);
@@ -311,12 +319,15 @@ static void test_eig_closed_forms(void)
     /* Companion matrix of (x-1)(x-2)(x-3) = x^3 - 6x^2 + 11x - 6. */
     memset(&a, 0, sizeof a);
     a.n = 3U;
-    a.m[0][0] = 6.0; a.m[0][1] = -11.0; a.m[0][2] = 6.0;
-    a.m[1][0] = 1.0; a.m[2][1] = 1.0;
+    a.m[0][0] = 6.0;
+    a.m[0][1] = -11.0;
+    a.m[0][2] = 6.0;
+    a.m[1][0] = 1.0;
+    a.m[2][1] = 1.0;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_eig(&a, re, im, &work));
     {
-        const double r3[3] = {1.0, 2.0, 3.0};
-        const double z3[3] = {0.0, 0.0, 0.0};
+        const double r3[3] = { 1.0, 2.0, 3.0 };
+        const double z3[3] = { 0.0, 0.0, 0.0 };
         err = eig_set_err(re, im, r3, z3, 3U);
         REPORT("eig companion (x-1)(x-2)(x-3)", err);
         TEST_ASSERT_TRUE(err < 1e-12); /* root condition ~ 10 */

@@ -8,8 +8,7 @@
 #include <stdio.h>
 
 /* max_ij |a_ij - b_ij| / max_ij |b_ij| for row-major arrays with row stride `stride`. */
-static inline double rel_err_mat(const double *a, const double *b, size_t rows, size_t cols,
-                                 size_t stride)
+static inline double rel_err_mat(const double *a, const double *b, size_t rows, size_t cols, size_t stride)
 {
     double diff = 0.0;
     double scale = 0.0;
@@ -28,10 +27,10 @@ static inline double rel_err_mat(const double *a, const double *b, size_t rows, 
 
 /* Largest distance from each reference eigenvalue to a distinct computed one (greedy
  * nearest matching; adequate for the well-separated or exactly repeated sets used here). */
-static inline double eig_set_err(const double *re, const double *im, const double *ref_re,
-                                 const double *ref_im, size_t n)
+static inline double eig_set_err(const double *re, const double *im, const double *ref_re, const double *ref_im,
+                                 size_t n)
 {
-    int used[16] = {0};
+    int used[16] = { 0 };
     double worst = 0.0;
     size_t i;
     size_t j;

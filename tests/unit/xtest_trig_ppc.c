@@ -47,10 +47,7 @@ static long reduce(double x, double *r)
 }
 
 /* sin(x + q pi/2) for the quadrant q of the reduction: the four cases of both functions. */
-static double quadrant(double s, double c, long q)
-{
-    return (q == 0) ? s : (q == 1) ? c : (q == 2) ? -s : -c;
-}
+static double quadrant(double s, double c, long q) { return (q == 0) ? s : (q == 1) ? c : (q == 2) ? -s : -c; }
 
 double sin(double x)
 {

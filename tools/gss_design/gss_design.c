@@ -17,33 +17,30 @@
 #include "gss_matfun.h"
 #include "reference_bounds.h"
 
-
 static void print_help(FILE *out)
 {
     gss_flight_config_t d;
     gss_flight_config_default(&d);
-    fprintf(out,
-            "Usage: gss-design [options]\n"
-            "Design the GEO station-keeping law of seed 000 (decomposition, eqs. 17-23),\n"
-            "its sampled-data loop and its guaranteed bounds, with the same code the flight\n"
-            "software runs.\n"
-            "\n"
-            "Options (defaults are the paper's scenario):\n");
+    fprintf(out, "Usage: gss-design [options]\n"
+                 "Design the GEO station-keeping law of seed 000 (decomposition, eqs. 17-23),\n"
+                 "its sampled-data loop and its guaranteed bounds, with the same code the flight\n"
+                 "software runs.\n"
+                 "\n"
+                 "Options (defaults are the paper's scenario):\n");
     gss_cli_print_common_help(out, &d);
-    fprintf(out,
-            "  --json            print the design and its bounds as JSON on stdout\n"
-            "  --names           print the names and defaults of the C side as JSON and exit\n"
-            "  --version         print the flight software version and exit\n"
-            "  --help            print this help and exit\n"
-            "Values may also be given as --flag=value.\n"
-            "\n"
-            "Bounds: steady-state half-widths of x, y, z (km), vx, vy, vz (km/s), longitude and\n"
-            "latitude (deg), radius (km) for each method at the flight's q_eff (q plus the\n"
-            "navigation, linearization and fix-age terms), the exact worst case of the sampled\n"
-            "loop (support function of its limit set, by quadrature), and the onboard box\n"
-            "(gss_flight_box: geographic widths for the true longitude, latitude and radius).\n"
-            "\n"
-            "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n");
+    fprintf(out, "  --json            print the design and its bounds as JSON on stdout\n"
+                 "  --names           print the names and defaults of the C side as JSON and exit\n"
+                 "  --version         print the flight software version and exit\n"
+                 "  --help            print this help and exit\n"
+                 "Values may also be given as --flag=value.\n"
+                 "\n"
+                 "Bounds: steady-state half-widths of x, y, z (km), vx, vy, vz (km/s), longitude and\n"
+                 "latitude (deg), radius (km) for each method at the flight's q_eff (q plus the\n"
+                 "navigation, linearization and fix-age terms), the exact worst case of the sampled\n"
+                 "loop (support function of its limit set, by quadrature), and the onboard box\n"
+                 "(gss_flight_box: geographic widths for the true longitude, latitude and radius).\n"
+                 "\n"
+                 "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n");
 }
 
 static void json_row(const double *row, size_t n)
@@ -106,8 +103,7 @@ static void json_config(const gss_flight_config_t *f)
            f->safe_exit_good_cycles);
 }
 
-static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX],
-                        gss_matfun_work_t *work)
+static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX], gss_matfun_work_t *work)
 {
     gss_matn_t an;
     gss_matn_from_mat6(a, &an);
@@ -116,12 +112,12 @@ static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[
 
 /* Steady-state half-widths of every method along every output. */
 enum { M_PAPER, M_SCALED, M_NORMALIZED, M_TIGHT, M_EQ28, M_LYAP_PAPER, M_LYAP_IMPROVED, M_COUNT };
-static const char *const METHOD_NAMES[M_COUNT] = {
-    "discrete_paper", "discrete_scaled_trace", "discrete_normalized", "discrete_tight",
-    "continuous_eq28", "lyapunov_paper", "lyapunov_improved"};
+static const char *const METHOD_NAMES[M_COUNT] = { "discrete_paper",   "discrete_scaled_trace", "discrete_normalized",
+                                                   "discrete_tight",   "continuous_eq28",       "lyapunov_paper",
+                                                   "lyapunov_improved" };
 
 typedef struct {
-    gss_mat6_t shape[M_COUNT];                       /* (unused for M_TIGHT) */
+    gss_mat6_t shape[M_COUNT]; /* (unused for M_TIGHT) */
     double half[M_COUNT][GSS_BOUND_OUTPUTS];
     double exact[GSS_BOUND_OUTPUTS];
     double exact_rel_accuracy;
@@ -147,8 +143,8 @@ static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_desig
         return st;
     }
     gss_mat6_identity(&eye);
-    st = gss_lyap_limit(&ctrl->a_c, &eye, d->q_kmps2, GSS_LYAP_INPUT_FULL, &b->shape[M_LYAP_PAPER],
-                        &b->lyap_rho, &b->lyap_mu, work);
+    st = gss_lyap_limit(&ctrl->a_c, &eye, d->q_kmps2, GSS_LYAP_INPUT_FULL, &b->shape[M_LYAP_PAPER], &b->lyap_rho,
+                        &b->lyap_mu, work);
     if (st != GSS_OK) {
         return st;
     }
@@ -158,29 +154,28 @@ static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_desig
     }
     for (m = 0U; m < M_COUNT; ++m) {
         for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
-            b->half[m][k] = (m == M_TIGHT) ? d->tight_support[k]
-                                           : sqrt(gss_sym6_quad(&b->shape[m], &d->out_dir[k]));
+            b->half[m][k] = (m == M_TIGHT) ? d->tight_support[k] : sqrt(gss_sym6_quad(&b->shape[m], &d->out_dir[k]));
         }
     }
-    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, d->q_kmps2, d->out_dir,
-                             GSS_BOUND_OUTPUTS, b->exact, &b->exact_rel_accuracy, work);
+    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, d->q_kmps2, d->out_dir, GSS_BOUND_OUTPUTS,
+                             b->exact, &b->exact_rel_accuracy, work);
 }
 
 static void json_fields(const double *h)
 {
     printf("\"position_km\": [%.17g, %.17g, %.17g], \"velocity_kmps\": [%.17g, %.17g, %.17g], "
            "\"longitude_deg\": %.17g, \"latitude_deg\": %.17g, \"radius_km\": %.17g",
-           h[GSS_OUT_X], h[GSS_OUT_Y], h[GSS_OUT_Z], h[GSS_OUT_VX], h[GSS_OUT_VY], h[GSS_OUT_VZ],
-           h[GSS_OUT_LON], h[GSS_OUT_LAT], h[GSS_OUT_RADIUS]);
+           h[GSS_OUT_X], h[GSS_OUT_Y], h[GSS_OUT_Z], h[GSS_OUT_VX], h[GSS_OUT_VY], h[GSS_OUT_VZ], h[GSS_OUT_LON],
+           h[GSS_OUT_LAT], h[GSS_OUT_RADIUS]);
 }
 
 static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const double box[GSS_BOUND_OUTPUTS],
                         const double box_tight[GSS_BOUND_OUTPUTS])
 {
     const gss_bound_design_t *d = &f->design;
-    static const char *const out_names[GSS_BOUND_OUTPUTS] = {"x", "y", "z", "vx", "vy", "vz",
-                                                             "longitude", "latitude", "radius"};
-    const size_t onboard = (d->cfg.rule == GSS_BOUND_PAPER) ? M_PAPER
+    static const char *const out_names[GSS_BOUND_OUTPUTS] = { "x",  "y",         "z",        "vx",    "vy",
+                                                              "vz", "longitude", "latitude", "radius" };
+    const size_t onboard = (d->cfg.rule == GSS_BOUND_PAPER)          ? M_PAPER
                            : (d->cfg.rule == GSS_BOUND_SCALED_TRACE) ? M_SCALED
                                                                      : M_NORMALIZED;
     size_t m;
@@ -194,8 +189,8 @@ static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const doubl
     printf("}, \"box_tight\": {");
     json_fields(box_tight);
     printf("}}, ");
-    printf("\"bounds\": {\"q_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {",
-           d->q_kmps2, gss_cli_rule_name(d->cfg.rule));
+    printf("\"bounds\": {\"q_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {", d->q_kmps2,
+           gss_cli_rule_name(d->cfg.rule));
     for (m = 0U; m < M_COUNT; ++m) {
         printf("\"%s\": {", METHOD_NAMES[m]);
         json_fields(b->half[m]);
@@ -232,9 +227,8 @@ static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const doubl
     json_fields(b->exact);
     printf("}, \"exact_rel_accuracy\": %.3g, \"limit_steps\": {\"paper\": %lu, \"scaled_trace\": %lu, "
            "\"normalized\": %lu, \"tight\": %lu}, \"tail_eps_max\": %.3g, \"output_directions\": [",
-           b->exact_rel_accuracy, d->limit_steps[GSS_BOUND_PAPER],
-           d->limit_steps[GSS_BOUND_SCALED_TRACE], d->limit_steps[GSS_BOUND_NORMALIZED],
-           d->tight_steps, d->tail_eps_max);
+           b->exact_rel_accuracy, d->limit_steps[GSS_BOUND_PAPER], d->limit_steps[GSS_BOUND_SCALED_TRACE],
+           d->limit_steps[GSS_BOUND_NORMALIZED], d->tight_steps, d->tail_eps_max);
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         printf("%s", (k == 0U) ? "" : ", ");
         json_row(d->out_dir[k].v, 6U);
@@ -244,13 +238,13 @@ static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const doubl
 
 static void text_bounds(const gss_bound_design_t *d, const bound_set_t *b)
 {
-    static const char *const heads[GSS_BOUND_OUTPUTS] = {"x km", "y km", "z km", "vx km/s",
-                                                         "vy km/s", "vz km/s", "lon deg",
-                                                         "lat deg", "r km"};
+    static const char *const heads[GSS_BOUND_OUTPUTS] = { "x km",    "y km",    "z km",    "vx km/s", "vy km/s",
+                                                          "vz km/s", "lon deg", "lat deg", "r km" };
     size_t m;
     size_t k;
     printf("  steady-state bounds (half-widths; ratio to the exact worst case below each),\n"
-           "  onboard rule '%s':\n  %-22s", gss_cli_rule_name(d->cfg.rule), "method");
+           "  onboard rule '%s':\n  %-22s",
+           gss_cli_rule_name(d->cfg.rule), "method");
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         printf(" %10s", heads[k]);
     }
@@ -279,8 +273,8 @@ static void print_text(const gss_flight_t *f, const bound_set_t *sets, const dou
     size_t k;
     printf("GEO station-keeping design (seed 000, eqs. 17-23), flight software %s\n", gss_version());
     printf("  station: lambda = %g deg, r_S = %.4f km\n", c->lambda_deg, f->ctrl.model.r_s_km);
-    printf("  law: S = diag(%g, %g, %g) 1/s, tau = %g s, alpha = %g\n", c->s_per_s[0], c->s_per_s[1],
-           c->s_per_s[2], c->tau_s, c->alpha);
+    printf("  law: S = diag(%g, %g, %g) 1/s, tau = %g s, alpha = %g\n", c->s_per_s[0], c->s_per_s[1], c->s_per_s[2],
+           c->tau_s, c->alpha);
     printf("  continuous closed-loop poles (1/s):\n");
     for (k = 0U; k < 6U; ++k) {
         printf("    %+.6e %+.6ei\n", re_c[k], im_c[k]);
@@ -318,9 +312,9 @@ int main(int argc, char **argv)
 
     gss_flight_config_default(&cfg);
     {
-        const gss_cli_option_t extra[] = {{"--json", 1, NULL, &json},
-                                          {"--names", 1, NULL, &names},
-                                          {"--version", 1, NULL, &version}};
+        const gss_cli_option_t extra[] = { { "--json", 1, NULL, &json },
+                                           { "--names", 1, NULL, &names },
+                                           { "--version", 1, NULL, &version } };
         int help = 0;
         const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 3U, &help);
         if (rc != 0) {

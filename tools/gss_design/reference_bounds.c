@@ -42,8 +42,8 @@ typedef struct {
 
 /* Rows of B^T e^{A^T s} at the nodes of a composite rule on [0, T] (panels of
  * GSS_EXACT_PANEL_NODES Gauss-Legendre nodes), and the scaled weights. */
-static gss_status_t node_maps(const gss_mat6_t *a, double period_s, size_t panels,
-                              node_map_t *maps, double *weights, gss_matfun_work_t *work)
+static gss_status_t node_maps(const gss_mat6_t *a, double period_s, size_t panels, node_map_t *maps, double *weights,
+                              gss_matfun_work_t *work)
 {
     double x[GSS_EXACT_PANEL_NODES];
     double w[GSS_EXACT_PANEL_NODES];
@@ -91,9 +91,8 @@ static double h_w(const node_map_t *maps, const double *weights, size_t n, const
     return sum;
 }
 
-static gss_status_t support_sum(const gss_mat6_t *phi_t, const node_map_t *maps,
-                                const double *weights, size_t n, double q, const gss_vec6_t *l,
-                                double *out)
+static gss_status_t support_sum(const gss_mat6_t *phi_t, const node_map_t *maps, const double *weights, size_t n,
+                                double q, const gss_vec6_t *l, double *out)
 {
     gss_vec6_t m = *l;
     double total = 0.0;
@@ -112,9 +111,8 @@ static gss_status_t support_sum(const gss_mat6_t *phi_t, const node_map_t *maps,
     return GSS_ENOCONV;
 }
 
-gss_status_t gss_exact_support(const gss_mat6_t *a, const gss_mat6_t *phi, double period_s,
-                               double q_kmps2, const gss_vec6_t *l, size_t n, double *h,
-                               double *rel_accuracy, gss_matfun_work_t *work)
+gss_status_t gss_exact_support(const gss_mat6_t *a, const gss_mat6_t *phi, double period_s, double q_kmps2,
+                               const gss_vec6_t *l, size_t n, double *h, double *rel_accuracy, gss_matfun_work_t *work)
 {
     static node_map_t maps_full[GSS_EXACT_MAX_PANELS * GSS_EXACT_PANEL_NODES];
     static node_map_t maps_half[GSS_EXACT_MAX_PANELS / 2 * GSS_EXACT_PANEL_NODES];
@@ -151,8 +149,7 @@ gss_status_t gss_exact_support(const gss_mat6_t *a, const gss_mat6_t *phi, doubl
     return st;
 }
 
-gss_status_t gss_eq28_limit(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h,
-                            gss_matfun_work_t *work)
+gss_status_t gss_eq28_limit(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h, gss_matfun_work_t *work)
 {
     gss_mat6_t shifted_t;
     gss_mat6_t rhs;
@@ -197,7 +194,7 @@ static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
         return st;
     }
     for (j = 0U; j < 6U; ++j) {
-        gss_vec6_t e = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+        gss_vec6_t e = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
         gss_vec6_t x;
         e.v[j] = 1.0;
         st = gss_chol6_solve(&l, &e, &x);
@@ -212,9 +209,8 @@ static gss_status_t sym6_inverse(const gss_mat6_t *a, gss_mat6_t *inv)
     return GSS_OK;
 }
 
-gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2,
-                            gss_lyap_input_t input, gss_mat6_t *h_m, double *rho, double *mu,
-                            gss_matfun_work_t *work)
+gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2, gss_lyap_input_t input,
+                            gss_mat6_t *h_m, double *rho, double *mu, gss_matfun_work_t *work)
 {
     gss_mat6_t p;
     gss_mat6_t l;
@@ -288,8 +284,8 @@ gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q
 }
 
 /* h_m of the scaled construction for one rate weight w; returns the position trace. */
-static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_mat6_t *h_m,
-                                double *pos_trace, gss_matfun_work_t *work)
+static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_mat6_t *h_m, double *pos_trace,
+                                gss_matfun_work_t *work)
 {
     gss_mat6_t as;
     gss_mat6_t eye;
@@ -323,8 +319,8 @@ static gss_status_t lyap_scaled(const gss_mat6_t *a_c, double q, double w, gss_m
     return GSS_OK;
 }
 
-gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m,
-                                     double *rate_weight_out, gss_matfun_work_t *work)
+gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m, double *rate_weight_out,
+                                     gss_matfun_work_t *work)
 {
     static const double coarse_ratio = 1.333521432163324; /* 10^(1/8) */
     static const double fine_ratio = 1.036632928437698;   /* 10^(1/64) */

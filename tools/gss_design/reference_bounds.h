@@ -31,17 +31,15 @@
  * rel_accuracy receives max_k |h_n - h_n/2| / h_n (n vs n/2 panels), the quadrature error estimate.
  * @return GSS_OK; GSS_ENOCONV if the sum did not converge in GSS_BOUND_MAX_STEPS terms.
  */
-gss_status_t gss_exact_support(const gss_mat6_t *a, const gss_mat6_t *phi, double period_s,
-                               double q_kmps2, const gss_vec6_t *l, size_t n, double *h,
-                               double *rel_accuracy, gss_matfun_work_t *work);
+gss_status_t gss_exact_support(const gss_mat6_t *a, const gss_mat6_t *phi, double period_s, double q_kmps2,
+                               const gss_vec6_t *l, size_t n, double *h, double *rel_accuracy, gss_matfun_work_t *work);
 
 /**
  * Steady state of eq. (28) by the fixed point t = tr H(t), H(t) solving
  * (A_C + c/2 I) H + H (A_C + c/2 I)^T = -q sqrt(t/6) I, c = q sqrt(6/t).
  * @return GSS_OK; GSS_ENOCONV after 1000 iterations; matfun statuses.
  */
-gss_status_t gss_eq28_limit(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h,
-                            gss_matfun_work_t *work);
+gss_status_t gss_eq28_limit(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h, gss_matfun_work_t *work);
 
 /** Where the disturbance of the Lyapunov estimate enters (G of eq. 35). */
 typedef enum {
@@ -58,9 +56,8 @@ typedef enum {
  * @return GSS_OK; GSS_EBADARG; GSS_ECFG_Q (q <= 0); GSS_ENOTPD (C or P not PD: A_C not
  *         Hurwitz); GSS_ENOCONV; matfun statuses.
  */
-gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2,
-                            gss_lyap_input_t input, gss_mat6_t *h_m, double *rho, double *mu,
-                            gss_matfun_work_t *work);
+gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q_kmps2, gss_lyap_input_t input,
+                            gss_mat6_t *h_m, double *rho, double *mu, gss_matfun_work_t *work);
 
 /**
  * Improved Lyapunov estimate: the paper's construction in scaled coordinates Z~ = S Z,
@@ -71,7 +68,7 @@ gss_status_t gss_lyap_limit(const gss_mat6_t *a_c, const gss_mat6_t *c, double q
  * @param rate_weight_out the chosen w (may be NULL).
  * @return as gss_lyap_limit.
  */
-gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m,
-                                     double *rate_weight_out, gss_matfun_work_t *work);
+gss_status_t gss_lyap_limit_improved(const gss_mat6_t *a_c, double q_kmps2, gss_mat6_t *h_m, double *rate_weight_out,
+                                     gss_matfun_work_t *work);
 
 #endif

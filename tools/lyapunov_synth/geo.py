@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gsscommon.model import MU_KM3PS2, RATE_RADPS, R_S_KM, gain_eq22
+from gsscommon.model import MU_KM3PS2, R_S_KM, RATE_RADPS, gain_eq22
 from tools.lyapunov_synth.problem import Factor, Problem
 
 LAMBDA_DEG = 45.0

@@ -30,8 +30,8 @@ import time
 import numpy as np
 import scipy.optimize
 
-from tools.lyapunov_synth.problem import Design, ProblemError, form_matrix, j_st, violations
 from gsscommon.progress import progress
+from tools.lyapunov_synth.problem import Design, ProblemError, form_matrix, j_st, violations
 
 CAVEAT = ("A sampled certificate is evidence, not proof: v > 0 and dv/dt <= 0 were checked at the "
           "sampled points of the sampled trajectories only; between samples, for other factor "

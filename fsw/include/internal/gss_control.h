@@ -25,7 +25,6 @@
 #include "gss_geo.h"
 #include "gss_matfun.h"
 
-
 /** Fill cfg with the paper's scenario (lambda 45 deg, S = 1e-4 diag(5, 2, 1.5), tau 2500 s,
  *  alpha 1) and the defaults above. */
 void gss_ctrl_config_default(gss_ctrl_config_t *cfg);
@@ -42,12 +41,11 @@ gss_status_t gss_ctrl_config_validate(const gss_ctrl_config_t *cfg);
  * Gain of eq. (22) for the model's A~, A_.
  * @return GSS_OK; GSS_EBADARG; GSS_ECFG_S / GSS_ECFG_TAU / GSS_ECFG_ALPHA as validate.
  */
-gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3], double tau_s,
-                            double alpha, gss_mat36_t *k);
+gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3], double tau_s, double alpha,
+                            gss_mat36_t *k);
 
 /** A_C = A + B K (eqs. 19, 23). Cannot fail for valid pointers. */
 void gss_ctrl_closed_loop(const gss_geo_model_t *model, const gss_mat36_t *k, gss_mat6_t *a_c);
-
 
 /**
  * Validate cfg and design the controller: model, K, A_C (checked Hurwitz), Phi and rho(Phi).
@@ -64,7 +62,6 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
  * @return GSS_OK; GSS_EBADARG (NULL or ctrl not ready); GSS_ENONFINITE (z not finite).
  *         On failure the command is zero and saturated is 0: never a non-finite command.
  */
-gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z,
-                              gss_vec3_t *accel_cmd_kmps2, int *saturated);
+gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z, gss_vec3_t *accel_cmd_kmps2, int *saturated);
 
 #endif /* GSS_CONTROL_H */

@@ -20,8 +20,8 @@
  * be e->h (not e->transient).
  * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE; GSS_ENOTPD (shape fails Cholesky).
  */
-gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                const gss_vec6_t *center, const gss_mat6_t *shape);
+gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                const gss_mat6_t *shape);
 
 /**
  * Start from a measured state with a bounded navigation error |dr| <= pos_err_km,
@@ -29,9 +29,8 @@ gss_status_t gss_ellipsoid_init(gss_ellipsoid_t *e, const gss_bound_design_t *d,
  * ellipsoid of the product of the two balls.
  * @return as gss_ellipsoid_init; GSS_EBADARG for errors not > 0.
  */
-gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                    const gss_vec6_t *z_meas, double pos_err_km,
-                                    double vel_err_kmps);
+gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *z_meas,
+                                    double pos_err_km, double vel_err_kmps);
 
 /**
  * Start from a sum of two known sets: Z in center + E(0, shape_a) (+) E(0, scale_b shape_b),
@@ -62,9 +61,7 @@ gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t 
  * with (1 + extra/q)^2 Q_d for this step. extra_kmps2 = 0 is gss_ellipsoid_predict.
  * @return as gss_ellipsoid_predict; GSS_EBADARG for extra not finite or < 0.
  */
-gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                         double extra_kmps2);
-
+gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_design_t *d, double extra_kmps2);
 
 /**
  * Fill every output (units: km, km/s, deg, deg, km). The coordinate outputs are the exact
@@ -75,8 +72,7 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
  * @return GSS_OK; GSS_EBADARG; GSS_ERANGE (the set reaches r_S / 2 from the station: no
  *         geographic bound; the geographic half-widths are then DBL_MAX).
  */
-gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                   gss_bound_outputs_t *out);
+gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d, gss_bound_outputs_t *out);
 
 /**
  * Nonlinear remainder of the geographic outputs. In the station frame a deviation X has the
@@ -92,8 +88,8 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
  * [c - h, c + h + rem[2]]). @return GSS_OK; GSS_EBADARG (NULL, not ready, negative or
  * non-finite extents); GSS_ERANGE (Xm >= r_S / 2).
  */
-gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km,
-                                     double normal_km, double rem[3]);
+gss_status_t gss_bound_geo_remainder(const gss_bound_design_t *d, double radial_km, double along_km, double normal_km,
+                                     double rem[3]);
 
 /**
  * Widen the geographic outputs of `out` (linear projections, both families) by that remainder,
@@ -108,22 +104,21 @@ gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_ou
  * Half-width of the single ellipsoid along any direction l: sqrt(l^T h l); the interval is
  * l^T center +- that. @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE.
  */
-gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l,
-                                   double *center_proj, double *half_width);
+gss_status_t gss_ellipsoid_support(const gss_ellipsoid_t *e, const gss_vec6_t *l, double *center_proj,
+                                   double *half_width);
 
 /**
  * Materialize the direction-tight ellipsoid of output k: H_l = (1+p) M + (1+1/p) S_l with
  * p tight along l. @return GSS_OK; GSS_EBADARG.
  */
-gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
-                                       size_t k, gss_mat6_t *shape);
+gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d, size_t k,
+                                       gss_mat6_t *shape);
 
 /**
  * Containment: level = (z - c)^T H^-1 (z - c), inside iff level <= 1. shape NULL tests the
  * single ellipsoid; otherwise the given shape (e.g. from gss_ellipsoid_tight_shape).
  * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE; GSS_ENOTPD.
  */
-gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape,
-                                 const gss_vec6_t *z, double *level);
+gss_status_t gss_ellipsoid_level(const gss_ellipsoid_t *e, const gss_mat6_t *shape, const gss_vec6_t *z, double *level);
 
 #endif /* GSS_ELLIPSOID_H */

@@ -35,7 +35,6 @@
 /** Earth's nominal mean rotation rate, rad/s (IERS Conventions 2010, Table 1.1). */
 #define GSS_EARTH_RATE_RADPS 7.292115e-5
 
-
 /**
  * Build the model at longitude lambda_deg for the given constants (pass
  * GSS_MU_EARTH_KM3PS2 and GSS_EARTH_RATE_RADPS for Earth).
@@ -43,8 +42,7 @@
  *         |lambda| > 180; GSS_ENONFINITE if mu or rate is not finite or not > 0.
  *         The model is zeroed on failure.
  */
-gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_km3ps2,
-                          double rate_radps);
+gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_km3ps2, double rate_radps);
 
 /**
  * Right-hand side of the nonlinear eq. (5): acceleration r'' in the Greenwich frame.
@@ -52,15 +50,14 @@ gss_status_t gss_geo_init(gss_geo_model_t *model, double lambda_deg, double mu_k
  * @param u_kmps2 control acceleration, km/s^2 (NULL = zero).
  * @return GSS_OK; GSS_EBADARG (NULL, |r| = 0); GSS_ENONFINITE. accel zeroed on failure.
  */
-gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km,
-                           const gss_vec3_t *v_kmps, const gss_vec3_t *u_kmps2,
-                           gss_vec3_t *accel_kmps2);
+gss_status_t gss_geo_accel(const gss_geo_model_t *model, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps,
+                           const gss_vec3_t *u_kmps2, gss_vec3_t *accel_kmps2);
 
 /**
  * Deviation state Z = (r - r_S, v) of eq. (7) from a Greenwich position and velocity.
  * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE (z zeroed).
  */
-gss_status_t gss_geo_deviation(const gss_geo_model_t *model, const gss_vec3_t *r_km,
-                               const gss_vec3_t *v_kmps, gss_vec6_t *z);
+gss_status_t gss_geo_deviation(const gss_geo_model_t *model, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps,
+                               gss_vec6_t *z);
 
 #endif /* GSS_GEO_H */

@@ -151,7 +151,6 @@ int gss_mat6_all_finite(const gss_mat6_t *a);
 
 /* ---- small dense linear systems ---- */
 
-
 /**
  * Solve sys->a X = sys->b in place by Gaussian elimination with row equilibration and
  * partial pivoting. Singular to working precision means a pivot below

@@ -19,7 +19,6 @@
 
 #include "gss_linalg.h"
 
-
 /** Copy a 6x6 matrix into a gss_matn_t of order 6. */
 void gss_matn_from_mat6(const gss_mat6_t *a, gss_matn_t *out);
 
@@ -52,8 +51,8 @@ gss_status_t gss_expm(const gss_matn_t *a, gss_matn_t *out, gss_matfun_work_t *w
  * @param int_e_as int_0^T e^{as} ds, in s (NULL allowed).
  * @return as gss_expm; GSS_EBADARG also for period_s not finite or <= 0.
  */
-gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_at,
-                            gss_mat6_t *int_e_as, gss_matfun_work_t *work);
+gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_at, gss_mat6_t *int_e_as,
+                            gss_matfun_work_t *work);
 
 /**
  * Gramian g = int_0^T e^{as} q e^{a^T s} ds for a symmetric q, by Van Loan's block
@@ -61,8 +60,8 @@ gss_status_t gss_discretize(const gss_mat6_t *a, double period_s, gss_mat6_t *e_
  * The result is symmetrized exactly.
  * @return as gss_discretize.
  */
-gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period_s,
-                         gss_mat6_t *g, gss_matfun_work_t *work);
+gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period_s, gss_mat6_t *g,
+                         gss_matfun_work_t *work);
 
 /**
  * Continuous Lyapunov equation a^T p + p a = -c for symmetric c, 6x6, by the Kronecker
@@ -75,8 +74,7 @@ gss_status_t gss_gramian(const gss_mat6_t *a, const gss_mat6_t *q, double period
  *         some eigenvalues of a, to working precision). p is zeroed on failure. p is not
  *         checked for definiteness: it is positive definite iff a is Hurwitz (c > 0).
  */
-gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
-                       gss_matfun_work_t *work);
+gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p, gss_matfun_work_t *work);
 
 /** Bound on QR iterations per eigenvalue before GSS_ENOCONV. */
 #define GSS_QR_MAX_ITER_PER_EIG 40
@@ -91,8 +89,7 @@ gss_status_t gss_lyap6(const gss_mat6_t *a, const gss_mat6_t *c, gss_mat6_t *p,
  * (eps ||a||)^(1/m) in relative terms (e.g. ~1e-8 for a double pole).
  * @return GSS_OK; GSS_EBADARG; GSS_ENONFINITE; GSS_ENOCONV.
  */
-gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX],
-                     gss_matfun_work_t *work);
+gss_status_t gss_eig(const gss_matn_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX], gss_matfun_work_t *work);
 
 /**
  * Spectral radius max |lambda_i| of a 6x6 matrix.

@@ -1,0 +1,134 @@
+"""make bench: instruction counts per flight-path operation (valgrind callgrind on the host build
+at -O2), the bounds' figures of merit (tightness against the exact worst case), the SIL's
+throughput, and the Lyapunov synthesis timing. Writes build/bench/report.md and report.json."""
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from tools.lyapunov_synth import bench as lyapunov_bench
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / "build" / "bench" / "bench_step"
+GSS_DESIGN = ROOT / "build" / "bin" / "gss-design"
+OUT = ROOT / "build" / "bench"
+OPS = ["control", "predict-normalized", "predict-scaled", "predict-paper", "outputs", "step", "flight-step",
+       "flight-step-aged"]
+N1, N2 = 2000, 4000
+METHODS = ["discrete_default", "discrete_tight", "discrete_scaled_trace", "discrete_paper", "continuous_eq28",
+           "lyapunov_improved", "lyapunov_paper"]
+
+
+def instructions(op: str, n: int) -> int:
+    """Total instructions of `bench_step OP N` under callgrind."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "cg.out"
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", str(BENCH), op, str(n)],
+                       check=True, capture_output=True, timeout=600)
+        for line in out.read_text().splitlines():
+            if line.startswith("summary:"):
+                return int(line.split()[1])
+    raise RuntimeError(f"bench: no callgrind summary for {op}")
+
+
+def per_call() -> dict:
+    """Instructions per call: the difference between N2 and N1 iterations (the setup cancels)."""
+    out = {}
+    for op in OPS:
+        out[op] = (instructions(op, N2) - instructions(op, N1)) // (N2 - N1)
+        print(f"bench: {op:<20s} {out[op]:6d} instructions per call", flush=True)
+    return out
+
+
+def tightness() -> list[dict]:
+    """Bound / exact worst case for the paper's gains at T = 10 and 60 s (gss-design, default rule)."""
+    rows = []
+    for period in (10, 60):
+        d = json.loads(subprocess.check_output([str(GSS_DESIGN), "--json", "--period-s", str(period)], timeout=600))
+        b = d["bounds"]
+
+        def vals(x):
+            return x["position_km"] + [x["longitude_deg"], x["latitude_deg"], x["radius_km"]]
+
+        ex = vals(b["exact"])
+        for name in METHODS:
+            r = [v / e for v, e in zip(vals(b["methods"][name]), ex, strict=True)]
+            rows.append({"period_s": period, "method": name, "x": r[0], "y": r[1], "z": r[2], "longitude": r[3],
+                         "latitude": r[4], "radius": r[5], "max": max(r)})
+    return rows
+
+
+def sil_throughput() -> float:
+    """perturbed_30d (every force) at T = 10 s for half a day: simulated s per wall s."""
+    tmp = Path(tempfile.mkdtemp())
+    try:
+        log = OUT / "sil_bench.log"
+        with log.open("w") as err:
+            subprocess.run([sys.executable, "-m", "sil.run", "--scenario", "sil/scenarios/perturbed_30d.toml",
+                            "--period-s", "10", "--duration-days", "0.5", "--out", str(tmp), "--quiet"],
+                           cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=err, timeout=3600)
+        return float(json.loads((tmp / "summary.json").read_text())["throughput_sim_s_per_wall_s"])
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def report_md(r: dict) -> str:
+    lines = ["# Benchmarks", "",
+             "Host x86-64, gcc -O2, instructions counted by valgrind callgrind as the difference",
+             f"between {N2} and {N1} iterations (setup cancels): `make bench`.", "",
+             "| operation | instructions per call |", "|---|---|"]
+    lines += [f"| {op} | {n} |" for op, n in r["instructions_per_call"].items()]
+    lines += ["", "step = control command + normalized predict + outputs (the bound work of one cycle);",
+              "flight-step = gss_flight_step in NOMINAL: validation, mode logic, command, bound update, outputs.",
+              "flight-step-aged = the same with fixes half a period old (brought to the cycle time).", "",
+              "SIL throughput, perturbed_30d (EGM96 4x4, Sun, Moon, SRP) at T = 10 s over half a day,",
+              "lockstep over LCM in a private network namespace: "
+              f"{r['sil_throughput_perturbed_30d_T10']:.0f} simulated seconds per wall second.", "",
+              "## Lyapunov synthesis on Condor-E (seed 002)", ""]
+    d = r["lyapunov_condor"]
+    lines += [f"Both methods on the same {d['trajectories']} trajectories x {d['N']} times (sampling "
+              f"{d['sampling_s']:.2f} s), wall-clock, same process:", "",
+              "| method | solver wall s | J_st |", "|---|---|---|",
+              f"| lp (HiGHS) | {d['lp_s']:.3f} | {d['lp_J_st']:g} |",
+              f"| statistical (differential evolution, {d['statistical_evaluations']} evaluations) | "
+              f"{d['statistical_s']:.3f} | {d['statistical_J_st']:g} |", "",
+              f"Ratio statistical / lp: {d['ratio_statistical_over_lp']:.0f}.", "",
+              "## Tightness (bound / exact worst case, paper's gains, alpha = 1)", "",
+              "| T (s) | method | x | y | z | longitude | latitude | radius |", "|---|---|---|---|---|---|---|---|"]
+    for t in r["tightness"]:
+        cells = " | ".join(f"{t[k]:.4g}" for k in ("x", "y", "z", "longitude", "latitude", "radius"))
+        lines.append(f"| {t['period_s']:g} | {t['method']} | {cells} |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> int:
+    if shutil.which("valgrind") is None:
+        print("bench: valgrind not found (apt-get install valgrind)", file=sys.stderr)
+        return 1
+    for path in (BENCH, GSS_DESIGN):
+        if not path.exists():
+            print(f"bench: {path} is missing: run `make bench`", file=sys.stderr)
+            return 1
+    OUT.mkdir(parents=True, exist_ok=True)
+    r = {"instructions_per_call": per_call()}
+    r["tightness"] = tightness()
+    r["sil_throughput_perturbed_30d_T10"] = sil_throughput()
+    print(f"bench: SIL perturbed_30d at T = 10 s: {r['sil_throughput_perturbed_30d_T10']:.0f} simulated s per wall s")
+    r["lyapunov_condor"] = lyapunov_bench.measure()
+    d = r["lyapunov_condor"]
+    print(f"bench: Lyapunov synthesis on Condor-E: lp {d['lp_s']:.3f} s, statistical {d['statistical_s']:.3f} s "
+          f"({d['statistical_evaluations']} evaluations), ratio {d['ratio_statistical_over_lp']:.0f}")
+    for t in r["tightness"]:
+        print(f"bench: T={t['period_s']:3g} s {t['method']:<22s} max bound/exact {t['max']:.4g}")
+    (OUT / "report.json").write_text(json.dumps(r, indent=1))
+    (OUT / "report.md").write_text(report_md(r))
+    print(f"bench: wrote {OUT / 'report.md'} and {OUT / 'report.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
