@@ -1,1 +1,1 @@
-"""Software in the loop: the plant, the runner and the reports (see sil/README.md)."""
+"""Software in the loop: the plant, the runner and the reports (see docs/sil.md)."""

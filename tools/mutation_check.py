@@ -21,7 +21,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 FLIGHT = "fsw/src/gss_flight.c"
-BOUNDS = "fsw/src/gss_bounds.c"
+BOUNDS = "fsw/src/gss_ellipsoid.c"
 
 # name -> (edits [(file, old, new)], Unity suites, pytest node ids)
 MUTATIONS = {
@@ -107,8 +107,11 @@ def run(name: str, edits, suites, pytests, keep: bool) -> bool:
             results.append(f"{suite}: " + (f"fails ({', '.join(failed)})" if failed else "PASSES"))
             caught &= bool(failed)
         for node in pytests:
+            # The copy's packages ahead of the editable install (which points at this tree).
+            env = dict(os.environ, PYTHONPATH=str(tmp))
             r = subprocess.run([str(ROOT / ".venv" / "bin" / "python"), "-m", "pytest", "-q", "-x", "-p",
-                                "no:cacheprovider", node], cwd=tmp, capture_output=True, text=True, timeout=900)
+                                "no:cacheprovider", node], cwd=tmp, env=env, capture_output=True, text=True,
+                               timeout=900)
             results.append(f"{node.split('::')[1]}: " + ("fails" if r.returncode else "PASSES"))
             caught &= r.returncode != 0
         print(f"{'caught' if caught else 'MISSED'}  {name}: " + "; ".join(results), flush=True)

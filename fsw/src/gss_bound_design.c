@@ -72,7 +72,7 @@ static void whiten(const gss_mat6_t *l, const gss_mat6_t *g, gss_mat6_t *x)
 }
 
 /* Make the bound of S_n (shape h) a bound of S_inf: h <- h / (1 - eps)^2 with
- * eps^2 = lambda_max(h^-1/2 Phi^n h Phi^nT h^-1/2) (see gss_bounds.h). */
+ * eps^2 = lambda_max(h^-1/2 Phi^n h Phi^nT h^-1/2) (see gss_bound_design.h). */
 static gss_status_t close_tail(const gss_mat6_t *phi, unsigned long n, gss_mat6_t *h, double *eps_out)
 {
     gss_mat6_t phi_n;

@@ -1,6 +1,6 @@
 /*
  * libFuzzer harness for the flag parser shared by gss-design and gss-node
- * (tools/cli/gss_cli.h): the input, split at NUL bytes, is the argument vector. The parser must
+ * (cli/gss_cli.h): the input, split at NUL bytes, is the argument vector. The parser must
  * never crash, and a configuration it accepts and validates must design a stable loop or be
  * rejected with a status, never produce non-finite values.
  */

@@ -1,4 +1,4 @@
-/* Unity suite for gss_bounds: soundness of every rule under adversarial disturbances,
+/* Unity suite for the bounds (gss_bound_design, gss_ellipsoid): soundness of every rule under adversarial disturbances,
  * the updater's formulas, the Lyapunov limit set (eqs. 29-41), projections and bad input.
  *
  * The adversarial simulations use disturbances that are exactly realizable: the
