@@ -20,11 +20,9 @@ typedef struct {
     int *present;       /**< set to 1 when given (may be NULL) */
 } gss_cli_option_t;
 
-/** Exit statuses of the host programs (docs/tools.md): 0 ok, 1 rejected or not certified,
- *  2 bad input, 3 internal error. */
+/** Exit statuses of the host programs (docs/tools.md): 0 ok, 1 rejected, 2 bad input. */
 #define GSS_EXIT_REJECTED 1
 #define GSS_EXIT_USAGE 2
-#define GSS_EXIT_INTERNAL 3
 
 /** Help lines of the shared flags, with units and the defaults in cfg. */
 void gss_cli_print_common_help(FILE *out, const gss_flight_config_t *cfg);
