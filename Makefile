@@ -271,8 +271,7 @@ $(SAN_DIR)/test_%: tests/unit/test_%.c $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) $(TEST_
 $(SAN_DIR)/gss-node: $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(SAN_FSW_OBJ) $(FSW_HDR) $(LCMGEN_OBJ)
 	$(CC) $(HOST_FLAGS) $(SAN_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(SAN_FSW_OBJ) \
 	    $(LCM_LIBS) -lm -o $@
-SANITIZE_CHECK = scripts/run_tests.sh --no-pytest $(SAN_TESTS) \
-    --check "sanitized node in the SIL=scripts/sil_check.sh sanitize $(SAN_DIR)/gss-node"
+SANITIZE_CHECK = scripts/sanitize.sh $(SAN_DIR)
 test-sanitize: $(SAN_TESTS) $(SAN_DIR)/gss-node sil-build
 	$(SANITIZE_CHECK)
 

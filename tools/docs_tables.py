@@ -75,7 +75,8 @@ def main(argv=None) -> int:
         if not pat.search(text):
             print(f"docs_tables: {rel}: no markers for table {name}", file=sys.stderr)
             return 2
-        new = pat.sub(lambda m: m.group(1) + make() + m.group(3), text)
+        m = pat.search(text)
+        new = text[:m.end(1)] + make() + text[m.start(3):]
         if new != text:
             stale.append(rel)
             if not args.check:

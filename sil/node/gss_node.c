@@ -8,6 +8,7 @@
  * malformed or corrupted one is counted, not fatal; a state with an already seen step
  * re-publishes the cached command; an older step is counted as stale and ignored.
  */
+#include <net/if.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -147,6 +148,24 @@ static int run_pipe(gss_node_core_t *core, int zero_thrust)
     return 0;
 }
 
+/* 1 when this process's network namespace has no interface but lo (a namespace made by
+ * unshare -n, where multicast cannot leave the machine), else 0. */
+static int only_loopback(void)
+{
+    struct if_nameindex *ifs = if_nameindex();
+    int only_lo = (ifs != NULL) ? 1 : 0;
+    size_t k;
+    for (k = 0U; (ifs != NULL) && (ifs[k].if_index != 0U); ++k) {
+        if (strcmp(ifs[k].if_name, "lo") != 0) {
+            only_lo = 0;
+        }
+    }
+    if (ifs != NULL) {
+        if_freenameindex(ifs);
+    }
+    return only_lo;
+}
+
 static void print_help(void)
 {
     gss_flight_config_t f;
@@ -159,6 +178,8 @@ static void print_help(void)
     gss_cli_print_common_help(stdout, &f);
     printf("  --lcm-url URL         LCM provider (only inside a private network namespace,\n"
            "                        or memq://)                              [udpm://239.255.76.67:7667?ttl=0]\n"
+           "  --allow-host-multicast  use a udpm:// URL outside a private network namespace (refused\n"
+           "                        otherwise: multicast would reach this machine's networks)\n"
            "  --zero-thrust         thrusters inhibited: zero thrust, no guarantee (free drift)\n"
            "  --pipe                no LCM: read one cycle per line on stdin (step t_s fix_t_s\n"
            "                        rx ry rz vx vy vz valid thrust_inhibited), write the\n"
@@ -177,6 +198,7 @@ int main(int argc, char **argv)
     int verbose = 0;
     int zero_thrust = 0;
     int pipe_mode = 0;
+    int allow_host_multicast = 0;
     int help = 0;
     int rc;
     gss_status_t st;
@@ -205,6 +227,13 @@ int main(int argc, char **argv)
     }
     if (pipe_mode) {
         return run_pipe(&node.core, zero_thrust);
+    }
+    if ((strncmp(url, "udpm://", 7U) == 0) && !only_loopback() && !allow_host_multicast) {
+        fprintf(stderr,
+                "gss-node: --lcm-url %s: refusing UDP multicast outside a private network namespace "
+                "(run it through python -m sil.run, use memq://, or pass --allow-host-multicast)\n",
+                url);
+        return GSS_EXIT_USAGE;
     }
     node.lcm = lcm_create(url);
     if (node.lcm == NULL) {

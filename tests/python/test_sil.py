@@ -197,3 +197,16 @@ def test_free_drift_claims_no_guarantee(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert s["guaranteed_steps"] == 0
     assert s["modes"]["safe"] == s["steps"]
+
+
+def test_node_refuses_host_multicast():
+    """gss-node started directly with a udpm:// URL outside a private network namespace refuses
+    before it opens LCM (no multicast from the host namespace)."""
+    from sil.run import in_private_netns
+
+    if in_private_netns():
+        pytest.skip("this namespace has only lo: the refusal does not apply")
+    proc = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--lcm-url", "udpm://239.255.76.67:7667?ttl=0"],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2
+    assert "refusing UDP multicast outside a private network namespace" in proc.stderr
