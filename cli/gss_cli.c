@@ -57,11 +57,6 @@ static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
     }
 }
 
-static const char *flag_help(const flag_t *f)
-{
-    return (f->help != NULL) ? f->help : "cycles without a usable fix before SAFE, 1..1000";
-}
-
 const char *gss_cli_rule_name(gss_bound_rule_t rule)
 {
     return ((int)rule >= 0 && rule < GSS_BOUND_RULES) ? RULE_NAMES[rule] : "unknown";
@@ -109,7 +104,7 @@ void gss_cli_print_common_help(FILE *out, const gss_flight_config_t *cfg)
             flag_value(&t[k], &c, value, sizeof value);
         }
         snprintf(name, sizeof name, "%s%s", t[k].flag, arg);
-        fprintf(out, "  %-28s %s [%s]\n", name, flag_help(&t[k]), value);
+        fprintf(out, "  %-28s %s [%s]\n", name, t[k].help, value);
     }
 }
 

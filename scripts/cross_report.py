@@ -107,8 +107,10 @@ def reachable(entry, calls):
 
 
 def report_target(name: str, prefix: str, build: Path) -> dict:
-    objs = sorted((build / name / "obj").glob("*.o"))
     lib = build / name / "libgssfsw.a"
+    # The library's own members (the object directory may hold objects of removed sources).
+    members = run([f"{prefix}ar", "t", str(lib)]).split()
+    objs = sorted(build / name / "obj" / m for m in members)
     mod = sizes(prefix, objs)
     total = {k: sum(m[k] for m in mod.values()) for k in ("text", "data", "bss")}
     fsizes = function_sizes(prefix, objs)

@@ -174,7 +174,8 @@ def write_tables(out: Path, design: dict) -> list[dict]:
         "# Steady-state error bounds",
         "",
         f"Configuration: lambda = {cfg['lambda_deg']} deg, S = {cfg['s_per_s']} 1/s, tau = {cfg['tau_s']} s, "
-        f"alpha = {cfg['alpha']}, T = {cfg['period_s']} s, q = {b['q_kmps2']} km/s^2; "
+        f"alpha = {cfg['alpha']}, T = {cfg['period_s']} s, q = {cfg['q_kmps2']} km/s^2 (the bounds cover "
+        f"q_eff = {b['q_kmps2']:.4g} km/s^2: gss-design's flight init); "
         f"onboard rule: `{b['onboard_method']}`.",
         "",
         "Half-widths of the guaranteed steady-state set along each output, and their ratio to the",
