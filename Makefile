@@ -140,12 +140,13 @@ $(BUILD)/tests/%: tests/unit/%.c $(UNITY_OBJ) $(FSW_LIB) $(TEST_HDR) $(FSW_HDR) 
 	$(CC) $(TEST_FLAGS) $< $(TEST_EXTRA_$*) $(UNITY_OBJ) $(FSW_LIB) -lm -o $@
 
 # LCM bindings (C for the node, Python for the plant), generated at build time; a .pth file puts
-# the Python ones on the venv's path.
+# the Python ones on the venv's path (not from a tree that borrows another tree's venv through a
+# symlink, as make mutation's copies do: the types are the same, the path would dangle).
 $(LCMGEN_STAMP): $(LCM_TYPES) $(BOOTSTRAP_STAMP)
 	rm -rf $(LCMGEN_DIR) && mkdir -p $(LCMGEN_DIR)/c/gss $(LCMGEN_DIR)/python
 	$(LCM_GEN) -c --c-cpath $(LCMGEN_DIR)/c/gss --c-hpath $(LCMGEN_DIR)/c/gss --cinclude gss $(LCM_TYPES)
 	$(LCM_GEN) -p --ppath $(LCMGEN_DIR)/python $(LCM_TYPES)
-	echo "$(abspath $(LCMGEN_DIR)/python)" > $(LCM_SP)/gss_lcmgen.pth
+	[ -L $(VENV) ] || echo "$(abspath $(LCMGEN_DIR)/python)" > $(LCM_SP)/gss_lcmgen.pth
 	touch $@
 
 # The flight node: the only program that links liblcm (generated code: its own flags).

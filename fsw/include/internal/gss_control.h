@@ -26,7 +26,7 @@
 #include "gss_matfun.h"
 
 /** Fill cfg with the paper's scenario (lambda 45 deg, S = 1e-4 diag(5, 2, 1.5), tau 2500 s,
- *  alpha 1) and the defaults above. */
+ *  alpha 1), GSS_DEFAULT_PERIOD_S and GSS_DEFAULT_UMAX_KMPS2 (gss_design_types.h). */
 void gss_ctrl_config_default(gss_ctrl_config_t *cfg);
 
 /**
