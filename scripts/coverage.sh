@@ -16,7 +16,7 @@ done
 echo "coverage: fsw/ under the Unity suites (gcovr)"
 tail -n 4 "$dir/fsw-lines.txt"
 tail -n 4 "$dir/fsw.txt"
-.venv/bin/python -m pytest tests/python -q -p no:cacheprovider --cov=sil --cov=tools --cov=gsscommon \
+COVERAGE_FILE="$dir/.coverage" .venv/bin/python -m pytest tests/python -q -p no:cacheprovider --cov=sil --cov=tools --cov=gsscommon \
     --cov-report=term > "$dir/python.txt" 2>&1 || { tail -n 30 "$dir/python.txt" >&2; exit 1; }
 echo "coverage: Python under pytest (pytest-cov)"
 grep -E '^TOTAL' "$dir/python.txt"
