@@ -15,7 +15,11 @@
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
 #   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
 #                   method, report in build/report/lyapunov/
-#   make clean      remove build/ (keeps build/third_party and .venv)
+#   make cross-test the Unity suites for armhf and ppc under qemu-user
+#   make test-sanitize / valgrind / fuzz   the bug hunters make test runs (ASan+UBSan, memcheck, libFuzzer)
+#   make check-symbols / misra-report      flight objects' platform symbols; MISRA findings per deviation
+#   make clean      remove the objects, libraries, programs and test binaries (keeps the other
+#                   build/ outputs, build/third_party and .venv); make distclean removes build/ and .venv
 # UNITY_DIR=/path/to/Unity uses your own Unity checkout instead of the fetched one.
 # How a target runs: make builds (the prerequisites); the scripts in scripts/ run what was built
 # (never make again). `make test` = every build below, then scripts/run_tests.sh over the suites
@@ -68,6 +72,7 @@ TEST_HDR := $(wildcard tests/unit/*.h)
 UNITY_OBJ := $(BUILD)/obj/unity/unity.o
 
 GSS_DESIGN := $(BUILD)/bin/gss-design
+NAMES_JSON := $(BUILD)/gss_names.json
 GSS_NODE := $(BUILD)/bin/gss-node
 
 # LCM from the pinned PyPI package: lcm-gen, liblcm and headers live in the venv's site-packages
@@ -116,7 +121,6 @@ $(GSS_DESIGN): tools/gss_design/gss_design.c $(REF_SRC) $(REF_HDR) $(CLI_SRC) $(
 	$(CC) $(HOST_FLAGS) -Itools/gss_design -Icli tools/gss_design/gss_design.c $(REF_SRC) $(CLI_SRC) $(FSW_LIB) -lm -o $@
 
 # The C side's names and defaults for the Python side (gsscommon/names.py reads this).
-NAMES_JSON := $(BUILD)/gss_names.json
 $(NAMES_JSON): $(GSS_DESIGN)
 	$(GSS_DESIGN) --names > $@.tmp && mv $@.tmp $@
 

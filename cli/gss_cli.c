@@ -47,7 +47,8 @@ static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
         { "--max-dev-vel-kmps", FLAG_NUMBER, &c->max_dev_vel_kmps, NULL, "validity region |V| <= X, km/s, > 0" },
         { "--max-fix-age-s", FLAG_NUMBER, &c->max_fix_age_s, NULL,
           "oldest usable navigation fix, s, 0..T (default: one period)" },
-        { "--max-propagated-cycles", FLAG_COUNT, NULL, &c->max_propagated_cycles, NULL },
+        { "--max-propagated-cycles", FLAG_COUNT, NULL, &c->max_propagated_cycles,
+          "cycles without a usable fix before SAFE, 1..1000" },
         { "--safe-exit-cycles", FLAG_COUNT, NULL, &c->safe_exit_good_cycles,
           "consecutive usable fixes to leave SAFE, >= 1" },
     };
@@ -300,7 +301,7 @@ static const struct {
     { GSS_ECFG_CYCLES, "--max-propagated-cycles / --safe-exit-cycles", "must be within 1..1000 / >= 1" },
 };
 
-int gss_cli_report_init(const char *prog, gss_status_t st)
+int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f)
 {
     size_t k;
     for (k = 0U; k < sizeof CONFIG_RULES / sizeof CONFIG_RULES[0]; ++k) {
@@ -310,11 +311,15 @@ int gss_cli_report_init(const char *prog, gss_status_t st)
             return GSS_EXIT_USAGE;
         }
     }
-    if (st == GSS_EUNSTABLE) {
+    if ((st == GSS_EUNSTABLE) && (f != NULL) && (f->ctrl.spectral_radius > 0.0)) {
+        /* gss_ctrl_init computed rho(Phi) before rejecting the sampled loop */
         fprintf(stderr,
                 "%s: design rejected: closed loop not stable (status %s); "
-                "for a sampled loop shorten --period-s\n",
-                prog, gss_status_name(st));
+                "for a sampled loop shorten --period-s (rho(Phi) = %.6g)\n",
+                prog, gss_status_name(st), f->ctrl.spectral_radius);
+    } else if (st == GSS_EUNSTABLE) {
+        fprintf(stderr, "%s: design rejected: continuous closed loop not stable (status %s)\n", prog,
+                gss_status_name(st));
     } else {
         fprintf(stderr, "%s: flight software design failed (status %s)\n", prog, gss_status_name(st));
     }
@@ -327,7 +332,7 @@ int gss_cli_validate(const char *prog, const gss_flight_config_t *cfg)
     if (st == GSS_OK) {
         return 0;
     }
-    (void)gss_cli_report_init(prog, st);
+    (void)gss_cli_report_init(prog, st, NULL);
     return GSS_EXIT_USAGE;
 }
 

@@ -43,9 +43,10 @@ int gss_cli_number(const char *prog, const char *flag, const char *text, double 
  *  @return 0 or GSS_EXIT_USAGE. */
 int gss_cli_validate(const char *prog, const gss_flight_config_t *cfg);
 
-/** Print why gss_flight_init failed, naming the flag where a field is at fault.
+/** Print why gss_flight_init failed, naming the flag where a field is at fault; f (may be NULL)
+ *  is the flight state init left, for the spectral radius of an unstable sampled loop.
  *  @return the exit status: GSS_EXIT_USAGE for a configuration code, else GSS_EXIT_REJECTED. */
-int gss_cli_report_init(const char *prog, gss_status_t st);
+int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f);
 
 /** Name of a bound rule as used by --method ("paper", "scaled_trace", "normalized"). */
 const char *gss_cli_rule_name(gss_bound_rule_t rule);

@@ -62,7 +62,7 @@ typedef enum {
     GSS_ECFG_TAU = 12,     /**< dynamic time constant tau not finite or <= 0 */
     GSS_ECFG_ALPHA = 13,   /**< alpha not finite or outside [GSS_ALPHA_MIN, GSS_ALPHA_MAX] */
     GSS_ECFG_PERIOD = 14,  /**< control period T not finite or <= 0 */
-    GSS_ECFG_Q = 15,       /**< disturbance bound q not finite or < 0 */
+    GSS_ECFG_Q = 15,       /**< disturbance bound q not finite or <= 0 */
     GSS_ECFG_UMAX = 16,    /**< thrust acceleration limit not finite or <= 0 */
     GSS_ECFG_NAV = 17,     /**< a navigation error bound not finite or <= 0 */
     GSS_ECFG_REGION = 18,  /**< validity region not finite, <= 0, or its one-period reach

@@ -223,7 +223,7 @@ int main(int argc, char **argv)
     }
     st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
     if (st != GSS_OK) {
-        return gss_cli_report_init("gss-node", st);
+        return gss_cli_report_init("gss-node", st, &node.core.flight);
     }
     if (pipe_mode) {
         return run_pipe(&node.core, zero_thrust);

@@ -78,7 +78,7 @@ def test_tightness_targets(designs, period):
     pos_geo = [0, 1, 2, 6, 7, 8]
     assert np.all(default[pos_geo] <= 1.10), default
     assert np.all(tight[6:] <= 1.01), tight
-    # The paper's own choices are orders of magnitude looser (recorded in the README).
+    # The paper's own choices are orders of magnitude looser (recorded in docs/bounds.md).
     assert np.all(outputs(b["methods"]["discrete_paper"])[pos_geo] / exact[pos_geo] > 20)
     assert np.all(outputs(b["methods"]["lyapunov_paper"])[pos_geo] / exact[pos_geo] > 1e6)
 

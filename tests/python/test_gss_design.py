@@ -11,6 +11,8 @@ import scipy.integrate
 import scipy.linalg
 from conftest import ROOT, design_json, gain_eq22, geo_model, run_design
 
+from gsscommon.model import sampled_loop
+
 PAPER_POLES = np.array([-5e-4, -2e-4, -1.5e-4, -2e-4, -2e-4, -2e-4])
 
 
@@ -99,6 +101,12 @@ def test_unstable_period_is_rejected():
         (["--umax-kmps2"], "--umax-kmps2"),
         (["--frobnicate"], "--frobnicate"),
         (["--json=1"], "--json"),
+        # flight-configuration fields: each names its flag (per-field status codes)
+        (["--max-fix-age-s", "120"], "--max-fix-age-s"),
+        (["--nav-pos-err-km", "0"], "--nav-pos-err-km"),
+        (["--max-dev-pos-km", "30000"], "--max-dev-pos-km"),
+        (["--max-propagated-cycles", "0"], "--max-propagated-cycles"),
+        (["--max-propagated-cycles", "2.5"], "--max-propagated-cycles"),
     ],
 )
 def test_bad_flags_exit_2_naming_the_flag(args, needle):
@@ -116,6 +124,29 @@ def test_help_documents_every_flag_with_units():
         line = next((ln for ln in out.splitlines() if ln.strip().startswith(flag + " ")), None)
         assert line is not None, flag
         assert unit in line
+
+
+def test_help_describes_every_flag():
+    """Every flag line of --help (gss-design and gss-node share them) has a description and a default."""
+    for prog in ("gss-design", "gss-node"):
+        out = subprocess.run([str(ROOT / "build" / "bin" / prog), "--help"], capture_output=True, text=True,
+                             timeout=30, check=True).stdout
+        assert "(null)" not in out, prog
+        flags = [ln for ln in out.splitlines() if ln.startswith("  --") and "[" in ln]
+        assert len(flags) >= 15, prog
+        for ln in flags:
+            desc = ln.split(None, 2)[2] if len(ln.split(None, 2)) > 2 else ""
+            assert desc.strip() and not desc.startswith("["), (prog, ln)
+
+
+def test_unstable_period_reports_the_spectral_radius():
+    proc = run_design("--period-s", "6000", check=False)
+    assert proc.returncode == 1
+    # rho(Phi) at T = 6000 s for the paper's gains, computed independently in numpy/scipy below.
+    _, phi = sampled_loop(45.0, [5e-4, 2e-4, 1.5e-4], 2500.0, 1.0, 6000.0)
+    rho = max(abs(np.linalg.eigvals(phi)))
+    got = float(proc.stderr.split("rho(Phi) = ")[1].split(")")[0])
+    assert got == pytest.approx(rho, rel=1e-5)  # printed with 6 significant digits
 
 
 def test_text_output_lists_poles():

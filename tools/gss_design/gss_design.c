@@ -341,7 +341,7 @@ int main(int argc, char **argv)
         st = gss_flight_box(&flight, box, box_tight);
     }
     if (st != GSS_OK) {
-        const int rc = gss_cli_report_init("gss-design", st);
+        const int rc = gss_cli_report_init("gss-design", st, &flight);
         if (json) {
             printf("{\"status\": \"%s\", ", gss_status_name(st));
             json_config(&cfg);

@@ -2,7 +2,7 @@
 
 Usage: python -m tools.lyapunov_synth.report --out DIR [--quick]
 Writes DIR/report.md, one JSON and one PNG per run (the CLI's), and DIR/condor_c_sweep.png.
---quick uses fewer trajectories (for tests); the figures in the README come from the full run.
+--quick uses fewer trajectories (for tests); the figures in docs/tools.md come from the full run.
 """
 from __future__ import annotations
 

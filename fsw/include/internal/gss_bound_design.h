@@ -21,7 +21,7 @@
  * Rules (gss_bound_rule_t):
  *  - GSS_BOUND_PAPER: forward predict H+ = (1+p) Phi H Phi^T + (1+1/p) Q_d with the plain
  *    trace rule p = sqrt(tr Q_d / tr Phi H Phi^T): the discrete analogue of eq. (28). Kept for
- *    comparison: km and km/s in one trace make it 12-41x the exact worst case at the paper's
+ *    comparison: km and km/s in one trace make it 32-41x the exact worst case (positions, geography) at the paper's
  *    point (T = 60 s) and 1.3-1800x over the grid of `make report-bounds-grid`.
  *  - GSS_BOUND_SCALED_TRACE: the same forward predict with a weighted trace, W = diag(1, 1, 1,
  *    w^-2, w^-2, w^-2) (velocities in km per characteristic time 1/w); default
