@@ -329,11 +329,7 @@ int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f
 int gss_cli_validate(const char *prog, const gss_flight_config_t *cfg)
 {
     const gss_status_t st = gss_flight_config_validate(cfg);
-    if (st == GSS_OK) {
-        return 0;
-    }
-    (void)gss_cli_report_init(prog, st, NULL);
-    return GSS_EXIT_USAGE;
+    return (st == GSS_OK) ? 0 : gss_cli_report_init(prog, st, NULL);
 }
 
 static void json_string_list(FILE *out, const char *key, const char *const *names, size_t n)
@@ -351,8 +347,7 @@ void gss_cli_print_names_json(FILE *out)
     gss_flight_config_t c;
     flag_t t[N_FLAGS];
     size_t k;
-    gss_flight_config_default(&c);
-    c.max_fix_age_s = c.ctrl.period_s;
+    gss_flight_config_default(&c); /* its fix age is one period, as gss_cli_parse's default */
     flag_table(&c, t);
     fprintf(out, "{\"version\": \"%s\", \"statuses\": [", gss_version());
     for (k = 0U; k < GSS_STATUS_COUNT; ++k) {

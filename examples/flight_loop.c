@@ -42,8 +42,8 @@ static void plant_period(const gss_geo_model_t *m, double period_s, const gss_ve
 
 int main(void)
 {
-    static gss_matfun_work_t work; /* init-time scratch (~15 KiB): static, not on the stack */
-    static gss_flight_t flight;    /* the whole flight state (~9 KiB), caller-owned */
+    static gss_matfun_work_t work; /* init-time scratch (14,840 B): static, not on the stack */
+    static gss_flight_t flight;    /* the whole flight state (8,320 B on x86-64), caller-owned */
     gss_flight_config_t cfg;
     gss_flight_input_t in;
     gss_flight_output_t out;

@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import functools
 import json
-import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-GSS_DESIGN = ROOT / "build" / "bin" / "gss-design"
 NAMES_JSON = ROOT / "build" / "gss_names.json"
 
 
@@ -19,14 +17,11 @@ class NamesUnavailable(RuntimeError):
 
 @functools.lru_cache(maxsize=1)
 def names() -> dict:
-    """The names and defaults of the C side (cached). Reads build/gss_names.json, or asks
-    gss-design --names when the file is older than the binary or missing."""
-    if NAMES_JSON.exists() and (not GSS_DESIGN.exists() or NAMES_JSON.stat().st_mtime >= GSS_DESIGN.stat().st_mtime):
-        return json.loads(NAMES_JSON.read_text())
-    if not GSS_DESIGN.exists():
-        raise NamesUnavailable(f"{GSS_DESIGN} is missing: run `make` first")
-    out = subprocess.run([str(GSS_DESIGN), "--names"], capture_output=True, text=True, timeout=60, check=True)
-    return json.loads(out.stdout)
+    """The names and defaults of the C side (cached), from build/gss_names.json (make writes it
+    from gss-design --names, and rewrites it whenever gss-design is rebuilt)."""
+    if not NAMES_JSON.exists():
+        raise NamesUnavailable(f"{NAMES_JSON} is missing: run `make` first")
+    return json.loads(NAMES_JSON.read_text())
 
 
 def status_name(value: int) -> str:

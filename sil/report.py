@@ -78,7 +78,7 @@ class Recorder:
         self.counters = {name: getattr(tel, name) for name in (
             "malformed", "corrupt", "duplicates", "stale", "gaps", "invalid_fixes", "stale_fixes",
             "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes")}
-        self.counters["mode_entries"] = dict(zip(MODE_NAMES, tel.mode_entries, strict=False))
+        self.counters["mode_entries"] = dict(zip(MODE_NAMES, tel.mode_entries, strict=True))
         self.counters["status_counts"] = {names.status_name(i): n for i, n in enumerate(tel.status_counts) if n}
 
     def trimmed(self, name):
@@ -175,7 +175,7 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         for fam, name in (("single", "half"), ("tight", "tight")):
             use = dev / rec.trimmed(name)[valid]
             outside_intervals[fam] = int(np.sum(np.any(use > 1.0 + 1e-9, axis=1)))
-            max_interval_use[fam] = {o: float(x) for o, x in zip(OUT_NAMES, use.max(axis=0), strict=False)}
+            max_interval_use[fam] = {o: float(x) for o, x in zip(OUT_NAMES, use.max(axis=0), strict=True)}
     mode = rec.trimmed("mode")
     deg = rec.trimmed("degraded")
     modes = {name: int(np.sum(mode == i)) for i, name in enumerate(MODE_NAMES)}
@@ -201,8 +201,8 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "delta_v_mps": float(dv[-1]) if n else 0.0,
         "delta_v_mps_per_year": float(dv[-1] / (n * period) * 365.25 * 86400.0) if n else 0.0,
         "saturated_steps": int(np.sum(rec.trimmed("saturated"))),
-        "guaranteed_box": {name: float(x) for name, x in zip(OUT_NAMES, rec.box, strict=False)},
-        "guaranteed_box_tight": {name: float(x) for name, x in zip(OUT_NAMES, rec.box_tight, strict=False)},
+        "guaranteed_box": {name: float(x) for name, x in zip(OUT_NAMES, rec.box, strict=True)},
+        "guaranteed_box_tight": {name: float(x) for name, x in zip(OUT_NAMES, rec.box_tight, strict=True)},
         "q_kmps2": q,
         "q_effective_kmps2": rec.q_eff,
         "max_f_kmps2": float(fnorm.max()) if n else None,

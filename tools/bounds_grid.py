@@ -68,7 +68,7 @@ def run_one(p: dict) -> dict:
         for g, key in GROUPS.items():
             b, e = blk[key], exact[key]
             if isinstance(b, list):
-                ratios[m][g] = [bi / ei for bi, ei in zip(b, e, strict=False)]
+                ratios[m][g] = [bi / ei for bi, ei in zip(b, e, strict=True)]
             else:
                 ratios[m][g] = [b / e]
     return {"point": p, "ratios": ratios}

@@ -184,13 +184,13 @@ def write_tables(out: Path, design: dict) -> list[dict]:
         "to 1 is tighter. `continuous_eq28` and the Lyapunov methods are the paper's continuous-time",
         "analyses (eq. 28 with a 6-D disturbance ball; eqs. 29-41).",
         "",
-        "| method | " + " | ".join(f"{n} ({u})" for n, u in zip(OUTPUT_NAMES, OUTPUT_UNITS, strict=False)) + " |",
+        "| method | " + " | ".join(f"{n} ({u})" for n, u in zip(OUTPUT_NAMES, OUTPUT_UNITS, strict=True)) + " |",
         "|---|" + "---|" * len(OUTPUT_NAMES),
         "| exact | " + " | ".join(f"{x:.4g}" for x in exact) + " |",
     ]
     for name in METHODS:
         v = values(b["methods"][name])
-        lines.append(f"| {name} | " + " | ".join(f"{x:.4g} ({x / e:.3g}x)" for x, e in zip(v, exact, strict=False)) + " |")
+        lines.append(f"| {name} | " + " | ".join(f"{x:.4g} ({x / e:.3g}x)" for x, e in zip(v, exact, strict=True)) + " |")
     (out / "bounds.md").write_text("\n".join(lines) + "\n")
     (out / "bounds.json").write_text(json.dumps({"config": cfg, "q_kmps2": b["q_kmps2"],
                                                  "onboard_method": b["onboard_method"], "rows": rows}, indent=1))

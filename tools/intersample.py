@@ -60,7 +60,7 @@ def main(argv=None) -> int:
         ap.error("--period-s must be > 0 and --offsets >= 2")
     s = tuple(x * args.s_scale for x in (5e-4, 2e-4, 1.5e-4))
     ex = excess(args.lambda_deg, s, args.tau_s, args.alpha, args.period_s, offsets=args.offsets)
-    for name, x in zip(OUTPUT_NAMES, ex, strict=False):
+    for name, x in zip(OUTPUT_NAMES, ex, strict=True):
         print(f"{name:10s} between-sample worst case / sampled worst case - 1 = {x: .3e}")
     return 0
 

@@ -67,7 +67,7 @@
  * mode changes and one count per status code.
  *
  * Units: km, s, km/s, km/s^2; Greenwich frame. Memory: gss_flight_t is caller-owned
- * (~9 KiB); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
+ * (8,320 B on x86-64, sizeof); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
  */
 #ifndef GSS_FLIGHT_H
 #define GSS_FLIGHT_H
@@ -124,6 +124,7 @@ typedef struct {
     gss_ellipsoid_t bound;       /**< bound.ready = 0 while not guaranteed */
     gss_mat6_t lyap_p;           /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
     double q_eff_kmps2;          /**< q + navigation + linearization + fix-age terms */
+    double q_nav_kmps2;          /**< the navigation term of q_eff, ||K_x||_F e_pos + ||K_v||_F e_vel */
     double q_lin_kmps2;          /**< the linearization term of q_eff (taken at x_reach_km) */
     double x_reach_km;           /**< |X| bound over one period started inside the region */
     double v_reach_kmps;         /**< |V| bound over one period started inside the region */

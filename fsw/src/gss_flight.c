@@ -393,6 +393,10 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     if (st != GSS_OK) {
         return st;
     }
+    f->q_nav_kmps2 = (block_frobenius(&f->ctrl.k, 0U) * cfg->nav_pos_err_km) +
+                     (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps);
+    /* q_eff summed term by term left to right (not through q_nav: the same sum in another order
+     * could differ in the last bit) */
     f->q_eff_kmps2 = cfg->q_kmps2 + (block_frobenius(&f->ctrl.k, 0U) * cfg->nav_pos_err_km) +
                      (block_frobenius(&f->ctrl.k, 3U) * cfg->nav_vel_err_kmps) + f->q_lin_kmps2 + f->q_age_kmps2;
     st = gss_bound_design(&f->design, &f->ctrl, &cfg->bound, f->q_eff_kmps2, work);

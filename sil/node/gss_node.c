@@ -218,9 +218,6 @@ int main(int argc, char **argv)
         print_help();
         return 0;
     }
-    if (gss_cli_validate("gss-node", &cfg) != 0) {
-        return GSS_EXIT_USAGE;
-    }
     st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
     if (st != GSS_OK) {
         return gss_cli_report_init("gss-node", st, &node.core.flight);

@@ -20,7 +20,7 @@ STATION = [R_S * math.cos(math.radians(45.0)), R_S * math.sin(math.radians(45.0)
 def encoded(step, t, fix_t, dr, v, valid=True):
     msg = state_t()
     msg.step, msg.t_s, msg.fix_t_s = step, t, fix_t
-    msg.r_km = [s + d for s, d in zip(STATION, dr, strict=False)]
+    msg.r_km = [s + d for s, d in zip(STATION, dr, strict=True)]
     msg.v_kmps = list(v)
     msg.valid = valid
     msg.crc = 0
@@ -30,7 +30,7 @@ def encoded(step, t, fix_t, dr, v, valid=True):
 
 
 def fields(step, t, fix_t, dr, v, valid=1):
-    r = [s + d for s, d in zip(STATION, dr, strict=False)]
+    r = [s + d for s, d in zip(STATION, dr, strict=True)]
     return struct.pack("<qdd3d3dB", step, t, fix_t, *r, *v, valid)
 
 

@@ -25,7 +25,7 @@ def worst_use(r: dict) -> float:
 def assert_sound(r: dict, case: Case, min_guaranteed: float = 0.9):
     assert r["level"] <= 1 + TOL, (case, r["level"])
     for fam in ("single", "tight"):
-        for name, use in zip(("x", "y", "z", "vx", "vy", "vz", "lon", "lat", "radius"), r[fam], strict=False):
+        for name, use in zip(("x", "y", "z", "vx", "vy", "vz", "lon", "lat", "radius"), r[fam], strict=True):
             assert use <= 1 + TOL, (case, fam, name, use)
     assert r["guaranteed"] >= min_guaranteed * r["cycles"], (case, r["guaranteed"], r["cycles"])
 

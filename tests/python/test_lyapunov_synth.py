@@ -244,5 +244,5 @@ def test_form_matrix_and_coefficients_round_trip():
     assert np.allclose(coefficients_of(b, pairs), a, rtol=0, atol=1e-15)
     for _ in range(5):
         x = rng.normal(size=6)
-        direct = sum(c * x[i] * x[j] for c, (i, j) in zip(a, pairs, strict=False))
+        direct = sum(c * x[i] * x[j] for c, (i, j) in zip(a, pairs, strict=True))
         assert x @ b @ x == pytest.approx(direct, rel=1e-12)

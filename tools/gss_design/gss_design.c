@@ -182,8 +182,8 @@ static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const doubl
     size_t k;
     printf("\"disturbance\": {\"q_kmps2\": %.17g, \"q_eff_kmps2\": %.17g, \"q_nav_kmps2\": %.17g, "
            "\"q_lin_kmps2\": %.17g, \"q_age_kmps2\": %.17g, \"x_reach_km\": %.17g, \"v_reach_kmps\": %.17g}, ",
-           f->cfg.q_kmps2, f->q_eff_kmps2, f->q_eff_kmps2 - f->cfg.q_kmps2 - f->q_lin_kmps2 - f->q_age_kmps2,
-           f->q_lin_kmps2, f->q_age_kmps2, f->x_reach_km, f->v_reach_kmps);
+           f->cfg.q_kmps2, f->q_eff_kmps2, f->q_nav_kmps2, f->q_lin_kmps2, f->q_age_kmps2, f->x_reach_km,
+           f->v_reach_kmps);
     printf("\"onboard\": {\"rule\": \"%s\", \"box\": {", gss_cli_rule_name(d->cfg.rule));
     json_fields(box);
     printf("}, \"box_tight\": {");
@@ -282,8 +282,7 @@ static void print_text(const gss_flight_t *f, const bound_set_t *sets, const dou
     printf("  sampled loop: T = %g s, spectral radius rho(Phi) = %.12f\n", c->period_s, f->ctrl.spectral_radius);
     printf("  thrust limit: %g km/s^2; disturbance bound q = %g km/s^2\n", c->umax_kmps2, f->cfg.q_kmps2);
     printf("  the bound covers q_eff = %.4g km/s^2 = q + navigation %.3g + linearization %.3g + fix age %.3g\n",
-           f->q_eff_kmps2, f->q_eff_kmps2 - f->cfg.q_kmps2 - f->q_lin_kmps2 - f->q_age_kmps2, f->q_lin_kmps2,
-           f->q_age_kmps2);
+           f->q_eff_kmps2, f->q_nav_kmps2, f->q_lin_kmps2, f->q_age_kmps2);
     printf("  onboard guaranteed box (rule '%s'; tight family in brackets):\n"
            "    x %.4g [%.4g] km, y %.4g [%.4g] km, z %.4g [%.4g] km,\n"
            "    longitude %.4g [%.4g] deg, latitude %.4g [%.4g] deg, radius %.4g [%.4g] km\n",
@@ -332,9 +331,6 @@ int main(int argc, char **argv)
     if (names) {
         gss_cli_print_names_json(stdout);
         return 0;
-    }
-    if (gss_cli_validate("gss-design", &cfg) != 0) {
-        return GSS_EXIT_USAGE;
     }
     st = gss_flight_init(&flight, &cfg, &work);
     if (st == GSS_OK) {

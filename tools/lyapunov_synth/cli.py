@@ -164,7 +164,7 @@ def run(args) -> tuple[dict, int]:
         "positive_definite": fit["positive_definite"],
         "form_eigenvalues": fit["form_eigenvalues"],
         "nondimensionalization": {n: {"x_bar": xb, "unit": u} for n, xb, u in
-                                  zip(prob.state_names, prob.x_bar, prob.state_units, strict=False)},
+                                  zip(prob.state_names, prob.x_bar, prob.state_units, strict=True)},
         "factors": [{"name": f.name, "low": f.low, "high": f.high, "unit": f.unit,
                      "distribution": "uniform"} for f in prob.factors],
         "grid": {"duration_s": prob.duration_s, "dt_s": prob.dt_s, "N": n_times,
@@ -196,7 +196,7 @@ def condor_comparison(prob, design) -> dict:
     """The published coefficients and Table 3 against this model."""
     paper_a = np.array(condor.PAPER_COEFFICIENTS)
     reproduced = []
-    for r, state in zip(condor.PAPER_TABLE3, condor.table3_run(prob), strict=False):
+    for r, state in zip(condor.PAPER_TABLE3, condor.table3_run(prob), strict=True):
         reproduced.append({"t_table_s": r[0], "paper_state": list(r[1:5]),
                            "sequential_euler_state": state.tolist(),
                            "paper_v": r[5], "v_of_paper_coefficients": condor.v_of(paper_a, r[1:5])})

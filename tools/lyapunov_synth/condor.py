@@ -135,11 +135,11 @@ def paper_checks(prob: Problem) -> dict:
     for sq in itertools.permutations(range(4)):
         for perm in itertools.permutations(range(6)):
             mono = [(sq[p], sq[p]) for p in range(4)] + [cross[perm[p]] for p in range(6)]
-            v = sum(a * xh[:, i] * xh[:, j] for a, (i, j) in zip(PAPER_COEFFICIENTS, mono, strict=False))
+            v = sum(a * xh[:, i] * xh[:, j] for a, (i, j) in zip(PAPER_COEFFICIENTS, mono, strict=True))
             best = min(best, float(np.abs(v - v_printed).max()))
     lo = np.array([f.low for f in prob.factors])
     hi = np.array([f.high for f in prob.factors])
-    radial = [c[1] * c[3] ** 2 - A_M3PS2 / c[1] ** 2 for c in itertools.product(*zip(lo, hi, strict=False))]
+    radial = [c[1] * c[3] ** 2 - A_M3PS2 / c[1] ** 2 for c in itertools.product(*zip(lo, hi, strict=True))]
     return {"rounding_spread": spread.tolist(), "table3_error": (end - np.array(rows[-1][1:5])).tolist(),
             "dop853_minus_euler": (sol.y[:, -1] - end).tolist(), "best_reordering_v_error": best,
             "radial_accel_range_mps2": [float(min(radial)), float(max(radial))],
@@ -149,4 +149,4 @@ def paper_checks(prob: Problem) -> dict:
 def v_of(coefficients, x) -> float:
     """v of eq. (9) at a physical state x = (xi, r, V, w)."""
     xh = np.asarray(x, dtype=float) / np.asarray(X_BAR)
-    return float(sum(a * xh[i] * xh[j] for a, (i, j) in zip(coefficients, PAIRS, strict=False)))
+    return float(sum(a * xh[i] * xh[j] for a, (i, j) in zip(coefficients, PAIRS, strict=True)))

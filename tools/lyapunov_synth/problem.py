@@ -177,7 +177,7 @@ def trajectory(problem: Problem, x0: np.ndarray, omega: np.ndarray, t: np.ndarra
             raise ProblemError(f"{problem.name}: {label} (omega = {np.asarray(omega).tolist()}) failed to "
                                f"integrate: {sol.message}")
         x = sol.y.T
-    return x, np.array([problem.rhs(tn, xn, omega) for tn, xn in zip(t, x, strict=False)])
+    return x, np.array([problem.rhs(tn, xn, omega) for tn, xn in zip(t, x, strict=True)])
 
 
 def sequential_euler(problem: Problem, x0: np.ndarray, omega: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -216,7 +216,7 @@ def design_matrices(problem: Problem, samples: Samples) -> Design:
 def form_matrix(coefficients: np.ndarray, pairs: Sequence[tuple[int, int]], k: int) -> np.ndarray:
     """Symmetric B with v = x^T B x: b_ii = a_p for squares, b_ij = b_ji = a_p / 2 otherwise."""
     b = np.zeros((k, k))
-    for a, (i, j) in zip(coefficients, pairs, strict=False):
+    for a, (i, j) in zip(coefficients, pairs, strict=True):
         if i == j:
             b[i, i] = a
         else:
