@@ -326,12 +326,6 @@ int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f
     return GSS_EXIT_REJECTED;
 }
 
-int gss_cli_validate(const char *prog, const gss_flight_config_t *cfg)
-{
-    const gss_status_t st = gss_flight_config_validate(cfg);
-    return (st == GSS_OK) ? 0 : gss_cli_report_init(prog, st, NULL);
-}
-
 static void json_string_list(FILE *out, const char *key, const char *const *names, size_t n)
 {
     size_t k;

@@ -39,10 +39,6 @@ int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *
 /** Parse a finite number for flag; prints the error. @return 1 on success. */
 int gss_cli_number(const char *prog, const char *flag, const char *text, double *out);
 
-/** Validate cfg without designing (gss_flight_config_validate; gss_flight_init does the same
- *  first); on failure print "PROG: FLAG: RULE (status NAME)". @return 0 or GSS_EXIT_USAGE. */
-int gss_cli_validate(const char *prog, const gss_flight_config_t *cfg);
-
 /** Print why gss_flight_init failed, naming the flag where a field is at fault; f (may be NULL)
  *  is the flight state init left, for the spectral radius of an unstable sampled loop.
  *  @return the exit status: GSS_EXIT_USAGE for a configuration code, else GSS_EXIT_REJECTED. */

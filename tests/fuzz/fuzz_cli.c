@@ -16,6 +16,16 @@
 #define MAX_ARGS 32
 #define MAX_TEXT 512
 
+/* The flight software's validation, with the message the host programs print on failure. */
+static int accepted(const gss_flight_config_t *cfg)
+{
+    const gss_status_t st = gss_flight_config_validate(cfg);
+    if (st != GSS_OK) {
+        (void)gss_cli_report_init("fuzz", st, NULL);
+    }
+    return st == GSS_OK;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -45,7 +55,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     argv[argc] = NULL;
     gss_flight_config_default(&cfg);
-    if (gss_cli_parse("fuzz", argc, argv, &cfg, extra, 2U, &help) == 0 && gss_cli_validate("fuzz", &cfg) == 0) {
+    if (gss_cli_parse("fuzz", argc, argv, &cfg, extra, 2U, &help) == 0 && accepted(&cfg)) {
         gss_ctrl_t ctrl;
         if (!isfinite(cfg.ctrl.period_s) || !isfinite(cfg.q_kmps2) || !isfinite(cfg.ctrl.alpha) ||
             !(cfg.max_fix_age_s <= cfg.ctrl.period_s)) {
