@@ -13,6 +13,8 @@
 #   make coverage   line/branch coverage of fsw/ (gcovr, Unity suites) and of the Python (pytest-cov)
 #   make example    build and run examples/flight_loop (the flight step in a bare loop)
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
+#   make plant-accuracy  the SIL plant against its reference mode over 30 days of free drift
+#                   (DAYS=, PEER=csv of an external propagator), report in build/report/plant/
 #   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
 #                   method, report in build/report/lyapunov/
 #   make cross-test the Unity suites for armhf and ppc under qemu-user
@@ -87,7 +89,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil plant-accuracy cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -166,7 +168,13 @@ $(GSS_NODE): $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) $(LCM_LIBS) -lm -o $@
 
-sil-build: $(GSS_NODE) $(LCMGEN_STAMP)
+# The plant's compiled core (sil/plant.py loads it with ctypes): the forces and SUNDIALS' ARKODE.
+PLANT_LIB := $(BUILD)/lib/libgssplant.so
+$(PLANT_LIB): sil/plant/gss_plant.c sil/plant/gss_plant.h
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -O2 -g -fPIC -shared $< -o $@ -lsundials_arkode -lsundials_nvecserial -lm
+
+sil-build: $(GSS_NODE) $(LCMGEN_STAMP) $(PLANT_LIB)
 
 # ---- onboard targets (cross builds of fsw/, resource report) ----
 CROSS_TARGETS := cortex-m7 rv32 ppc750
@@ -231,10 +239,10 @@ cross-test: $(XTEST_BINS)
 
 # ---- static analysis and formatting (scripts/lint.sh runs them) ----
 LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) scripts/bench/bench_step.c \
-          examples/flight_loop.c
+          examples/flight_loop.c sil/plant/gss_plant.c
 # Every C file of ours that clang-format checks (not third-party, not generated).
 FORMAT_C := $(wildcard fsw/src/*.c fsw/include/*.h fsw/include/internal/*.h cli/*.[ch] tools/gss_design/*.[ch] \
-              sil/node/*.[ch] scripts/bench/*.c examples/*.c tests/unit/*.c tests/unit/test_util.h tests/fuzz/*.c)
+              sil/node/*.[ch] sil/plant/*.[ch] scripts/bench/*.c examples/*.c tests/unit/*.c tests/unit/test_util.h tests/fuzz/*.c)
 # tests/unit/ref_vectors.h is generated (tests/ref/gen_vectors.py): not formatted.
 export LINT_C FORMAT_C LCMGEN_DIR
 lint: $(LCMGEN_STAMP)
@@ -348,6 +356,10 @@ $(BUILD)/bench/bench_step: scripts/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
 
 bench: all $(BUILD)/bench/bench_step
 	$(PY) scripts/bench.py
+
+# The plant's accuracy: make plant-accuracy [DAYS=30] [PEER=file.csv]  (docs/sil.md, "The plant")
+plant-accuracy: all
+	$(PY) -m tools.plant_accuracy --days $(or $(DAYS),30) $(if $(PEER),--peer $(PEER))
 
 # SIL: make sil [SCENARIO=name] [DAYS=n] [OUT=dir]  (scenarios in sil/scenarios/)
 SCENARIO ?= paper

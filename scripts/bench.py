@@ -1,6 +1,8 @@
 """make bench: instruction counts per flight-path operation (valgrind callgrind on the host build
 at -O2), the bounds' figures of merit (tightness against the exact worst case), the SIL's
-throughput, and the Lyapunov synthesis timing. Writes build/bench/report.md and report.json."""
+throughput with where each lockstep step's time goes, the plant's accuracy against its reference
+mode and its speed alone, and the Lyapunov synthesis timing. Writes build/bench/report.md and
+report.json."""
 from __future__ import annotations
 
 import json
@@ -62,18 +64,41 @@ def tightness() -> list[dict]:
     return rows
 
 
-def sil_throughput() -> float:
-    """perturbed_30d (every force) at T = 10 s for half a day: simulated s per wall s."""
-    tmp = Path(tempfile.mkdtemp())
-    try:
-        log = OUT / "sil_bench.log"
-        with log.open("w") as err:
-            subprocess.run([sys.executable, "-m", "sil.run", "--scenario", "sil/scenarios/perturbed_30d.toml",
-                            "--period-s", "10", "--duration-days", "0.5", "--out", str(tmp), "--quiet"],
-                           cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=err, timeout=3600)
-        return float(json.loads((tmp / "summary.json").read_text())["throughput_sim_s_per_wall_s"])
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+# (T s, days, transport, busy polling)
+SIL_CASES = ((10.0, 5.0, "tcpq", False), (60.0, 30.0, "tcpq", False), (10.0, 5.0, "tcpq", True),
+             (60.0, 30.0, "tcpq", True), (10.0, 5.0, "udpm", False), (60.0, 30.0, "udpm", False))
+
+
+def sil_throughput() -> list[dict]:
+    """perturbed_30d (every force) at T = 10 s and 60 s over each LCM transport: simulated s per
+    wall s, and where one lockstep step's wall time goes (microseconds per step)."""
+    rows = []
+    for period, days, transport, busy in SIL_CASES:
+        tmp = Path(tempfile.mkdtemp())
+        try:
+            log = OUT / "sil_bench.log"
+            with log.open("a") as err:
+                subprocess.run([sys.executable, "-m", "sil.run", "--scenario", "sil/scenarios/perturbed_30d.toml",
+                                "--period-s", repr(period), "--duration-days", repr(days), "--transport", transport,
+                                *(["--busy-poll"] if busy else []), "--out", str(tmp), "--quiet"],
+                               cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=err, timeout=3600)
+            s = json.loads((tmp / "summary.json").read_text())
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        n = s["steps"]
+        rows.append({"period_s": period, "days": days, "transport": transport + (" busy-poll" if busy else ""),
+                     "steps": n,
+                     "throughput": s["throughput_sim_s_per_wall_s"],
+                     "us_per_step": {k: v / n * 1e6 for k, v in s["wall_split_s"].items()}})
+    return rows
+
+
+def plant_accuracy() -> dict:
+    """tools.plant_accuracy over 2 days (the 30-day figures: make plant-accuracy)."""
+    out = OUT / "plant"
+    subprocess.run([sys.executable, "-m", "tools.plant_accuracy", "--days", "2", "--quiet", "--out", str(out)],
+                   cwd=ROOT, check=True, stdout=subprocess.DEVNULL, timeout=3600)
+    return json.loads((out / "accuracy.json").read_text())
 
 
 def report_md(r: dict) -> str:
@@ -85,9 +110,27 @@ def report_md(r: dict) -> str:
     lines += ["", "step = control command + normalized predict + outputs (the bound work of one cycle);",
               "flight-step = gss_flight_step in NOMINAL: validation, mode logic, command, bound update, outputs.",
               "flight-step-aged = the same with fixes half a period old (brought to the cycle time).", "",
-              "SIL throughput, perturbed_30d (EGM96 4x4, Sun, Moon, SRP) at T = 10 s over half a day,",
-              "lockstep over LCM in a private network namespace: "
-              f"{r['sil_throughput_perturbed_30d_T10']:.0f} simulated seconds per wall second.", "",
+              "## SIL throughput", "",
+              "perturbed_30d (EGM96 4x4, Sun, Moon, SRP at every stage), lockstep over LCM in a private",
+              "network namespace (tcpq: this runner as the hub on 127.0.0.1; udpm: multicast on lo).",
+              "Microseconds per step: publishing the state; the work done while the node computes (the",
+              "previous step's record, this step's disturbance, the event log); the rest of the wait for",
+              "the node's reply; the plant's period; everything else (start-up, progress).", "",
+              "| T (s) | days | transport | simulated s / wall s | publish | overlapped | wait | plant | other |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for row in r["sil"]:
+        us = row["us_per_step"]
+        lines.append(f"| {row['period_s']:g} | {row['days']:g} | {row['transport']} | {row['throughput']:,.0f} | "
+                     f"{us['publish']:.0f} | {us['overlapped']:.0f} | {us['wait']:.0f} | {us['plant']:.0f} | "
+                     f"{us['other']:.0f} |")
+    pa = r["plant_accuracy"]
+    lines += ["", f"## Plant accuracy and speed alone ({pa['days']:g} days of free drift, every force)", "",
+              "| run | max / final distance from the reference (km) | simulated s / wall s |", "|---|---|---|"]
+    for key, val in pa["fast_vs_reference_km"].items():
+        lines.append(f"| compiled plant, T = {key} s | {val['max']:.2e} / {val['final']:.2e} | "
+                     f"{pa['fast_throughput_sim_s_per_wall_s'][key]:,.0f} |")
+    a = pa["analytic_ephemeris_vs_de421_km"]
+    lines += [f"| analytic Sun/Moon instead of DE421 | {a['max']:.2e} / {a['final']:.2e} | |", "",
               "## Lyapunov synthesis on Condor-E (seed 002)", ""]
     d = r["lyapunov_condor"]
     lines += [f"Both methods on the same {d['trajectories']} trajectories x {d['N']} times (sampling "
@@ -114,10 +157,17 @@ def main() -> int:
             print(f"bench: {path} is missing: run `make bench`", file=sys.stderr)
             return 1
     OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "sil_bench.log").write_text("")
     r = {"instructions_per_call": per_call()}
     r["tightness"] = tightness()
-    r["sil_throughput_perturbed_30d_T10"] = sil_throughput()
-    print(f"bench: SIL perturbed_30d at T = 10 s: {r['sil_throughput_perturbed_30d_T10']:.0f} simulated s per wall s")
+    r["sil"] = sil_throughput()
+    for row in r["sil"]:
+        print(f"bench: SIL perturbed_30d at T = {row['period_s']:g} s over {row['transport']}: "
+              f"{row['throughput']:,.0f} simulated s per wall s")
+    r["plant_accuracy"] = plant_accuracy()
+    for key, val in r["plant_accuracy"]["fast_vs_reference_km"].items():
+        print(f"bench: plant T = {key} s: {val['final']:.2e} km from the reference after "
+              f"{r['plant_accuracy']['days']:g} days")
     r["lyapunov_condor"] = lyapunov_bench.measure()
     d = r["lyapunov_condor"]
     print(f"bench: Lyapunov synthesis on Condor-E: lp {d['lp_s']:.3f} s, statistical {d['statistical_s']:.3f} s "

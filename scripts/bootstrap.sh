@@ -15,7 +15,7 @@ PYTHON=${PYTHON:-python3.11}
 THIRD_PARTY=build/third_party
 
 # ---- 1. Debian packages ------------------------------------------------------------
-need_pkgs=(gcc make binutils libglib2.0-0 ca-certificates valgrind iproute2 util-linux)
+need_pkgs=(gcc make binutils libglib2.0-0 ca-certificates valgrind iproute2 util-linux libsundials-dev)
 command -v "$PYTHON" >/dev/null 2>&1 || need_pkgs+=(python3.11)
 if command -v "$PYTHON" >/dev/null 2>&1 && ! "$PYTHON" -c 'import venv, ensurepip' 2>/dev/null; then
     need_pkgs+=(python3.11-venv)

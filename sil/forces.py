@@ -11,8 +11,12 @@
   theta(t) = GMST(epoch) + eps t, eps being the frame's rotation rate (7.292115e-5 rad/s, as in
   fsw/). They are third bodies:
   a = mu_b ((r_b - r)/|r_b - r|^3 - r_b/|r_b|^3).
-* Solar radiation pressure: cannonball, a = -P C_R (A/m) (AU/d)^2 u, u the unit vector from the
-  satellite to the Sun, P = 4.56e-6 N/m^2 at 1 AU, zero in the Earth's cylindrical shadow.
+* Solar radiation pressure: cannonball, a = -nu P C_R (A/m) (AU/d)^2 u, u the unit vector from
+  the satellite to the Sun, P = 4.56e-6 N/m^2 at 1 AU, nu the visible fraction of the Sun's disc
+  behind the Earth (conical shadow with penumbra, Montenbruck & Gill sec. 3.4.2).
+
+These are the reference mode's forces (sil/plant.py); the fast mode's compiled core
+(sil/plant/gss_plant.c) implements the same equations and is tested against them.
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ R_EGM96_KM = 6378.1363  # EGM96 reference radius
 GM_SUN_KM3PS2 = 1.32712440018e11  # IAU / DE405
 GM_MOON_KM3PS2 = 4902.800066  # DE405
 AU_KM = 149597870.7  # IAU 2012
+R_SUN_KM = 696000.0  # solar radius for the shadow (Montenbruck & Gill, 3.4.2)
 P_SUN_NPM2 = 4.56e-6  # solar radiation pressure at 1 AU, N/m^2 (Montenbruck & Gill, 3.4)
 OBLIQUITY_DEG = 23.43929111  # of J2000
 RATE_RADPS = 7.292115e-5  # frame rotation, as the linear model
@@ -206,13 +211,31 @@ def third_body(r: np.ndarray, r_body: np.ndarray, gm: float) -> np.ndarray:
     return gm * (d / float(d @ d) ** 1.5 - r_body / float(r_body @ r_body) ** 1.5)
 
 
+def shadow_conical(r: np.ndarray, r_sun: np.ndarray, r_earth: float = R_EGM96_KM) -> float:
+    """Visible fraction of the Sun's disc from r (M&G eq. 3.85-3.87): 1 sunlit, 0 umbra."""
+    d = r_sun - r
+    rn, dn = float(np.linalg.norm(r)), float(np.linalg.norm(d))
+    a = math.asin(R_SUN_KM / dn)  # apparent radius of the Sun
+    b = math.asin(r_earth / rn)  # apparent radius of the Earth
+    c = math.acos(max(-1.0, min(1.0, float(-(r @ d)) / (rn * dn))))  # their apparent separation
+    if c >= a + b:
+        return 1.0
+    if c <= b - a:
+        return 0.0
+    if c <= a - b:
+        return 1.0 - (b / a) ** 2
+    x = (c * c + a * a - b * b) / (2.0 * c)
+    y = math.sqrt(max(a * a - x * x, 0.0))
+    area = a * a * math.acos(max(-1.0, min(1.0, x / a))) + b * b * math.acos(max(-1.0, min(1.0, (c - x) / b))) - c * y
+    return 1.0 - area / (math.pi * a * a)
+
+
 def srp(r: np.ndarray, r_sun: np.ndarray, cr: float, area_to_mass_m2pkg: float) -> np.ndarray:
-    """Cannonball SRP with a cylindrical Earth shadow, km/s^2."""
-    s_hat = r_sun / np.linalg.norm(r_sun)
-    along = float(r @ s_hat)
-    if along < 0.0 and np.linalg.norm(r - along * s_hat) < R_EGM96_KM:
+    """Cannonball SRP with the Earth's conical shadow, km/s^2."""
+    nu = shadow_conical(r, r_sun)
+    if nu == 0.0:
         return np.zeros(3)
     d = r_sun - r
     dist = np.linalg.norm(d)
-    accel_mps2 = P_SUN_NPM2 * cr * area_to_mass_m2pkg * (AU_KM / dist) ** 2
+    accel_mps2 = nu * P_SUN_NPM2 * cr * area_to_mass_m2pkg * (AU_KM / dist) ** 2
     return -accel_mps2 * 1e-3 * d / dist

@@ -10,6 +10,7 @@ import scipy.linalg
 
 from gsscommon import names
 from gsscommon.model import sampled_loop
+from sil import lcm_layout
 
 # The C side's names (gss-design --names): one source, no copies to drift.
 OUT_NAMES = names.names()["outputs"]
@@ -18,9 +19,15 @@ DEG_FLAGS = names.names()["degraded_flags"]
 
 
 class Recorder:
-    """Per-step records of a run (preallocated; a fault may end it early)."""
+    """Per-step records of a run (preallocated; a fault may end it early). The node's telemetry
+    is kept encoded and decoded in blocks of CHUNK steps with a numpy structured dtype (its
+    layout read from sil/lcm/gss_telemetry_t.lcm), so that a step costs a copy, not a decode:
+    the runner records while the node computes the next step. Call finish() before reading."""
 
-    def __init__(self, n: int):
+    CHUNK = 2048
+
+    def __init__(self, n: int, r_station):
+        self.r_station = np.asarray(r_station, dtype=float)
         self.n = 0
         self.t = np.zeros(n)
         self.r = np.zeros((n, 3))
@@ -29,57 +36,97 @@ class Recorder:
         self.f = np.zeros((n, 3))
         self.z = np.zeros((n, 6))
         self.level = np.full(n, np.nan)
-        self.center = np.zeros((n, 9))
-        self.half = np.zeros((n, 9))
-        self.tight = np.zeros((n, 9))
+        self.center = np.full((n, 9), np.nan)  # NaN: no telemetry that step
+        self.half = np.full((n, 9), np.nan)
+        self.tight = np.full((n, 9), np.nan)
         self.box = np.zeros(9)
         self.box_tight = np.zeros(9)
         self.saturated = np.zeros(n, dtype=bool)
-        self.status = np.zeros(n, dtype=int)
+        self.status = np.full(n, -1, dtype=int)      # -1: no reply this step
         self.lyap = np.zeros(n)
         self.mode = np.full(n, -1, dtype=int)        # -1: no reply this step
         self.degraded = np.zeros(n, dtype=int)
         self.q_eff = 0.0
-        self.counters = {}
+        self.last_tel = None  # the last telemetry (a numpy record): the node's counters
+        self._layout = lcm_layout.layout("telemetry_t")
+        self._raw = bytearray(self.CHUNK * self._layout.size)
+        self._raw_steps = []
 
-    def add(self, k, t, r, v, u, f, cmd, tel, r_station):
+    def add(self, k, t, r, v, u, f, cmd, tel_data):
+        """Step k's record: cmd is the decoded command (a dict, None: no reply), tel_data the
+        node's encoded telemetry (None: none)."""
         self.t[k] = t
         self.r[k] = r
         self.v[k] = v
         self.u[k] = u
         self.f[k] = f
-        z = np.concatenate([r - r_station, v])
-        self.z[k] = z
         self.n = k + 1
-        if cmd is None or tel is None:  # no reply: the actuator held the last command
-            self.status[k] = -1
-            self.center[k] = np.nan
-            self.half[k] = np.nan
-            self.tight[k] = np.nan
+        size = self._layout.size
+        if cmd is None or tel_data is None or len(tel_data) != size:
+            return  # no reply: the actuator held the last command
+        self.mode[k] = cmd["mode"]
+        self.degraded[k] = cmd["degraded"]
+        self.saturated[k] = bool(cmd["saturated"])
+        self.status[k] = cmd["status"]
+        j = len(self._raw_steps)
+        self._raw[j * size:(j + 1) * size] = tel_data
+        self._raw_steps.append(k)
+        if j + 1 == self.CHUNK:
+            self._decode()
+
+    def _decode(self) -> None:
+        m = len(self._raw_steps)
+        if m == 0:
             return
-        self.mode[k] = cmd.mode
-        self.degraded[k] = cmd.degraded
-        self.center[k] = tel.center
-        self.half[k] = tel.half_width
-        self.tight[k] = tel.tight_half_width
-        self.box = np.array(tel.box_half_width)
-        self.box_tight = np.array(tel.box_tight_half_width)
-        self.saturated[k] = bool(cmd.saturated)
-        self.status[k] = cmd.status
-        self.lyap[k] = tel.lyapunov_value
-        self.q_eff = tel.q_effective_kmps2
-        if tel.bound_valid and tel.half_width[0] > 0:
-            h = np.array(tel.shape).reshape(6, 6)
-            d = z - np.array(tel.center_z)
+        tel = np.frombuffer(self._raw, dtype=self._layout.dtype, count=m)
+        ks = np.array(self._raw_steps)
+        self._raw_steps = []
+        self.center[ks] = tel["center"]
+        self.half[ks] = tel["half_width"]
+        self.tight[ks] = tel["tight_half_width"]
+        self.lyap[ks] = tel["lyapunov_value"]
+        # The true deviation against the onboard ellipsoid, where it is guaranteed:
+        # level = (z - c)^T H^-1 (z - c), all of the block's systems solved at once.
+        valid = (tel["bound_valid"] != 0) & (tel["half_width"][:, 0] > 0)
+        if np.any(valid):
+            kv = ks[valid]
+            z = np.concatenate([self.r[kv] - self.r_station, self.v[kv]], axis=1)
+            d = z - tel["center_z"][valid]
+            h = tel["shape"][valid].reshape(-1, 6, 6)
             try:
-                self.level[k] = float(d @ np.linalg.solve(h, d))
-            except np.linalg.LinAlgError:
-                self.level[k] = np.inf
-        self.counters = {name: getattr(tel, name) for name in (
+                x = np.linalg.solve(h, d[..., None])[..., 0]
+                self.level[kv] = np.einsum("ij,ij->i", d, x)
+            except np.linalg.LinAlgError:  # a singular shape in the block: one at a time
+                for i, kk in enumerate(kv):
+                    try:
+                        self.level[kk] = float(d[i] @ np.linalg.solve(h[i], d[i]))
+                    except np.linalg.LinAlgError:
+                        self.level[kk] = np.inf
+        last = tel[-1].copy()
+        self.box = np.array(last["box_half_width"], dtype=float)
+        self.box_tight = np.array(last["box_tight_half_width"], dtype=float)
+        self.q_eff = float(last["q_effective_kmps2"])
+        self.last_tel = last
+
+    def finish(self) -> None:
+        """Decode what is buffered and fill the deviation z (idempotent)."""
+        self._decode()
+        n = self.n
+        self.z[:n, :3] = self.r[:n] - self.r_station
+        self.z[:n, 3:] = self.v[:n]
+
+    @property
+    def counters(self) -> dict:
+        """The node's counters in its last telemetry (cumulative since its start)."""
+        tel = self.last_tel
+        if tel is None:
+            return {}
+        out = {name: int(tel[name]) for name in (
             "malformed", "corrupt", "duplicates", "stale", "gaps", "invalid_fixes", "stale_fixes",
             "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes")}
-        self.counters["mode_entries"] = dict(zip(MODE_NAMES, tel.mode_entries, strict=True))
-        self.counters["status_counts"] = {names.status_name(i): n for i, n in enumerate(tel.status_counts) if n}
+        out["mode_entries"] = {name: int(x) for name, x in zip(MODE_NAMES, tel["mode_entries"], strict=True)}
+        out["status_counts"] = {names.status_name(i): int(n) for i, n in enumerate(tel["status_counts"]) if n}
+        return out
 
     def trimmed(self, name):
         return getattr(self, name)[: self.n]
@@ -149,6 +196,7 @@ def fault_summary(injected: dict, rec: Recorder) -> dict:
 
 def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, node_status,
                   injected: dict | None = None) -> dict:
+    rec.finish()
     n = rec.n
     t, r, v, u, f, z = (rec.trimmed(x) for x in ("t", "r", "v", "u", "f", "z"))
     period = sc.control.period_s
@@ -214,6 +262,9 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "node_counters": rec.counters,
         "node_exit_status": node_status,
         "plant_rhs_evaluations": plant.evaluations,
+        "plant_mode": plant.mode,
+        "ephemeris": sc.forces.ephemeris,
+        "wall_split_s": (injected or {}).get("wall_split_s"),
         "errors": errors,
         "crashes": (injected or {}).get("crashes", 0),
         "nonfinite_commands": (injected or {}).get("nonfinite_commands", 0),

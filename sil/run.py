@@ -19,10 +19,14 @@ command arrives for a step the actuator holds the last one, as the flight softwa
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
+import select
 import shutil
 import signal
+import socket
+import struct
 import subprocess
 import sys
 import time
@@ -32,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from gsscommon.progress import progress
-from sil import report
+from sil import lcm_layout, report
 from sil.plant import Plant
 from sil.scenario import Faults, Scenario, ScenarioError, load
 
@@ -94,22 +98,24 @@ def stop_process(proc: subprocess.Popen | None, timeout_s: float = 5.0) -> int |
 FAULT_KINDS = Faults.KINDS
 
 
+# state_t's encoding (sil/lcm/gss_state_t.lcm, LCM's big-endian layout): the type fingerprint,
+# step, t_s, fix_t_s, r_km[3], v_kmps[3], valid, then the CRC. Packed in one call: the generated
+# encoder builds it field by field (tests/python/test_sil_link.py checks that both agree).
+STATE_HEAD = struct.Struct(">8sqdd3d3d?")
+COMMAND = lcm_layout.layout("command_t")
+STEP_FIELD = struct.Struct(">q")
+CRC_FIELD = struct.Struct(">I")
+
+
+@functools.cache
+def _fingerprint(state_t) -> bytes:
+    return state_t._get_packed_fingerprint()
+
+
 def encode_state(state_t, k, t, fix_t, r, v, valid):
     """state_t with its CRC-32 (the last field) over the bytes before it (sil/node/node_core.h)."""
-    msg = state_t()
-    msg.step = k
-    msg.t_s = t
-    msg.fix_t_s = fix_t
-    msg.r_km = list(r)
-    msg.v_kmps = list(v)
-    msg.valid = valid
-    msg.crc = 0
-    head = msg.encode()[:-4]
-    crc = zlib.crc32(head)
-    msg.crc = crc - (1 << 32) if crc >= (1 << 31) else crc
-    data = msg.encode()
-    assert data[:-4] == head
-    return data
+    head = STATE_HEAD.pack(_fingerprint(state_t), k, t, fix_t, r[0], r[1], r[2], v[0], v[1], v[2], bool(valid))
+    return head + CRC_FIELD.pack(zlib.crc32(head))
 
 
 def corrupt_bytes(data: bytes, rng) -> bytes:
@@ -131,7 +137,8 @@ class NodeProcess:
         self.proc = None
         self.starts = 0
 
-    def start(self, timeout_s=120.0):
+    def start(self, link, timeout_s=120.0):
+        """Start the node and wait until it is ready and subscribed (link.await_subscriber)."""
         before = self.log_path.read_text().count("ready") if self.log_path.exists() else 0
         self.proc = subprocess.Popen(self.cmd, stdout=self.log, stderr=self.log)
         self.starts += 1
@@ -139,10 +146,11 @@ class NodeProcess:
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 raise Fault(f"node exited at start with status {self.proc.returncode} (see node.log)")
+            link.service(0.02)  # a tcpq hub accepts the node's connection meanwhile
             if self.log_path.read_text().count("ready") > before:
-                time.sleep(0.2)  # let the subscription settle
+                if not link.await_subscriber(max(deadline - time.monotonic(), 0.0)):
+                    raise Fault(f"node did not subscribe to GSS_STATE within {timeout_s:g} s")
                 return
-            time.sleep(0.02)
         raise Fault(f"node did not become ready within {timeout_s:g} s")
 
     def kill(self):
@@ -157,44 +165,216 @@ class NodeProcess:
 
 
 class Link:
-    """The runner's side of the lockstep exchange over LCM: publish the state, wait for the node's
-    command and telemetry of the same step. Writes the event log (the one process that sees every
-    message, so none is lost to a lagging UDP receiver). All LCM calls on this thread."""
+    """The runner's side of the lockstep exchange over LCM (UDP multicast, udpm://): publish the
+    state, wait for the node's command and telemetry of the same step. Writes the event log (the
+    one process that sees every message, so none is lost to a lagging UDP receiver). All LCM calls
+    on this thread."""
 
-    def __init__(self, lcm_mod, command_t, telemetry_t, log_path: Path):
+    url = LCM_URL
+
+    def __init__(self, lcm_mod, log_path: Path):
         self.log = lcm_mod.EventLog(str(log_path), "w", overwrite=True)
-        self.lc = lcm_mod.LCM(LCM_URL)
-        self.replies = {"command": None, "telemetry": None}
-        self._types = {"GSS_COMMAND": ("command", command_t), "GSS_TELEMETRY": ("telemetry", telemetry_t)}
+        self.pending_log = []  # (utime, channel, data) in the order sent or received
+        self.replies = {"command": None, "telemetry": None}  # the encoded replies of this step
+        self.steps = {"command": -1, "telemetry": -1}  # their step fields
+        self._types = {"GSS_COMMAND": "command", "GSS_TELEMETRY": "telemetry"}
+        self._open(lcm_mod)
+
+    def _open(self, lcm_mod) -> None:
+        self.lc = lcm_mod.LCM(self.url)
         for channel in self._types:
             self.lc.subscribe(channel, self._on_reply)
 
     def _on_reply(self, channel, data):
-        self.log.write_event(time.time_ns() // 1000, channel, data)
-        key, typ = self._types[channel]
-        self.replies[key] = typ.decode(data)
+        # Decoded later (command: when the plant needs it; telemetry: while the node computes the
+        # next step); here only the step field, the first after the 8-byte type fingerprint.
+        self.pending_log.append((time.time_ns() // 1000, channel, data))
+        key = self._types[channel]
+        self.replies[key] = data
+        self.steps[key] = STEP_FIELD.unpack_from(data, 8)[0] if len(data) >= 16 else -1
 
     def publish(self, channel: str, data: bytes) -> None:
         self.lc.publish(channel, data)
-        self.log.write_event(time.time_ns() // 1000, channel, data)
+        self.pending_log.append((time.time_ns() // 1000, channel, data))
+
+    def flush_log(self) -> None:
+        """Write the event log's pending events (deferred off the lockstep's critical path)."""
+        write = self.log.write_event
+        for event in self.pending_log:
+            write(*event)
+        self.pending_log.clear()
 
     def clear(self) -> None:
-        self.replies["command"] = None
-        self.replies["telemetry"] = None
+        self.replies["command"] = self.replies["telemetry"] = None
+        self.steps["command"] = self.steps["telemetry"] = -1
+
+    def command(self) -> dict | None:
+        """This step's command as {field: value} (sil/lcm_layout.py), None if malformed."""
+        data = self.replies["command"]
+        return COMMAND.unpack(data) if len(data) == COMMAND.size else None
+
+    def service(self, timeout_s: float) -> None:
+        time.sleep(timeout_s)
+
+    def await_subscriber(self, timeout_s: float) -> bool:
+        time.sleep(min(0.2, timeout_s))  # multicast: no way to see the subscription; let it settle
+        return True
+
+    def _handle(self, timeout_s: float) -> None:
+        self.lc.handle_timeout(max(1, int(timeout_s * 1000)))
 
     def wait_reply(self, k: int, timeout_s: float) -> bool:
         """True when the command and the telemetry of step k arrived within timeout_s."""
         deadline = time.monotonic() + timeout_s
-        while not (self.replies["command"] is not None and self.replies["command"].step == k and
-                   self.replies["telemetry"] is not None and self.replies["telemetry"].step == k):
+        steps = self.steps
+        while not (steps["command"] == k and steps["telemetry"] == k):
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return False
-            self.lc.handle_timeout(max(1, int(remaining * 1000)))
+            self._handle(remaining)
         return True
 
     def close(self) -> None:
+        self.flush_log()
         self.log.close()
+
+
+class TcpqLink(Link):
+    """The lockstep exchange over LCM's tcpq provider: the runner is the hub (the server side of
+    LCM's TCP protocol, lcm/lcm_tcpq.c) on 127.0.0.1, the node an ordinary LCM client
+    (--lcm-url tcpq://127.0.0.1:PORT). Messages go straight between the two sockets: no receive
+    thread and notification pipe per hop as with udpm, which is most of the lockstep's cost.
+    Framing (big-endian uint32): the client opens with MAGIC_CLIENT, VERSION and the hub answers
+    MAGIC_SERVER, VERSION; then PUBLISH = (1, channel length, channel, data length, data),
+    SUBSCRIBE = (2, channel length, channel), UNSUBSCRIBE = 3; the hub sends PUBLISH frames."""
+
+    MAGIC_SERVER = 0x287617FA
+    MAGIC_CLIENT = 0x287617FB
+    VERSION = 0x0100
+
+    def _open(self, lcm_mod) -> None:
+        self.srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.srv.bind(("127.0.0.1", 0))  # loopback only, an ephemeral port
+        self.srv.listen(1)
+        self.url = f"tcpq://127.0.0.1:{self.srv.getsockname()[1]}"
+        self.conn = None
+        self.buf = bytearray()
+        self.subs = set()
+        self.handshaken = False
+        self.busy_poll = False  # set by run_one (--busy-poll)
+
+    def _drop(self) -> None:
+        if self.conn is not None:
+            self.conn.close()
+        self.conn = None
+        self.buf.clear()
+        self.subs.clear()
+        self.handshaken = False
+
+    def _read(self, timeout_s: float) -> None:
+        """Accept a (new) node connection or read what it sent, waiting at most timeout_s."""
+        fds = [self.srv] + ([self.conn] if self.conn is not None else [])
+        ready, _, _ = select.select(fds, [], [], max(timeout_s, 0.0))
+        if self.srv in ready:  # a restarted node: the new connection replaces the old one
+            self._drop()
+            self.conn, _ = self.srv.accept()
+            self.conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            return
+        if self.conn is not None and self.conn in ready:
+            try:
+                chunk = self.conn.recv(65536)
+            except OSError:
+                chunk = b""
+            if not chunk:
+                self._drop()
+                return
+            self.buf += chunk
+            self._parse()
+
+    def _parse(self) -> None:
+        buf = self.buf
+        while True:
+            if not self.handshaken:
+                if len(buf) < 8:
+                    return
+                magic, _version = struct.unpack_from(">II", buf)
+                if magic != self.MAGIC_CLIENT:
+                    raise Fault(f"tcpq: the node sent {magic:#x}, not the LCM client's magic")
+                del buf[:8]
+                self.conn.sendall(struct.pack(">II", self.MAGIC_SERVER, self.VERSION))
+                self.handshaken = True
+                continue
+            if len(buf) < 8:
+                return
+            kind, chlen = struct.unpack_from(">II", buf)
+            if kind in (2, 3):
+                if len(buf) < 8 + chlen:
+                    return
+                channel = bytes(buf[8:8 + chlen]).decode()
+                del buf[:8 + chlen]
+                (self.subs.add if kind == 2 else self.subs.discard)(channel)
+                continue
+            if kind != 1:
+                raise Fault(f"tcpq: unknown message type {kind} from the node")
+            if len(buf) < 12 + chlen:
+                return
+            (dlen,) = struct.unpack_from(">I", buf, 8 + chlen)
+            if len(buf) < 12 + chlen + dlen:
+                return
+            channel = bytes(buf[8:8 + chlen]).decode()
+            data = bytes(buf[12 + chlen:12 + chlen + dlen])
+            del buf[:12 + chlen + dlen]
+            if channel in self._types:
+                self._on_reply(channel, data)
+
+    def service(self, timeout_s: float) -> None:
+        self._read(timeout_s)
+
+    def await_subscriber(self, timeout_s: float) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while "GSS_STATE" not in self.subs:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return False
+            self._read(remaining)
+        return True
+
+    def publish(self, channel: str, data: bytes) -> None:
+        self.pending_log.append((time.time_ns() // 1000, channel, data))
+        if self.conn is None or channel not in self.subs:
+            return  # no subscriber: lost, as a multicast message would be
+        ch = channel.encode()
+        try:
+            self.conn.sendall(struct.pack(">II", 1, len(ch)) + ch + struct.pack(">I", len(data)) + data)
+        except OSError:  # the node died: its connection is gone
+            self._drop()
+
+    def _handle(self, timeout_s: float) -> None:
+        if not self.busy_poll or self.conn is None:
+            self._read(timeout_s)
+            return
+        conn = self.conn
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                chunk = conn.recv(65536, socket.MSG_DONTWAIT)
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    return
+                continue
+            except OSError:
+                chunk = b""
+            if not chunk:
+                self._drop()
+                return
+            self.buf += chunk
+            self._parse()
+            return
+
+    def close(self) -> None:
+        self._drop()
+        self.srv.close()
+        super().close()
 
 
 class FaultInjector:
@@ -209,10 +389,11 @@ class FaultInjector:
         self.log = {kind: {"injected": 0} for kind in FAULT_KINDS}
         self.log["corrupt"]["accepted_by_node"] = 0
         self.log["restart"] = {"injected": 0}
+        self.active = faults.any()
 
     def draw(self) -> str | None:
         """This step's fault kind (None: none)."""
-        if not self.faults.any():
+        if not self.active:
             return None
         draw = self.rng.random()
         edge = 0.0
@@ -251,36 +432,38 @@ class FaultInjector:
         return expect
 
 
-def node_command(sc: Scenario, alpha: float) -> list[str]:
+def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, busy_poll: bool = False) -> list[str]:
     """The flight node's command line for this scenario and alpha."""
     # The oldest fix the flight software accepts defaults to the scenario's navigation latency
     # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
     fix_age = [] if sc.flight.max_fix_age_s is not None else \
         ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
     return [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), *fix_age,
-            "--lcm-url", LCM_URL,
+            "--lcm-url", url, *(["--busy-poll"] if busy_poll else []),
             "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
             "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
 
 
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
-            kill_node_at: int | None, inject_malformed: int, quiet: bool) -> dict:
+            kill_node_at: int | None, inject_malformed: int, quiet: bool, transport: str = "tcpq",
+            busy_poll: bool = False) -> dict:
     """One lockstep run for one alpha; writes its outputs to out and returns the summary."""
     import lcm
-    from gss import command_t, state_t, telemetry_t
+    from gss import state_t
 
     out.mkdir(parents=True, exist_ok=True)
     period = sc.control.period_s
     n_steps = int(round(duration_days * 86400.0 / period))
-    plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol)
+    plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
     rng = np.random.default_rng(7)
     (out / "node.log").write_text("")
-    node = NodeProcess(node_command(sc, alpha), out / "node.log")
-    link = Link(lcm, command_t, telemetry_t, out / "sil.lcmlog")
+    link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
+    link.busy_poll = busy_poll
+    node = NodeProcess(node_command(sc, alpha, link.url, busy_poll), out / "node.log")
     injector = FaultInjector(sc.faults, link)
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
-    rec = report.Recorder(n_steps)
+    rec = report.Recorder(n_steps, plant.r_station)
     errors = []
     crashes = 0
     nonfinite = 0
@@ -291,24 +474,43 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     # first cycle's fix is current: there is no earlier state).
     latency = sc.nav_latency_s
     fix_t, r_fix, v_fix = t, r, v
+    clock = time.perf_counter
+    # wall s: publishing the state; the work done while the node computes (the previous step's
+    # record, this step's disturbance, the event log); waiting for the rest of its reply; the plant
+    split = {"publish": 0.0, "overlapped": 0.0, "wait": 0.0, "plant": 0.0}
+    zero = np.zeros(3)
+    noisy = bool(sc.nav_pos_err_km or sc.nav_vel_err_kmps)
+    pending = None  # the previous step's record, written while the node computes this one
     wall0 = time.monotonic()
     try:
-        node.start()
+        node.start(link)
         for _ in range(inject_malformed):
             link.publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
         for k in range(n_steps):
             if k in restarts:
                 node.kill()
-                node.start()
+                node.start(link)
                 injector.log["restart"]["injected"] += 1
             if kill_node_at is not None and k == kill_node_at:
                 node.kill()
-            noise_r = rng.uniform(-1, 1, 3) * sc.nav_pos_err_km / math.sqrt(3) if sc.nav_pos_err_km else 0.0
-            noise_v = rng.uniform(-1, 1, 3) * sc.nav_vel_err_kmps / math.sqrt(3) if sc.nav_vel_err_kmps else 0.0
+            r_nav, v_nav = r_fix, v_fix
+            if noisy:
+                r_nav = r_fix + rng.uniform(-1, 1, 3) * sc.nav_pos_err_km / math.sqrt(3) if sc.nav_pos_err_km else r_fix
+                v_nav = v_fix + rng.uniform(-1, 1, 3) * sc.nav_vel_err_kmps / math.sqrt(3) if sc.nav_vel_err_kmps else v_fix
+            c0 = clock()
             kind = injector.draw()
-            data = encode_state(state_t, k, t, fix_t, r_fix + noise_r, v_fix + noise_v, kind != "invalid")
+            data = encode_state(state_t, k, t, fix_t, r_nav, v_nav, kind != "invalid")
             link.clear()
             expect = injector.deliver(data, kind)
+            c1 = clock()
+            # While the node computes: f does not depend on the command (it cancels), so it is
+            # taken before the reply; the previous step's record and the event log likewise.
+            f_dist = plant.disturbance(t, r, v, zero)
+            if pending is not None:
+                rec.add(*pending)
+                pending = None
+            link.flush_log()
+            c2 = clock()
             got = False
             if expect:
                 got = link.wait_reply(k, reply_timeout_s)
@@ -322,24 +524,29 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             elif kind == "corrupt" and link.wait_reply(k, 0.05):
                 injector.log["corrupt"]["accepted_by_node"] += 1  # must stay 0: the CRC catches it
                 got = True
-            cmd = link.replies["command"] if got else None
-            tel = link.replies["telemetry"] if got else None
+            c3 = clock()
+            cmd = link.command() if got else None
             if cmd is not None:
-                u = np.array(cmd.accel_kmps2)
-                if not np.all(np.isfinite(u)):
+                accel = cmd["accel_kmps2"]
+                if all(map(math.isfinite, accel)):
+                    held = np.array(accel)
+                else:
                     nonfinite += 1
-                    u = np.zeros(3)  # the actuator refuses a non-finite command
-                held = u
-            f_dist, held_small = plant.period_start(t, r, v, held)
-            rec.add(k, t, r, v, held, f_dist, cmd, tel, plant.r_station)
+                    held = np.zeros(3)  # the actuator refuses a non-finite command
+            pending = (k, t, r, v, held, f_dist, cmd, link.replies["telemetry"] if got else None)
             if latency > 0.0:  # the period in two parts: the next fix is taken in between
-                r_fix, v_fix = plant.step(t, r, v, held, period - latency, held_small)  # latency < T
+                r_fix, v_fix = plant.step(t, r, v, held, period - latency)  # latency < T
                 fix_t = t + period - latency
-                r, v = plant.step(fix_t, r_fix, v_fix, held, latency, held_small)
+                r, v = plant.step(fix_t, r_fix, v_fix, held, latency)
             else:
-                r, v = plant.step(t, r, v, held, period, held_small)
+                r, v = plant.step(t, r, v, held, period)
                 r_fix, v_fix, fix_t = r, v, t + period
             t += period
+            c4 = clock()
+            split["publish"] += c1 - c0
+            split["overlapped"] += c2 - c1
+            split["wait"] += c3 - c2
+            split["plant"] += c4 - c3
             if not quiet:
                 progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)
     except Fault as exc:
@@ -349,8 +556,12 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
         wall = time.monotonic() - wall0
         node_status = node.stop()
         link.close()
+        if pending is not None:
+            rec.add(*pending)
+    split["other"] = max(wall - sum(split.values()), 0.0)
     injected = {"faults": injector.log, "crashes": crashes, "nonfinite_commands": nonfinite,
-                "node_starts": node.starts}
+                "node_starts": node.starts,
+                "wall_split_s": split}
     summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected)
     return summary
 
@@ -362,10 +573,19 @@ def main(argv=None) -> int:
     parser.add_argument("--scenario", required=True, help="scenario TOML file (sil/scenarios/*.toml)")
     parser.add_argument("--duration-days", type=float, help="override the scenario's duration, days")
     parser.add_argument("--period-s", type=float, help="override the control period T, s")
+    parser.add_argument("--plant", choices=("fast", "reference"),
+                        help="override the scenario's integrator.mode: the compiled plant, or the reference "
+                             "(scipy DOP853 on the Python forces; slow)")
     parser.add_argument("--out", help="output directory [out/<scenario>]")
     parser.add_argument("--reply-timeout-s", type=float, default=5.0, help="lockstep reply timeout, s [5]")
     parser.add_argument("--kill-node-at-step", type=int, help="fault test: kill the node at this step")
     parser.add_argument("--inject-malformed", type=int, default=0, help="fault test: malformed packets to send first")
+    parser.add_argument("--transport", choices=("tcpq", "udpm"), default="tcpq",
+                        help="LCM provider of the lockstep: tcpq (this runner is the hub on 127.0.0.1; "
+                             "the fast one) or udpm (multicast on the private namespace's lo) [tcpq]")
+    parser.add_argument("--busy-poll", action="store_true",
+                        help="tcpq only: the runner and the node poll their sockets without sleeping, a core "
+                             "each (faster on an otherwise idle machine with two or more cores)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     try:
@@ -381,6 +601,11 @@ def main(argv=None) -> int:
             print("sil.run: --period-s: must be > 0", file=sys.stderr)
             return 2
         sc.control.period_s = args.period_s
+    if args.busy_poll and args.transport != "tcpq":
+        print("sil.run: --busy-poll: only with --transport tcpq", file=sys.stderr)
+        return 2
+    if args.plant is not None:
+        sc.plant_mode = args.plant
     if not NODE.exists():
         print(f"sil.run: {NODE} is missing: run `make` first", file=sys.stderr)
         return 2
@@ -396,7 +621,7 @@ def main(argv=None) -> int:
     for alpha in sc.control.alphas:
         sub = out if len(sc.control.alphas) == 1 else out / f"alpha_{alpha:g}"
         summaries.append(run_one(sc, alpha, sub, days, args.reply_timeout_s, args.kill_node_at_step,
-                                 args.inject_malformed, args.quiet))
+                                 args.inject_malformed, args.quiet, args.transport, args.busy_poll))
     if len(summaries) > 1:
         report.write_sweep(out, sc, summaries)
     for s in summaries:

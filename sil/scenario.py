@@ -7,7 +7,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from gsscommon import names
-from sil.plant import ForceConfig
+from sil.plant import EPHEMERIDES, MODES, ForceConfig
 
 
 class ScenarioError(ValueError):
@@ -89,6 +89,7 @@ class Scenario:
     nav_vel_err_kmps: float = 0.0
     nav_latency_s: float = 0.0       # age of each fix when it reaches the flight software, s
     rtol: float = 1e-11
+    plant_mode: str = "fast"          # "fast" (compiled) or "reference" (scipy DOP853, Python forces)
     flight: Flight = field(default_factory=Flight)
     faults: Faults = field(default_factory=Faults)
     path: Path | None = None
@@ -164,6 +165,9 @@ def load(path: str | Path) -> Scenario:
         zero_thrust=_bool(c, "zero_thrust", "control", False),
     )
     f = data.get("forces", {})
+    ephemeris = f.get("ephemeris", "de421")
+    if ephemeris not in EPHEMERIDES:
+        raise ScenarioError(f"forces.ephemeris: expected one of {', '.join(EPHEMERIDES)}, got {ephemeris!r}")
     deg = int(_number(f, "gravity_degree", "forces", 0.0, nonneg=True))
     order = int(_number(f, "gravity_order", "forces", float(deg), nonneg=True))
     if deg > 4 or order > deg:
@@ -171,7 +175,8 @@ def load(path: str | Path) -> Scenario:
     forces_cfg = ForceConfig(gravity_degree=deg, gravity_order=order, sun=_bool(f, "sun", "forces", False),
                              moon=_bool(f, "moon", "forces", False), srp=_bool(f, "srp", "forces", False),
                              cr=_number(f, "cr", "forces", 1.3, positive=True),
-                             area_to_mass_m2pkg=_number(f, "area_to_mass_m2pkg", "forces", 0.02, nonneg=True))
+                             area_to_mass_m2pkg=_number(f, "area_to_mass_m2pkg", "forces", 0.02, nonneg=True),
+                             ephemeris=ephemeris)
     ini = data.get("initial", {})
     nav = data.get("navigation", {})
     _known(nav, "navigation", {"pos_err_km", "vel_err_kmps", "latency_s"})
@@ -180,6 +185,10 @@ def load(path: str | Path) -> Scenario:
         raise ScenarioError(f"navigation.latency_s: less than one control period ({control.period_s:g} s), "
                             f"got {latency!r}")
     integ = data.get("integrator", {})
+    _known(integ, "integrator", {"rtol", "mode"})
+    plant_mode = integ.get("mode", "fast")
+    if plant_mode not in MODES:
+        raise ScenarioError(f"integrator.mode: expected one of {', '.join(MODES)}, got {plant_mode!r}")
     flight = _flight(data.get("flight", {}))
     faults = _faults(data.get("faults", {}))
     return Scenario(
@@ -191,7 +200,8 @@ def load(path: str | Path) -> Scenario:
         nav_pos_err_km=_number(nav, "pos_err_km", "navigation", 0.0, nonneg=True),
         nav_vel_err_kmps=_number(nav, "vel_err_kmps", "navigation", 0.0, nonneg=True),
         nav_latency_s=latency,
-        rtol=_number(integ, "rtol", "integrator", 1e-11, positive=True), flight=flight, faults=faults,
+        rtol=_number(integ, "rtol", "integrator", 1e-11, positive=True), plant_mode=plant_mode,
+        flight=flight, faults=faults,
         path=path)
 
 

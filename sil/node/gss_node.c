@@ -9,10 +9,13 @@
  * re-publishes the cached command; an older step is counted as stale and ignored.
  */
 #include <net/if.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 
 #include <lcm/lcm.h>
 
@@ -34,7 +37,16 @@ static void on_signal(int sig)
 typedef struct {
     lcm_t *lcm;
     gss_node_core_t core;
+    int tcp_fd; /* the tcpq socket (corked around the replies), -1 for other providers */
 } node_t;
+
+/* TCP_CORK on (1) or off (0, which sends what is held) on the tcpq socket; nothing for udpm. */
+static void cork(int fd, int on)
+{
+    if (fd >= 0) {
+        (void)setsockopt(fd, IPPROTO_TCP, TCP_CORK, &on, sizeof on);
+    }
+}
 
 static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
@@ -44,12 +56,15 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     gss_node_action_t act;
     (void)channel;
     act = gss_node_handle_state(&n->core, (const uint8_t *)rbuf->data, (size_t)rbuf->data_size, &cmd, &tel);
+    /* tcpq: the replies' ten small writes leave as one segment (one wake-up of the hub) */
+    cork(n->tcp_fd, 1);
     if (act != GSS_NODE_IGNORED) {
         gss_command_t_publish(n->lcm, CH_COMMAND, &cmd);
     }
     if (act == GSS_NODE_STEPPED) {
         gss_telemetry_t_publish(n->lcm, CH_TELEMETRY, &tel);
     }
+    cork(n->tcp_fd, 0);
 }
 
 /* --pipe: the same flight step over stdin/stdout text, one cycle per line, for replaying a
@@ -176,14 +191,17 @@ static void print_help(void)
            "Options (the same names as gss-design):\n",
            CH_STATE, CH_COMMAND, CH_TELEMETRY);
     gss_cli_print_common_help(stdout, &f);
-    printf("  --lcm-url URL         LCM provider (only inside a private network namespace,\n"
-           "                        or memq://)                              [udpm://239.255.76.67:7667?ttl=0]\n"
+    printf("  --lcm-url URL         LCM provider: udpm:// only inside a private network namespace,\n"
+           "                        tcpq://127.x.x.x:PORT (a hub on the loopback, as sil.run runs\n"
+           "                        it), or memq://                          [udpm://239.255.76.67:7667?ttl=0]\n"
            "  --allow-host-multicast  use a udpm:// URL outside a private network namespace (refused\n"
            "                        otherwise: multicast would reach this machine's networks)\n"
            "  --zero-thrust         thrusters inhibited: zero thrust, no guarantee (free drift)\n"
            "  --pipe                no LCM: read one cycle per line on stdin (step t_s fix_t_s\n"
            "                        rx ry rz vx vy vz valid thrust_inhibited), write the\n"
            "                        command and bounds per line on stdout (see gss_node.c)\n"
+           "  --busy-poll           poll LCM without sleeping between messages (a core busy: the\n"
+           "                        lockstep's lowest latency; sil.run --busy-poll)\n"
            "  --verbose             print a line per 1000 steps on stderr\n"
            "  --help                print this help and exit\n"
            "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n");
@@ -196,6 +214,7 @@ int main(int argc, char **argv)
     gss_flight_config_t cfg;
     const char *url = "udpm://239.255.76.67:7667?ttl=0";
     int verbose = 0;
+    int busy_poll = 0;
     int zero_thrust = 0;
     int pipe_mode = 0;
     int allow_host_multicast = 0;
@@ -206,6 +225,7 @@ int main(int argc, char **argv)
     const gss_cli_option_t extra[] = {
         { "--lcm-url", 0, &url, NULL },
         { "--verbose", 1, NULL, &verbose },
+        { "--busy-poll", 1, NULL, &busy_poll },
         { "--zero-thrust", 1, NULL, &zero_thrust },
         { "--pipe", 1, NULL, &pipe_mode },
     };
@@ -232,6 +252,11 @@ int main(int argc, char **argv)
                 url);
         return GSS_EXIT_USAGE;
     }
+    if ((strncmp(url, "tcpq://", 7U) == 0) && (strncmp(url + 7, "127.", 4U) != 0)) {
+        fprintf(stderr, "gss-node: --lcm-url %s: a tcpq:// hub must be on the loopback (127.x.x.x)\n", url);
+        return GSS_EXIT_USAGE;
+    }
+    node.tcp_fd = -1;
     node.lcm = lcm_create(url);
     if (node.lcm == NULL) {
         fprintf(stderr, "gss-node: cannot open LCM at %s\n", url);
@@ -242,11 +267,23 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     lcm_subscribe(node.lcm, CH_STATE, on_state, &node);
+    if (strncmp(url, "tcpq://", 7U) == 0) {
+        /* tcpq writes each message in five small sends: without TCP_NODELAY, Nagle's algorithm
+         * holds them for the hub's delayed acknowledgement and the lockstep waits for it. */
+        const int fd = lcm_get_fileno(node.lcm);
+        const int one = 1;
+        if (fd < 0 || setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0) {
+            fprintf(stderr, "gss-node: cannot connect to the tcpq hub at %s\n", url);
+            lcm_destroy(node.lcm);
+            return GSS_EXIT_REJECTED;
+        }
+        node.tcp_fd = fd;
+    }
     fprintf(stderr, "gss-node: ready (T = %g s, q_eff = %.3e km/s^2 of which linearization %.3e, bound rule %s)\n",
             cfg.ctrl.period_s, node.core.flight.q_eff_kmps2, node.core.flight.q_lin_kmps2,
             gss_cli_rule_name(cfg.bound.rule));
     while (!stop_requested) {
-        const int r = lcm_handle_timeout(node.lcm, 200);
+        const int r = lcm_handle_timeout(node.lcm, busy_poll ? 0 : 200);
         if (r < 0) {
             fprintf(stderr, "gss-node: LCM error\n");
             break;

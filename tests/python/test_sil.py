@@ -210,3 +210,99 @@ def test_node_refuses_host_multicast():
                           capture_output=True, text=True, timeout=30)
     assert proc.returncode == 2
     assert "refusing UDP multicast outside a private network namespace" in proc.stderr
+
+
+def test_node_refuses_a_tcpq_hub_off_the_loopback():
+    proc = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--lcm-url", "tcpq://10.1.2.3:7700"],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2
+    assert "must be on the loopback" in proc.stderr
+
+
+def test_packed_state_equals_the_generated_encoder():
+    """encode_state packs state_t in one struct call; the LCM-generated encoder is the reference."""
+    import zlib
+
+    from gss import state_t
+
+    from sil.run import encode_state
+
+    rng = np.random.default_rng(11)
+    for k in (0, 1, 2**40 + 3):
+        r, v = rng.normal(size=3) * 4e4, rng.normal(size=3)
+        for valid in (True, False):
+            msg = state_t()
+            msg.step, msg.t_s, msg.fix_t_s = k, 60.0 * k, 60.0 * k - 1.5
+            msg.r_km, msg.v_kmps, msg.valid, msg.crc = list(r), list(v), valid, 0
+            head = msg.encode()[:-4]
+            crc = zlib.crc32(head)
+            msg.crc = crc - (1 << 32) if crc >= (1 << 31) else crc  # int32 field
+            assert encode_state(state_t, k, 60.0 * k, 60.0 * k - 1.5, r, v, valid) == msg.encode()
+            back = state_t.decode(encode_state(state_t, k, 60.0 * k, 60.0 * k - 1.5, r, v, valid))
+            assert back.step == k and back.valid == valid and list(back.r_km) == list(r)
+
+
+def test_both_lcm_transports_fly_the_same_trajectory(tmp_path):
+    """The lockstep over LCM's tcpq (this runner as the hub, the default) and over udpm multicast
+    on the private namespace's lo: the same messages, so byte-identical trajectories and logs with
+    the same events (their order around a fault is timing, e.g. a duplicate's second reply)."""
+    from collections import Counter
+
+    import lcm
+
+    runs = {}
+    for transport in ("tcpq", "udpm"):
+        proc, out, s = run_sil(tmp_path, transport, "--scenario", "sil/scenarios/faults_1d.toml",
+                               "--duration-days", "0.1", "--transport", transport)
+        assert proc.returncode == 0, proc.stderr
+        channels = [ev.channel for ev in lcm.EventLog(str(out / "sil.lcmlog"), "r")]
+        runs[transport] = ((out / "trajectory.csv").read_bytes(), channels, s)
+    assert runs["tcpq"][0] == runs["udpm"][0]
+    assert Counter(runs["tcpq"][1]) == Counter(runs["udpm"][1])
+    assert runs["tcpq"][2]["node_counters"] == runs["udpm"][2]["node_counters"]
+    assert sum(f["injected"] for f in runs["tcpq"][2]["faults"].values() if "injected" in f) > 0
+
+
+@pytest.mark.parametrize("type_name", ["command_t", "telemetry_t", "state_t"])
+def test_message_layouts_decode_like_the_generated_decoders(type_name):
+    """sil/lcm_layout.py reads the layout from the .lcm file; lcm-gen's decoder is the reference,
+    on random messages (every field random, booleans 0/1)."""
+    import importlib
+
+    from sil.lcm_layout import layout
+
+    typ = getattr(importlib.import_module(f"gss.{type_name}"), type_name)
+    lay = layout(type_name)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        msg = typ()
+        for name, kind, count in lay.fields:
+            def draw(kind=kind):
+                if kind == "double":
+                    return float(rng.normal() * 10.0 ** rng.integers(-12, 6))
+                if kind == "boolean":
+                    return bool(rng.integers(0, 2))
+                bits = {"int8_t": 7, "int32_t": 31, "int64_t": 62}[kind]
+                return int(rng.integers(-(2**bits), 2**bits))
+            setattr(msg, name, [draw() for _ in range(count)] if count else draw())
+        data = msg.encode()
+        assert len(data) == lay.size
+        ref = typ.decode(data)
+        one = lay.unpack(data)
+        many = np.frombuffer(data * 3, dtype=lay.dtype)
+        for name, _, count in lay.fields:
+            want = list(getattr(ref, name)) if count else getattr(ref, name)
+            got = list(one[name]) if count else one[name]
+            assert got == want, name
+            col = many[name][2]
+            assert (list(col) if count else col) == want, name
+
+
+def test_busy_polling_flies_the_same_trajectory(tmp_path):
+    a = run_sil(tmp_path, "plain", "--scenario", "sil/scenarios/faults_1d.toml", "--duration-days", "0.05")
+    b = run_sil(tmp_path, "busy", "--scenario", "sil/scenarios/faults_1d.toml", "--duration-days", "0.05",
+                "--busy-poll")
+    assert a[0].returncode == 0 and b[0].returncode == 0, a[0].stderr + b[0].stderr
+    assert (a[1] / "trajectory.csv").read_bytes() == (b[1] / "trajectory.csv").read_bytes()
+    c = run_sil(tmp_path, "udpm", "--scenario", "sil/scenarios/faults_1d.toml", "--busy-poll", "--transport", "udpm")
+    assert c[0].returncode == 2 and "--busy-poll" in c[0].stderr

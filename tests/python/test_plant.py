@@ -1,0 +1,194 @@
+"""The SIL plant: the compiled core against independent computations (skyfield's own DE421
+positions, precession and sidereal time; the Python force models; scipy's DOP853 reference),
+and the accuracy that must not depend on the control period."""
+from __future__ import annotations
+
+import math
+from datetime import UTC, datetime
+
+import numpy as np
+import pytest
+
+from sil import forces
+from sil.plant import De421, ForceConfig, Plant, PlantError, precession_iau1976
+
+EPOCH = datetime(2026, 3, 20, tzinfo=UTC)  # the shipped scenarios' epoch (an eclipse season)
+ALL = dict(gravity_degree=4, gravity_order=4, sun=True, moon=True, srp=True)
+
+
+def skyfield_ts():
+    from skyfield.api import load
+    return load.timescale(builtin=True)
+
+
+def r3(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@pytest.mark.parametrize("days", [0.0, 0.37, 45.2, 300.9])
+def test_compiled_de421_matches_skyfields_own_positions(days):
+    """The C core's Chebyshev evaluation against skyfield's geometric Earth->Sun and Earth->Moon
+    vectors at the same TDB, brought back to ICRF with the run's frame."""
+    plant = Plant(ForceConfig(**ALL, ephemeris="de421"), EPOCH, 45.0)
+    t = days * 86400.0
+    sun_g, moon_g, _ = plant._core.bodies(t, plant.r_station)
+    back = plant.frame.precession.T @ r3(plant.frame.theta(t)).T
+    ts = skyfield_ts()
+    eph = De421.kernel()
+    when = ts.tdb_jd(plant.frame.jd0_tt + t / 86400.0)
+    sun_ref = (eph["sun"] - eph["earth"]).at(when).position.km
+    moon_ref = (eph["moon"] - eph["earth"]).at(when).position.km
+    # The same Chebyshev data evaluated twice: only rounding (1.5e8 km * 1e-16 ~ 1e-8 km, and
+    # the rotation's) separates them; 1e-5 km is 1e-13 relative.
+    assert np.linalg.norm(back @ sun_g - sun_ref) < 1e-5
+    assert np.linalg.norm(back @ moon_g - moon_ref) < 1e-6
+
+
+def test_precession_matches_skyfield():
+    """IAU 1976 (ours) against skyfield's IAU 2006 precession with the ICRS frame bias: they
+    differ by the frame bias (0.023") and the models' difference (< 0.01" by 2030), 1.6e-7 rad."""
+    from skyfield.framelib import ICRS_to_J2000
+    from skyfield.precessionlib import compute_precession as precession_2006
+
+    jd = forces.julian_date(EPOCH) + forces.TT_MINUS_UTC_S / 86400.0
+    ours = precession_iau1976(jd)
+    theirs = precession_2006(jd) @ ICRS_to_J2000
+    assert np.max(np.abs(ours - theirs)) < 3e-7
+    assert np.max(np.abs(ours - np.eye(3))) > 1e-3  # 26 years of precession (0.36 deg) are in it
+
+
+def test_gmst_matches_skyfield():
+    """IAU 1982 GMST against skyfield's (IAU 2006, from the Earth rotation angle) at the same UT1:
+    the two expressions agree to a few milliarcseconds over these decades (1e-7 rad)."""
+    ts = skyfield_ts()
+    for iso in ("2026-03-20T00:00:00", "2030-07-01T12:34:56"):
+        dt = datetime.fromisoformat(iso).replace(tzinfo=UTC)
+        jd = forces.julian_date(dt)
+        theirs = ts.ut1_jd(jd).gmst / 24.0 * 2.0 * math.pi
+        diff = (forces.gmst_rad(jd) - theirs + math.pi) % (2 * math.pi) - math.pi
+        assert abs(diff) < 1e-6
+
+
+@pytest.mark.parametrize("ephemeris", ["de421", "analytic"])
+def test_compiled_forces_equal_the_python_forces(ephemeris):
+    """Two implementations of the same equations (C core, sil/forces.py) at random states and
+    times, in sunlight, penumbra and umbra: the total acceleration (~2.2e-4 km/s^2) agrees to
+    rounding, 1e-17 km/s^2 (4e-14 relative) with margin."""
+    fast = Plant(ForceConfig(**ALL, ephemeris=ephemeris), EPOCH, 45.0)
+    ref = Plant(ForceConfig(**ALL, ephemeris=ephemeris), EPOCH, 45.0, mode="reference")
+    rng = np.random.default_rng(3)
+    nus = []
+    for _ in range(40):
+        t = float(rng.uniform(0.0, 30 * 86400.0))
+        r = fast.r_station + rng.uniform(-200.0, 200.0, 3)
+        v = rng.uniform(-0.01, 0.01, 3)
+        u = rng.uniform(-1e-7, 1e-7, 3)
+        assert np.max(np.abs(fast.accel(t, r, v, u) - ref.accel(t, r, v, u))) < 1e-17
+        assert np.max(np.abs(fast.disturbance(t, r, v, u) - ref.disturbance(t, r, v, u))) < 1e-17
+    # and through an eclipse: sample the shadow function over the night side of one day
+    r_sun = ref.bodies_greenwich(0.0)[0]
+    anti = -r_sun / np.linalg.norm(r_sun) * np.linalg.norm(fast.r_station)
+    for dy in np.linspace(-8000.0, 8000.0, 81):
+        r = anti + np.array([0.0, 0.0, dy])
+        sun_c, _, nu_c = fast._core.bodies(0.0, r)
+        nu_py = forces.shadow_conical(r, sun_c)  # the same Sun: only the shadow functions compared
+        assert nu_c == pytest.approx(nu_py, abs=1e-13)
+        nus.append(nu_py)
+        assert np.max(np.abs(fast.accel(0.0, r, np.zeros(3), np.zeros(3)) -
+                            ref.accel(0.0, r, np.zeros(3), np.zeros(3)))) < 1e-17
+    assert min(nus) == 0.0 and max(nus) == 1.0 and any(0.0 < x < 1.0 for x in nus)
+
+
+def test_conical_shadow_geometry():
+    """Closed forms: with the Sun's centre on the Earth's limb (c = b) almost half the disc shows
+    (the limb is nearly straight across a Sun 30x smaller: 0.5 within 0.02); past a + b all of it;
+    inside b - a none; and the penumbra at GEO lasts ~2 a / eps ~ 2 min per side."""
+    r_sun = np.array([forces.AU_KM, 0.0, 0.0])
+    rn = 42164.0
+    b = math.asin(forces.R_EGM96_KM / rn)
+    a = math.asin(forces.R_SUN_KM / (forces.AU_KM + rn))
+
+    def at_separation(c):  # a satellite on the night side seeing the Sun's centre at angle c from the Earth's
+        # direction to the Earth's centre from the satellite is -r; rotate r so that angle(-r, d) = c
+        phi = c  # d ~ +x (the Sun is far): -r at angle c from +x, r = -rn (cos c, sin c, 0)
+        return np.array([-rn * math.cos(phi), -rn * math.sin(phi), 0.0])
+
+    assert forces.shadow_conical(at_separation(b), r_sun) == pytest.approx(0.5, abs=0.02)
+    assert forces.shadow_conical(at_separation(a + b + 1e-4), r_sun) == 1.0
+    assert forces.shadow_conical(at_separation(b - a - 1e-4), r_sun) == 0.0
+    cs = np.linspace(b - a, a + b, 50)
+    nus = [forces.shadow_conical(at_separation(c), r_sun) for c in cs]
+    assert all(x <= y + 1e-15 for x, y in zip(nus, nus[1:], strict=False))  # monotonic through the penumbra
+    assert 2 * a / 7.292115e-5 == pytest.approx(128.0, rel=0.05)
+
+
+@pytest.mark.parametrize("period", [60.0, 600.0])
+def test_fast_plant_matches_the_reference(period):
+    """One day of free drift with every force: the compiled plant (Dormand-Prince 4(5), rtol 1e-11)
+    against scipy's DOP853 at rtol 1e-13 on the Python forces. Measured 5e-8 km at 60 s and
+    1.2e-6 km at 600 s; 1e-4 km (0.1 m) is 5000x below the 0.5 km the plant is allowed in 30 days."""
+    fast = Plant(ForceConfig(**ALL), EPOCH, 45.0)
+    ref = Plant(ForceConfig(**ALL), EPOCH, 45.0, mode="reference")
+    n = int(round(86400.0 / period))
+    y_f = (fast.r_station.copy(), np.zeros(3))
+    y_r = (ref.r_station.copy(), np.zeros(3))
+    for k in range(n):
+        y_f = fast.step(k * period, *y_f, np.zeros(3), period)
+        y_r = ref.step(k * period, *y_r, np.zeros(3), period)
+    assert np.linalg.norm(y_f[0] - y_r[0]) < 1e-4
+    assert np.linalg.norm(y_f[0] - fast.r_station) > 1.0  # it drifted: the forces acted
+
+
+def test_accuracy_does_not_depend_on_the_control_period():
+    """The defect of the held forces: after one day of free drift the old plant was 0.53 km off
+    at T = 600 s (against Basilisk). With every force at every stage the end state is the same at
+    T = 10, 60 and 600 s to the integrator's tolerance (1e-4 km, as above)."""
+    ends = {}
+    for period in (10.0, 60.0, 600.0):
+        plant = Plant(ForceConfig(**ALL), EPOCH, 45.0)
+        r, v = plant.r_station.copy(), np.zeros(3)
+        for k in range(int(round(86400.0 / period))):
+            r, v = plant.step(k * period, r, v, np.zeros(3), period)
+        ends[period] = r
+    assert np.linalg.norm(ends[10.0] - ends[600.0]) < 1e-4
+    assert np.linalg.norm(ends[60.0] - ends[600.0]) < 1e-4
+
+
+def test_command_is_held_over_the_period():
+    """A constant command u over one period, central field only, against the closed form of the
+    linearized motion in the rotating frame, Gamma u with Gamma = int_0^T e^{A s} ds B (scipy's
+    expm, the model of gsscommon.model): the response to u is linear in u to (|dr|/r ~ 1e-9)."""
+    import scipy.integrate
+    import scipy.linalg
+
+    from gsscommon.model import geo_model
+
+    period = 60.0
+    plant = Plant(ForceConfig(), EPOCH, 45.0)
+    u = np.array([1e-7, -2e-7, 3e-7])
+    r0 = plant.r_station.copy()
+    r, v = plant.step(0.0, r0, np.zeros(3), u, period)
+    r_free, v_free = plant.step(0.0, r0, np.zeros(3), np.zeros(3), period)
+    _, _, a = geo_model(45.0)
+    gamma, _ = scipy.integrate.quad_vec(lambda s: scipy.linalg.expm(a * s), 0.0, period, epsrel=1e-13)
+    expect = gamma[:, 3:] @ u
+    np.testing.assert_allclose(np.concatenate([r - r_free, v - v_free]), expect, rtol=1e-6, atol=1e-15)
+    # and it is not the straight-line 1/2 u T^2: the Coriolis term bends it by ~eps T (4e-3)
+    assert np.max(np.abs(r - r_free - 0.5 * u * period**2)) > 1e-4 * np.max(np.abs(r - r_free))
+
+
+def test_ephemeris_out_of_range_is_an_error():
+    plant = Plant(ForceConfig(**ALL), datetime(2053, 10, 1, tzinfo=UTC), 45.0)  # DE421 ends 2053-10-09
+    with pytest.raises(PlantError, match="outside the ephemeris"):
+        plant.step(0.0, plant.r_station.copy(), np.zeros(3), np.zeros(3), 30 * 86400.0)
+
+
+def test_bad_configuration_names_the_field():
+    with pytest.raises(ValueError, match="forces.ephemeris"):
+        Plant(ForceConfig(ephemeris="de440"), EPOCH, 45.0)
+    with pytest.raises(ValueError, match="integrator.mode"):
+        Plant(ForceConfig(), EPOCH, 45.0, mode="rk4")
+    plant = Plant(ForceConfig(), EPOCH, 45.0)
+    with pytest.raises(PlantError, match="bad argument"):
+        plant.step(0.0, np.array([np.nan, 0.0, 0.0]), np.zeros(3), np.zeros(3), 10.0)
