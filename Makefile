@@ -15,6 +15,7 @@
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
 #   make plant-accuracy  the SIL plant against its reference mode over 30 days of free drift
 #                   (DAYS=, PEER=csv of an external propagator), report in build/report/plant/
+#   make plant-peer the same against Basilisk (PyPI, in build/peer-venv), DAYS= (not in make test)
 #   make lyapunov   statistical Lyapunov synthesis (seed 002): Condor-E and the GEO loop, every
 #                   method, report in build/report/lyapunov/
 #   make cross-test the Unity suites for armhf and ppc under qemu-user
@@ -89,7 +90,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil plant-accuracy cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -360,6 +361,8 @@ bench: all $(BUILD)/bench/bench_step
 # The plant's accuracy: make plant-accuracy [DAYS=30] [PEER=file.csv]  (docs/sil.md, "The plant")
 plant-accuracy: all
 	$(PY) -m tools.plant_accuracy --days $(or $(DAYS),30) $(if $(PEER),--peer $(PEER))
+plant-peer: all
+	DAYS=$(or $(DAYS),30) scripts/peer.sh
 
 # SIL: make sil [SCENARIO=name] [DAYS=n] [OUT=dir]  (scenarios in sil/scenarios/)
 SCENARIO ?= paper

@@ -37,7 +37,7 @@ import numpy as np
 
 from gsscommon.progress import progress
 from sil import lcm_layout, report
-from sil.plant import Plant
+from sil.plant import Plant, PlantError
 from sil.scenario import Faults, Scenario, ScenarioError, load
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -549,9 +549,9 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             split["plant"] += c4 - c3
             if not quiet:
                 progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)
-    except Fault as exc:
+    except (Fault, PlantError) as exc:
         errors.append(str(exc))
-        print(f"sil.run: fault: {exc}", file=sys.stderr)
+        print(f"sil.run: {'fault' if isinstance(exc, Fault) else 'plant'}: {exc}", file=sys.stderr)
     finally:
         wall = time.monotonic() - wall0
         node_status = node.stop()

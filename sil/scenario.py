@@ -165,6 +165,8 @@ def load(path: str | Path) -> Scenario:
         zero_thrust=_bool(c, "zero_thrust", "control", False),
     )
     f = data.get("forces", {})
+    _known(f, "forces", {"gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg",
+                         "ephemeris"})
     ephemeris = f.get("ephemeris", "de421")
     if ephemeris not in EPHEMERIDES:
         raise ScenarioError(f"forces.ephemeris: expected one of {', '.join(EPHEMERIDES)}, got {ephemeris!r}")
@@ -200,9 +202,16 @@ def load(path: str | Path) -> Scenario:
         nav_pos_err_km=_number(nav, "pos_err_km", "navigation", 0.0, nonneg=True),
         nav_vel_err_kmps=_number(nav, "vel_err_kmps", "navigation", 0.0, nonneg=True),
         nav_latency_s=latency,
-        rtol=_number(integ, "rtol", "integrator", 1e-11, positive=True), plant_mode=plant_mode,
+        rtol=_rtol(integ), plant_mode=plant_mode,
         flight=flight, faults=faults,
         path=path)
+
+
+def _rtol(integ: dict) -> float:
+    rtol = _number(integ, "rtol", "integrator", 1e-11, positive=True)
+    if not 1e-14 <= rtol <= 1e-6:
+        raise ScenarioError(f"integrator.rtol: in [1e-14, 1e-6] (the fast plant's relative tolerance), got {rtol!r}")
+    return rtol
 
 
 def _known(table: dict, where: str, keys) -> None:

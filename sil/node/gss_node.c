@@ -223,10 +223,8 @@ int main(int argc, char **argv)
     gss_status_t st;
     struct sigaction sa;
     const gss_cli_option_t extra[] = {
-        { "--lcm-url", 0, &url, NULL },
-        { "--verbose", 1, NULL, &verbose },
-        { "--busy-poll", 1, NULL, &busy_poll },
-        { "--zero-thrust", 1, NULL, &zero_thrust },
+        { "--lcm-url", 0, &url, NULL },         { "--verbose", 1, NULL, &verbose },
+        { "--busy-poll", 1, NULL, &busy_poll }, { "--zero-thrust", 1, NULL, &zero_thrust },
         { "--pipe", 1, NULL, &pipe_mode },
     };
     gss_flight_config_default(&cfg);

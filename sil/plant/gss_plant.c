@@ -338,7 +338,7 @@ static void segment_eval(gss_plant_t *p, const segment_t *s, double jd, double o
     }
     const double x = (jd - s->init_jd) / s->len_days;
     double idx = floor(x);
-    if (idx < 0.0 || idx > (double)s->n_int) {
+    if (x < 0.0 || x > (double)s->n_int) { /* before the first interval or after the last one */
         p->range_error = 1;
         return;
     }

@@ -179,9 +179,12 @@ def test_command_is_held_over_the_period():
 
 
 def test_ephemeris_out_of_range_is_an_error():
-    plant = Plant(ForceConfig(**ALL), datetime(2053, 10, 1, tzinfo=UTC), 45.0)  # DE421 ends 2053-10-09
+    """DE421 ends on 2053-10-09T00:00 TDB: a period that runs half a day past it is an error
+    (not an extrapolation of the last Chebyshev interval), one that ends before it is not."""
+    plant = Plant(ForceConfig(**ALL), datetime(2053, 10, 8, tzinfo=UTC), 45.0)
+    plant.step(0.0, plant.r_station.copy(), np.zeros(3), np.zeros(3), 0.9 * 86400.0)
     with pytest.raises(PlantError, match="outside the ephemeris"):
-        plant.step(0.0, plant.r_station.copy(), np.zeros(3), np.zeros(3), 30 * 86400.0)
+        plant.step(0.0, plant.r_station.copy(), np.zeros(3), np.zeros(3), 1.5 * 86400.0)
 
 
 def test_bad_configuration_names_the_field():

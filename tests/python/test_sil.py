@@ -124,6 +124,11 @@ def test_faults_1d_survives_every_fault(tmp_path):
     # The mode-aware bound: never violated where the node says it is guaranteed.
     assert s["bound"]["true_state_outside_guaranteed_bound"] == 0
     assert s["bound"]["guaranteed_steps"] > 1300
+    # The recorded disturbance the linear model does not know: at the station J2 alone pulls
+    # 8.3e-9 km/s^2 (1.5 J2 mu R^2 / r^4), lunisolar terms add up to ~1e-8; all below q_eff.
+    assert 8e-9 < s["max_f_kmps2"] < s["q_effective_kmps2"]
+    assert s["steps_with_f_above_q"] == 0
+    assert 2e-8 < s["q_effective_kmps2"] < 3e-8  # q = 2e-8 plus the navigation, linearization terms
 
 
 def test_paper_modes(paper_run):
@@ -306,3 +311,28 @@ def test_busy_polling_flies_the_same_trajectory(tmp_path):
     assert (a[1] / "trajectory.csv").read_bytes() == (b[1] / "trajectory.csv").read_bytes()
     c = run_sil(tmp_path, "udpm", "--scenario", "sil/scenarios/faults_1d.toml", "--busy-poll", "--transport", "udpm")
     assert c[0].returncode == 2 and "--busy-poll" in c[0].stderr
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('[forces]\nephemeris = "de440"\n', "forces.ephemeris"),
+    ('[forces]\nsrpp = true\n', "forces.srpp"),
+    ('[integrator]\nmode = "rk4"\n', "integrator.mode"),
+    ('[integrator]\nrtol = 0.5\n', "integrator.rtol"),
+    ('[integrator]\nrtoll = 1e-9\n', "integrator.rtoll"),
+])
+def test_bad_plant_sections_name_the_field(tmp_path, text, needle):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "bad"\n' + text)
+    proc, _, _ = run_sil(tmp_path, "bad", "--scenario", str(bad))
+    assert proc.returncode == 2 and needle in proc.stderr, proc.stderr
+
+
+def test_a_run_past_the_ephemeris_ends_with_an_error_not_a_traceback(tmp_path):
+    """DE421 ends on 2053-10-09: the period that crosses it is a recorded plant error."""
+    sc = tmp_path / "late.toml"
+    sc.write_text('name = "late"\nepoch = "2053-10-08T23:00:00Z"\nduration_days = 0.2\n'
+                  '[control]\nzero_thrust = true\nperiod_s = 600.0\n[forces]\nsun = true\n')
+    proc, _, s = run_sil(tmp_path, "late", "--scenario", str(sc))
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert len(s["errors"]) == 1 and "outside the ephemeris" in s["errors"][0]
+    assert 0 < s["steps"] < 29

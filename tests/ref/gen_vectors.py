@@ -142,6 +142,11 @@ def eig_cases(rng):
             k = ac[3:, :] - ga[3:, :]
             a = eat + integral[:, 3:] @ k
         w = np.linalg.eigvals(a)
+        # LAPACK's order depends on the build and the CPU (conjugates and near-equal real parts
+        # come out either way): sort by real part (to 1e-9 of the spectral radius) then imaginary
+        # part, so the committed file does not depend on the machine (the C test matches sets).
+        scale = float(np.max(np.abs(w)))
+        w = w[np.lexsort((w.imag, np.round(w.real / scale, 9)))]
         res.append((name, a, w))
     return res
 
