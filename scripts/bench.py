@@ -64,32 +64,47 @@ def tightness() -> list[dict]:
     return rows
 
 
-# (T s, days, transport, busy polling)
-SIL_CASES = ((10.0, 5.0, "tcpq", False), (60.0, 30.0, "tcpq", False), (10.0, 5.0, "tcpq", True),
-             (60.0, 30.0, "tcpq", True), (10.0, 5.0, "udpm", False), (60.0, 30.0, "udpm", False))
+# (T s, days, transport, --spin-us: None is sil.run's default, 300 us on two or more CPUs)
+SIL_CASES = ((10.0, 5.0, "tcpq", None), (60.0, 30.0, "tcpq", None), (10.0, 5.0, "tcpq", 0),
+             (60.0, 30.0, "tcpq", 0), (10.0, 5.0, "udpm", None), (60.0, 30.0, "udpm", None))
+
+
+REPEATS = 3  # wall-clock on a shared machine: each case three times, interleaved
+
+
+def sil_run(period: float, days: float, transport: str, spin_us: int | None) -> dict:
+    tmp = Path(tempfile.mkdtemp())
+    try:
+        with (OUT / "sil_bench.log").open("a") as err:
+            subprocess.run([sys.executable, "-m", "sil.run", "--scenario", "sil/scenarios/perturbed_30d.toml",
+                            "--period-s", repr(period), "--duration-days", repr(days), "--transport", transport,
+                            *([] if spin_us is None else ["--spin-us", str(spin_us)]), "--out", str(tmp),
+                            "--quiet"],
+                           cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=err, timeout=3600)
+        return json.loads((tmp / "summary.json").read_text())
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def sil_throughput() -> list[dict]:
     """perturbed_30d (every force) at T = 10 s and 60 s over each LCM transport: simulated s per
-    wall s, and where one lockstep step's wall time goes (microseconds per step)."""
+    wall s (the median and the range of REPEATS runs), and where one lockstep step's wall time
+    goes (microseconds per step, of the median run)."""
+    runs = {case: [] for case in SIL_CASES}
+    for _ in range(REPEATS):
+        for case in SIL_CASES:
+            runs[case].append(sil_run(*case))
     rows = []
-    for period, days, transport, busy in SIL_CASES:
-        tmp = Path(tempfile.mkdtemp())
-        try:
-            log = OUT / "sil_bench.log"
-            with log.open("a") as err:
-                subprocess.run([sys.executable, "-m", "sil.run", "--scenario", "sil/scenarios/perturbed_30d.toml",
-                                "--period-s", repr(period), "--duration-days", repr(days), "--transport", transport,
-                                *(["--busy-poll"] if busy else []), "--out", str(tmp), "--quiet"],
-                               cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=err, timeout=3600)
-            s = json.loads((tmp / "summary.json").read_text())
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
-        n = s["steps"]
-        rows.append({"period_s": period, "days": days, "transport": transport + (" busy-poll" if busy else ""),
-                     "steps": n,
-                     "throughput": s["throughput_sim_s_per_wall_s"],
-                     "us_per_step": {k: v / n * 1e6 for k, v in s["wall_split_s"].items()}})
+    for (period, days, transport, spin_us), summaries in runs.items():
+        summaries.sort(key=lambda s: s["throughput_sim_s_per_wall_s"])
+        mid = summaries[len(summaries) // 2]
+        n = mid["steps"]
+        rows.append({"period_s": period, "days": days,
+                     "transport": transport + ("" if spin_us is None else f", --spin-us {spin_us}"),
+                     "steps": n, "throughput": mid["throughput_sim_s_per_wall_s"],
+                     "throughput_range": [summaries[0]["throughput_sim_s_per_wall_s"],
+                                          summaries[-1]["throughput_sim_s_per_wall_s"]],
+                     "us_per_step": {k: v / n * 1e6 for k, v in mid["wall_split_s"].items()}})
     return rows
 
 
@@ -116,11 +131,15 @@ def report_md(r: dict) -> str:
               "Microseconds per step: publishing the state; the work done while the node computes (the",
               "previous step's record, this step's disturbance, the event log); the rest of the wait for",
               "the node's reply; the plant's period; everything else (start-up, progress).", "",
+              f"Simulated s per wall s: the median of {REPEATS} runs (the range in brackets); the split is",
+              "the median run's.", "",
               "| T (s) | days | transport | simulated s / wall s | publish | overlapped | wait | plant | other |",
               "|---|---|---|---|---|---|---|---|---|"]
     for row in r["sil"]:
         us = row["us_per_step"]
-        lines.append(f"| {row['period_s']:g} | {row['days']:g} | {row['transport']} | {row['throughput']:,.0f} | "
+        lo, hi = row["throughput_range"]
+        lines.append(f"| {row['period_s']:g} | {row['days']:g} | {row['transport']} | {row['throughput']:,.0f} "
+                     f"({lo:,.0f}–{hi:,.0f}) | "
                      f"{us['publish']:.0f} | {us['overlapped']:.0f} | {us['wait']:.0f} | {us['plant']:.0f} | "
                      f"{us['other']:.0f} |")
     pa = r["plant_accuracy"]
@@ -163,7 +182,8 @@ def main() -> int:
     r["sil"] = sil_throughput()
     for row in r["sil"]:
         print(f"bench: SIL perturbed_30d at T = {row['period_s']:g} s over {row['transport']}: "
-              f"{row['throughput']:,.0f} simulated s per wall s")
+              f"{row['throughput']:,.0f} simulated s per wall s (range {row['throughput_range'][0]:,.0f}-"
+              f"{row['throughput_range'][1]:,.0f})")
     r["plant_accuracy"] = plant_accuracy()
     for key, val in r["plant_accuracy"]["fast_vs_reference_km"].items():
         print(f"bench: plant T = {key} s: {val['final']:.2e} km from the reference after "

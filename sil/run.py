@@ -50,6 +50,9 @@ LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_ENV = "GSS_SIL_NETNS"
 MIN_NAV_POS_KM = 1e-6  # the node needs a nonzero initial-knowledge bound: 1 mm
 MIN_NAV_VEL_KMPS = 1e-9  # and 1 micrometre/s
+# Polling before sleeping (tcpq): the other side's next message usually comes within ~100 us
+# (make bench); 300 us covers it with margin and bounds what a slow step wastes.
+DEFAULT_SPIN_US = 300
 
 
 class Fault(Exception):
@@ -261,7 +264,7 @@ class TcpqLink(Link):
         self.buf = bytearray()
         self.subs = set()
         self.handshaken = False
-        self.busy_poll = False  # set by run_one (--busy-poll)
+        self.spin_s = 0.0  # set by run_one (--spin-us)
 
     def _drop(self) -> None:
         if self.conn is not None:
@@ -350,26 +353,29 @@ class TcpqLink(Link):
             self._drop()
 
     def _handle(self, timeout_s: float) -> None:
-        if not self.busy_poll or self.conn is None:
-            self._read(timeout_s)
-            return
+        """Read the node's reply: poll for up to spin_s first (the reply usually comes within
+        ~100 us, and a sleeping process costs a wake-up to resume), then wait in select."""
         conn = self.conn
-        deadline = time.monotonic() + timeout_s
-        while True:
-            try:
-                chunk = conn.recv(65536, socket.MSG_DONTWAIT)
-            except BlockingIOError:
-                if time.monotonic() > deadline:
+        if self.spin_s > 0.0 and conn is not None:
+            clock = time.perf_counter
+            until = clock() + min(self.spin_s, timeout_s)
+            while True:
+                try:
+                    chunk = conn.recv(65536, socket.MSG_DONTWAIT)
+                except BlockingIOError:
+                    if clock() < until:
+                        continue
+                    break
+                except OSError:
+                    chunk = b""
+                if not chunk:
+                    self._drop()
                     return
-                continue
-            except OSError:
-                chunk = b""
-            if not chunk:
-                self._drop()
+                self.buf += chunk
+                self._parse()
                 return
-            self.buf += chunk
-            self._parse()
-            return
+            timeout_s = max(timeout_s - self.spin_s, 0.0)
+        self._read(timeout_s)
 
     def close(self) -> None:
         self._drop()
@@ -432,21 +438,21 @@ class FaultInjector:
         return expect
 
 
-def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, busy_poll: bool = False) -> list[str]:
+def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 0) -> list[str]:
     """The flight node's command line for this scenario and alpha."""
     # The oldest fix the flight software accepts defaults to the scenario's navigation latency
     # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
     fix_age = [] if sc.flight.max_fix_age_s is not None else \
         ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
     return [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), *fix_age,
-            "--lcm-url", url, *(["--busy-poll"] if busy_poll else []),
+            "--lcm-url", url, *(["--spin-us", str(spin_us)] if spin_us else []),
             "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
             "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
 
 
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
             kill_node_at: int | None, inject_malformed: int, quiet: bool, transport: str = "tcpq",
-            busy_poll: bool = False) -> dict:
+            spin_us: int = 0) -> dict:
     """One lockstep run for one alpha; writes its outputs to out and returns the summary."""
     import lcm
     from gss import state_t
@@ -458,8 +464,8 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     rng = np.random.default_rng(7)
     (out / "node.log").write_text("")
     link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
-    link.busy_poll = busy_poll
-    node = NodeProcess(node_command(sc, alpha, link.url, busy_poll), out / "node.log")
+    link.spin_s = spin_us * 1e-6
+    node = NodeProcess(node_command(sc, alpha, link.url, spin_us), out / "node.log")
     injector = FaultInjector(sc.faults, link)
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
@@ -583,9 +589,10 @@ def main(argv=None) -> int:
     parser.add_argument("--transport", choices=("tcpq", "udpm"), default="tcpq",
                         help="LCM provider of the lockstep: tcpq (this runner is the hub on 127.0.0.1; "
                              "the fast one) or udpm (multicast on the private namespace's lo) [tcpq]")
-    parser.add_argument("--busy-poll", action="store_true",
-                        help="tcpq only: the runner and the node poll their sockets without sleeping, a core "
-                             "each (faster on an otherwise idle machine with two or more cores)")
+    parser.add_argument("--spin-us", type=int,
+                        help="tcpq: the runner and the node poll for up to this many microseconds for the "
+                             "other's next message before sleeping (0: sleep at once) [300 with two or more "
+                             "CPUs to run on, else 0]")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     try:
@@ -601,8 +608,14 @@ def main(argv=None) -> int:
             print("sil.run: --period-s: must be > 0", file=sys.stderr)
             return 2
         sc.control.period_s = args.period_s
-    if args.busy_poll and args.transport != "tcpq":
-        print("sil.run: --busy-poll: only with --transport tcpq", file=sys.stderr)
+    spin_us = args.spin_us
+    if spin_us is None:
+        spin_us = DEFAULT_SPIN_US if args.transport == "tcpq" and len(os.sched_getaffinity(0)) >= 2 else 0
+    if not 0 <= spin_us <= 1_000_000:
+        print(f"sil.run: --spin-us: in 0..1000000, got {spin_us}", file=sys.stderr)
+        return 2
+    if spin_us and args.transport != "tcpq":
+        print("sil.run: --spin-us: only with --transport tcpq", file=sys.stderr)
         return 2
     if args.plant is not None:
         sc.plant_mode = args.plant
@@ -621,7 +634,7 @@ def main(argv=None) -> int:
     for alpha in sc.control.alphas:
         sub = out if len(sc.control.alphas) == 1 else out / f"alpha_{alpha:g}"
         summaries.append(run_one(sc, alpha, sub, days, args.reply_timeout_s, args.kill_node_at_step,
-                                 args.inject_malformed, args.quiet, args.transport, args.busy_poll))
+                                 args.inject_malformed, args.quiet, args.transport, spin_us))
     if len(summaries) > 1:
         report.write_sweep(out, sc, summaries)
     for s in summaries:

@@ -96,9 +96,11 @@ def main(argv=None) -> int:
                             "drift_from_station_km": float(np.linalg.norm(ref[-1] - ref[0]))},
               "fast_vs_reference_km": {}, "fast_throughput_sim_s_per_wall_s": {}}
     curves = {}
+    fast_runs = {}
     for p in periods:
         fast, wall = drift(Plant(ForceConfig(**forces_all), EPOCH, LAMBDA_DEG), p, args.days, f"fast T={p:g}",
                            args.quiet)
+        fast_runs[p] = fast
         d = np.linalg.norm(fast - ref, axis=1)
         curves[f"fast T = {p:g} s vs reference"] = d
         result["fast_vs_reference_km"][f"{p:g}"] = {"max": float(d.max()), "final": float(d[-1])}
@@ -116,6 +118,11 @@ def main(argv=None) -> int:
         curves["reference vs peer"] = d
         result["reference_vs_peer_km"] = {"max": float(d.max()), "final": float(d[-1]),
                                           "final_t_s": float(t_p[ok][-1]), "file": str(args.peer)}
+        result["fast_vs_peer_km"] = {}
+        for p, fast in fast_runs.items():
+            d = np.linalg.norm(fast[idx[ok]] - x_p[ok], axis=1)
+            curves[f"fast T = {p:g} s vs peer"] = d
+            result["fast_vs_peer_km"][f"{p:g}"] = {"max": float(d.max()), "final": float(d[-1])}
     (out / "accuracy.json").write_text(json.dumps(result, indent=2) + "\n")
     import matplotlib
 
@@ -124,7 +131,7 @@ def main(argv=None) -> int:
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for label, d in curves.items():
-        ax.semilogy(t_h[: len(d)] / 86400.0, np.maximum(d, 1e-9), label=label)
+        ax.semilogy(t_h[: len(d)] / 86400.0, np.maximum(d, 1e-9), label=label, ls="--" if "peer" in label else "-")
     ax.axhline(0.5, color="k", ls=":", label="0.5 km (the plant's allowance at 30 days)")
     ax.set_xlabel("days of free drift from 45 deg E")
     ax.set_ylabel("position difference, km")
@@ -143,6 +150,8 @@ def main(argv=None) -> int:
     if peer is not None:
         p = result["reference_vs_peer_km"]
         print(f"  reference vs peer             {p['max']:.3e} / {p['final']:.3e}")
+        for key, val in result["fast_vs_peer_km"].items():
+            print(f"  fast T = {key:>4} s vs peer        {val['max']:.3e} / {val['final']:.3e}")
     print(f"-> {out / 'accuracy.json'}, {out / 'accuracy.png'}")
     return 0
 

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <time.h>
 
 #include <lcm/lcm.h>
 
@@ -39,6 +40,28 @@ typedef struct {
     gss_node_core_t core;
     int tcp_fd; /* the tcpq socket (corked around the replies), -1 for other providers */
 } node_t;
+
+static double monotonic_us(void)
+{
+    struct timespec ts;
+    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+/* One message within 200 ms (0: none, < 0: LCM error), polling for up to spin_us first. */
+static int handle(lcm_t *lcm, long spin_us)
+{
+    if (spin_us > 0L) {
+        const double until = monotonic_us() + (double)spin_us;
+        do {
+            const int r = lcm_handle_timeout(lcm, 0);
+            if (r != 0) {
+                return r;
+            }
+        } while (monotonic_us() < until);
+    }
+    return lcm_handle_timeout(lcm, 200);
+}
 
 /* TCP_CORK on (1) or off (0, which sends what is held) on the tcpq socket; nothing for udpm. */
 static void cork(int fd, int on)
@@ -200,8 +223,9 @@ static void print_help(void)
            "  --pipe                no LCM: read one cycle per line on stdin (step t_s fix_t_s\n"
            "                        rx ry rz vx vy vz valid thrust_inhibited), write the\n"
            "                        command and bounds per line on stdout (see gss_node.c)\n"
-           "  --busy-poll           poll LCM without sleeping between messages (a core busy: the\n"
-           "                        lockstep's lowest latency; sil.run --busy-poll)\n"
+           "  --spin-us N           after each message, poll LCM for up to N microseconds before\n"
+           "                        sleeping in it (the lockstep's next state usually comes within\n"
+           "                        ~100 us: no wake-up then; sil.run --spin-us)          [0]\n"
            "  --verbose             print a line per 1000 steps on stderr\n"
            "  --help                print this help and exit\n"
            "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n");
@@ -214,7 +238,8 @@ int main(int argc, char **argv)
     gss_flight_config_t cfg;
     const char *url = "udpm://239.255.76.67:7667?ttl=0";
     int verbose = 0;
-    int busy_poll = 0;
+    const char *spin_arg = "0";
+    long spin_us = 0;
     int zero_thrust = 0;
     int pipe_mode = 0;
     int allow_host_multicast = 0;
@@ -223,8 +248,8 @@ int main(int argc, char **argv)
     gss_status_t st;
     struct sigaction sa;
     const gss_cli_option_t extra[] = {
-        { "--lcm-url", 0, &url, NULL },         { "--verbose", 1, NULL, &verbose },
-        { "--busy-poll", 1, NULL, &busy_poll }, { "--zero-thrust", 1, NULL, &zero_thrust },
+        { "--lcm-url", 0, &url, NULL },      { "--verbose", 1, NULL, &verbose },
+        { "--spin-us", 0, &spin_arg, NULL }, { "--zero-thrust", 1, NULL, &zero_thrust },
         { "--pipe", 1, NULL, &pipe_mode },
     };
     gss_flight_config_default(&cfg);
@@ -235,6 +260,14 @@ int main(int argc, char **argv)
     if (help) {
         print_help();
         return 0;
+    }
+    {
+        char *end = NULL;
+        spin_us = strtol(spin_arg, &end, 10);
+        if ((end == spin_arg) || (*end != '\0') || (spin_us < 0L) || (spin_us > 1000000L)) {
+            fprintf(stderr, "gss-node: --spin-us: an integer in 0..1000000, got '%s'\n", spin_arg);
+            return GSS_EXIT_USAGE;
+        }
     }
     st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
     if (st != GSS_OK) {
@@ -281,7 +314,7 @@ int main(int argc, char **argv)
             cfg.ctrl.period_s, node.core.flight.q_eff_kmps2, node.core.flight.q_lin_kmps2,
             gss_cli_rule_name(cfg.bound.rule));
     while (!stop_requested) {
-        const int r = lcm_handle_timeout(node.lcm, busy_poll ? 0 : 200);
+        const int r = handle(node.lcm, spin_us);
         if (r < 0) {
             fprintf(stderr, "gss-node: LCM error\n");
             break;

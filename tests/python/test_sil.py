@@ -303,14 +303,20 @@ def test_message_layouts_decode_like_the_generated_decoders(type_name):
             assert (list(col) if count else col) == want, name
 
 
-def test_busy_polling_flies_the_same_trajectory(tmp_path):
-    a = run_sil(tmp_path, "plain", "--scenario", "sil/scenarios/faults_1d.toml", "--duration-days", "0.05")
-    b = run_sil(tmp_path, "busy", "--scenario", "sil/scenarios/faults_1d.toml", "--duration-days", "0.05",
-                "--busy-poll")
+def test_polling_before_sleeping_flies_the_same_trajectory(tmp_path):
+    """--spin-us changes how the two processes wait, never what they exchange."""
+    a = run_sil(tmp_path, "plain", "--scenario", "sil/scenarios/faults_1d.toml", "--duration-days", "0.05",
+                "--spin-us", "0")
+    b = run_sil(tmp_path, "spin", "--scenario", "sil/scenarios/faults_1d.toml", "--duration-days", "0.05",
+                "--spin-us", "1000")
     assert a[0].returncode == 0 and b[0].returncode == 0, a[0].stderr + b[0].stderr
     assert (a[1] / "trajectory.csv").read_bytes() == (b[1] / "trajectory.csv").read_bytes()
-    c = run_sil(tmp_path, "udpm", "--scenario", "sil/scenarios/faults_1d.toml", "--busy-poll", "--transport", "udpm")
-    assert c[0].returncode == 2 and "--busy-poll" in c[0].stderr
+    for bad in (["--spin-us", "5", "--transport", "udpm"], ["--spin-us", "-1"]):
+        c = run_sil(tmp_path, "bad", "--scenario", "sil/scenarios/faults_1d.toml", *bad)
+        assert c[0].returncode == 2 and "--spin-us" in c[0].stderr
+    proc = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--spin-us", "1e3"], capture_output=True,
+                          text=True, timeout=30)
+    assert proc.returncode == 2 and "--spin-us" in proc.stderr
 
 
 @pytest.mark.parametrize("text, needle", [
