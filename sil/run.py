@@ -288,11 +288,15 @@ class TcpqLink(Link):
                 chunk = self.conn.recv(65536)
             except OSError:
                 chunk = b""
-            if not chunk:
-                self._drop()
-                return
-            self.buf += chunk
-            self._parse()
+            self._take(chunk)
+
+    def _take(self, chunk: bytes) -> None:
+        """Bytes from the node (b"": it closed the connection)."""
+        if not chunk:
+            self._drop()
+            return
+        self.buf += chunk
+        self._parse()
 
     def _parse(self) -> None:
         buf = self.buf
@@ -368,11 +372,7 @@ class TcpqLink(Link):
                     break
                 except OSError:
                     chunk = b""
-                if not chunk:
-                    self._drop()
-                    return
-                self.buf += chunk
-                self._parse()
+                self._take(chunk)
                 return
             timeout_s = max(timeout_s - self.spin_s, 0.0)
         self._read(timeout_s)

@@ -238,6 +238,17 @@ def srp_area_basilisk():
     return a_nom * (P_SRP / p_bsk) * (AU_KM / au_bsk) ** 2
 
 
+def point_mass(name, gm_km3ps2, radius_m, msg):
+    body = gravityEffector.GravBodyData()
+    body.planetName = name
+    body.mu = gm_km3ps2 * 1e9
+    body.radEquator = radius_m
+    body.isCentralBody = False
+    body.gravityModel = PointMassGravityModel()
+    body.planetBodyInMsg.subscribeTo(msg)
+    return body
+
+
 def run(days, step_s, sample_s, spk, kernel_dir, mode="midpoint", integrator="rkf78", out=None, quiet=False):
     os.makedirs(kernel_dir, exist_ok=True)
     lsk = os.path.join(kernel_dir, "leapseconds.tls")
@@ -300,21 +311,8 @@ def run(days, step_s, sample_s, spk, kernel_dir, mode="midpoint", integrator="rk
     earth.useSphericalHarmonicsGravityModel(grav_file, 4)
     earth.planetBodyInMsg.subscribeTo(feeder.earthOutMsg)
 
-    sun = gravityEffector.GravBodyData()
-    sun.planetName = "sun"
-    sun.mu = GM_SUN * 1e9
-    sun.radEquator = 695000e3
-    sun.isCentralBody = False
-    sun.gravityModel = PointMassGravityModel()
-    sun.planetBodyInMsg.subscribeTo(sunMsg)
-
-    moon = gravityEffector.GravBodyData()
-    moon.planetName = "moon"
-    moon.mu = GM_MOON * 1e9
-    moon.radEquator = 1737.4e3
-    moon.isCentralBody = False
-    moon.gravityModel = PointMassGravityModel()
-    moon.planetBodyInMsg.subscribeTo(moonMsg)
+    sun = point_mass("sun", GM_SUN, 695000e3, sunMsg)
+    moon = point_mass("moon", GM_MOON, 1737.4e3, moonMsg)
 
     sc.gravField.gravBodies = spacecraft.GravBodyVector([earth, sun, moon])
 

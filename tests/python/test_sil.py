@@ -146,6 +146,11 @@ def test_paper_modes(paper_run):
     ("[faults]\nbogus = 1\n", "faults.bogus: unknown field"),
     ("[flight]\nsafe_exit_cycles = 0\n", "flight.safe_exit_cycles: expected an integer in 1..1000000"),
     ("[flight]\nmax_dev_pos_km = -1\n", "flight.max_dev_pos_km: must be > 0"),
+    ('[forces]\nephemeris = "de440"\n', "forces.ephemeris"),
+    ("[forces]\nsrpp = true\n", "forces.srpp: unknown field"),
+    ('[integrator]\nmode = "rk4"\n', "integrator.mode"),
+    ("[integrator]\nrtol = 0.5\n", "integrator.rtol"),
+    ("[integrator]\nrtoll = 1e-9\n", "integrator.rtoll: unknown field"),
 ])
 def test_bad_fault_and_flight_sections(tmp_path, text, needle):
     path = tmp_path / "bad.toml"
@@ -317,20 +322,6 @@ def test_polling_before_sleeping_flies_the_same_trajectory(tmp_path):
     proc = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--spin-us", "1e3"], capture_output=True,
                           text=True, timeout=30)
     assert proc.returncode == 2 and "--spin-us" in proc.stderr
-
-
-@pytest.mark.parametrize("text, needle", [
-    ('[forces]\nephemeris = "de440"\n', "forces.ephemeris"),
-    ('[forces]\nsrpp = true\n', "forces.srpp"),
-    ('[integrator]\nmode = "rk4"\n', "integrator.mode"),
-    ('[integrator]\nrtol = 0.5\n', "integrator.rtol"),
-    ('[integrator]\nrtoll = 1e-9\n', "integrator.rtoll"),
-])
-def test_bad_plant_sections_name_the_field(tmp_path, text, needle):
-    bad = tmp_path / "bad.toml"
-    bad.write_text('name = "bad"\n' + text)
-    proc, _, _ = run_sil(tmp_path, "bad", "--scenario", str(bad))
-    assert proc.returncode == 2 and needle in proc.stderr, proc.stderr
 
 
 def test_a_run_past_the_ephemeris_ends_with_an_error_not_a_traceback(tmp_path):
