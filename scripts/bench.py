@@ -149,7 +149,9 @@ def report_md(r: dict) -> str:
         lines.append(f"| compiled plant, T = {key} s | {val['max']:.2e} / {val['final']:.2e} | "
                      f"{pa['fast_throughput_sim_s_per_wall_s'][key]:,.0f} |")
     a = pa["analytic_ephemeris_vs_de421_km"]
-    lines += [f"| analytic Sun/Moon instead of DE421 | {a['max']:.2e} / {a['final']:.2e} | |", "",
+    acc = pa["analytic_ephemeris_accel_error_kmps2"]
+    lines += [f"| analytic Sun/Moon instead of DE421 (acceleration error: max {acc['max']:.1e}, "
+              f"rms {acc['rms']:.1e} km/s^2) | {a['max']:.2e} / {a['final']:.2e} | |", "",
               "## Lyapunov synthesis on Condor-E (seed 002)", ""]
     d = r["lyapunov_condor"]
     lines += [f"Both methods on the same {d['trajectories']} trajectories x {d['N']} times (sampling "

@@ -105,11 +105,18 @@ def main(argv=None) -> int:
         curves[f"fast T = {p:g} s vs reference"] = d
         result["fast_vs_reference_km"][f"{p:g}"] = {"max": float(d.max()), "final": float(d[-1])}
         result["fast_throughput_sim_s_per_wall_s"][f"{p:g}"] = args.days * 86400.0 / wall
-    analytic, _ = drift(Plant(ForceConfig(**forces_all, ephemeris="analytic"), EPOCH, LAMBDA_DEG), periods[0],
-                        args.days, "analytic ephemeris", args.quiet)
+    analytic_plant = Plant(ForceConfig(**forces_all, ephemeris="analytic"), EPOCH, LAMBDA_DEG)
+    analytic, _ = drift(analytic_plant, periods[0], args.days, "analytic ephemeris", args.quiet)
     d = np.linalg.norm(analytic - ref, axis=1)
     curves["analytic Sun/Moon vs DE421"] = d
     result["analytic_ephemeris_vs_de421_km"] = {"max": float(d.max()), "final": float(d[-1])}
+    # The same as an acceleration (what an onboard model built on the series would not know):
+    # both plants' accelerations at the reference's hourly states.
+    de421_plant = Plant(ForceConfig(**forces_all), EPOCH, LAMBDA_DEG)
+    zero = np.zeros(3)
+    da = [np.linalg.norm(analytic_plant.accel(k * SAMPLE_S, r, zero, zero) - de421_plant.accel(k * SAMPLE_S, r, zero, zero))
+          for k, r in enumerate(ref)]
+    result["analytic_ephemeris_accel_error_kmps2"] = {"max": float(np.max(da)), "rms": float(np.sqrt(np.mean(np.square(da))))}
     if peer is not None:
         t_p, x_p = peer
         idx = np.round(t_p / SAMPLE_S).astype(int)
@@ -146,7 +153,9 @@ def main(argv=None) -> int:
         thr = result["fast_throughput_sim_s_per_wall_s"][key]
         print(f"  fast T = {key:>4} s vs reference   {val['max']:.3e} / {val['final']:.3e}   ({thr:,.0f}x real time)")
     a = result["analytic_ephemeris_vs_de421_km"]
-    print(f"  analytic Sun/Moon vs DE421    {a['max']:.3e} / {a['final']:.3e}")
+    print(f"  analytic Sun/Moon vs DE421    {a['max']:.3e} / {a['final']:.3e}   (acceleration: max "
+          f"{result['analytic_ephemeris_accel_error_kmps2']['max']:.2e}, rms "
+          f"{result['analytic_ephemeris_accel_error_kmps2']['rms']:.2e} km/s^2)")
     if peer is not None:
         p = result["reference_vs_peer_km"]
         print(f"  reference vs peer             {p['max']:.3e} / {p['final']:.3e}")

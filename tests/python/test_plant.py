@@ -195,3 +195,33 @@ def test_bad_configuration_names_the_field():
     plant = Plant(ForceConfig(), EPOCH, 45.0)
     with pytest.raises(PlantError, match="bad argument"):
         plant.step(0.0, np.array([np.nan, 0.0, 0.0]), np.zeros(3), np.zeros(3), 10.0)
+
+
+def test_plant_accuracy_tool_reads_a_peer(tmp_path):
+    """tools.plant_accuracy on a short span, with a peer file made from the reference run's own
+    positions shifted by a known 0.25 km along z: the tool must report that distance, and its
+    other figures must be the ones the tests above bound."""
+    import csv
+    import json
+
+    from tools import plant_accuracy
+
+    days = 0.25
+    ref = Plant(ForceConfig(**ALL), EPOCH, 45.0, mode="reference")
+    positions, _ = plant_accuracy.drift(ref, 600.0, days, "ref", quiet=True)
+    peer = tmp_path / "peer.csv"
+    with peer.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t_s", "x_g_km", "y_g_km", "z_g_km"])
+        for k, r in enumerate(positions):
+            w.writerow([k * 3600.0, r[0], r[1], r[2] + 0.25])
+    out = tmp_path / "out"
+    assert plant_accuracy.main(["--days", str(days), "--periods", "60,600", "--peer", str(peer), "--out", str(out),
+                                "--quiet"]) == 0
+    res = json.loads((out / "accuracy.json").read_text())
+    assert res["reference_vs_peer_km"]["max"] == pytest.approx(0.25, abs=1e-9)
+    assert res["fast_vs_reference_km"]["60"]["max"] < 1e-4
+    assert res["fast_vs_peer_km"]["600"]["max"] == pytest.approx(0.25, abs=1e-4)
+    assert (out / "accuracy.png").stat().st_size > 10000
+    assert plant_accuracy.main(["--days", "1", "--periods", "7", "--out", str(out)]) == 2  # 7 s does not divide 3600
+    assert plant_accuracy.main(["--days", "1", "--peer", str(tmp_path / "missing.csv"), "--out", str(out)]) == 2
