@@ -215,6 +215,10 @@ def shadow_conical(r: np.ndarray, r_sun: np.ndarray, r_earth: float = R_EGM96_KM
     """Visible fraction of the Sun's disc from r (M&G eq. 3.85-3.87): 1 sunlit, 0 umbra."""
     d = r_sun - r
     rn, dn = float(np.linalg.norm(r)), float(np.linalg.norm(d))
+    if float(r @ d) >= 0.0:
+        return 1.0  # the Earth's centre 90 deg or more from the Sun's: c >= 90 deg > a + b
+    if rn <= r_earth:
+        return 0.0  # inside the Earth (a diverged trajectory): no sunlight
     a = math.asin(R_SUN_KM / dn)  # apparent radius of the Sun
     b = math.asin(r_earth / rn)  # apparent radius of the Earth
     c = math.acos(max(-1.0, min(1.0, float(-(r @ d)) / (rn * dn))))  # their apparent separation

@@ -148,9 +148,16 @@ class De421:
             coef = np.ascontiguousarray(np.transpose(coef, (1, 0, 2)), dtype=np.float64)
             self.arrays.append((float(init_jd), float(len_days), coef))
 
-    def geocentric_icrf(self, jd_tdb: float):
-        """Sun and Moon relative to the Earth, ICRF, km (jplephem's own evaluation)."""
-        sun_ssb, emb_ssb, earth_emb, moon_emb = (seg.compute(jd_tdb) for seg in self.segments)
+    def geocentric_icrf(self, jd0_tdb: float, days: float = 0.0):
+        """Sun and Moon relative to the Earth at JD(TDB) jd0 + days, ICRF, km (jplephem's own
+        evaluation, the two parts of the time kept apart). Outside the segments' span — the same
+        rule as the compiled core: jplephem would extrapolate one interval past the end —
+        PlantError."""
+        for init_jd, len_days, coef in self.arrays:
+            x = ((jd0_tdb - init_jd) + days) / len_days
+            if not 0.0 <= x <= coef.shape[0]:
+                raise PlantError(_CODES[3] + f" at JD(TDB) {jd0_tdb + days:.6f}")
+        sun_ssb, emb_ssb, earth_emb, moon_emb = (seg.compute(jd0_tdb, days) for seg in self.segments)
         return sun_ssb - emb_ssb - earth_emb, moon_emb - earth_emb
 
 
@@ -211,7 +218,7 @@ class Plant:
     def bodies_greenwich(self, t: float):
         """Sun and Moon in the Greenwich frame at t, km (Python evaluation)."""
         if self.de421 is not None:
-            sun, moon = self.de421.geocentric_icrf(self.frame.jd0_tt + t / 86400.0)
+            sun, moon = self.de421.geocentric_icrf(self.frame.jd0_tt, t / 86400.0)
             sun, moon = self.frame.precession @ sun, self.frame.precession @ moon
         else:
             jd_tt = self.frame.jd0_tt + t / 86400.0

@@ -26,8 +26,9 @@ class Recorder:
 
     CHUNK = 2048
 
-    def __init__(self, n: int, r_station):
+    def __init__(self, n: int, r_station, telemetry_fingerprint: bytes):
         self.r_station = np.asarray(r_station, dtype=float)
+        self.fingerprint = telemetry_fingerprint  # a message with another is not a telemetry_t
         self.n = 0
         self.t = np.zeros(n)
         self.r = np.zeros((n, 3))
@@ -62,8 +63,8 @@ class Recorder:
         self.f[k] = f
         self.n = k + 1
         size = self._layout.size
-        if cmd is None or tel_data is None or len(tel_data) != size:
-            return  # no reply: the actuator held the last command
+        if cmd is None or tel_data is None or len(tel_data) != size or tel_data[:8] != self.fingerprint:
+            return  # no reply (or not a telemetry_t): the actuator held the last command
         self.mode[k] = cmd["mode"]
         self.degraded[k] = cmd["degraded"]
         self.saturated[k] = bool(cmd["saturated"])

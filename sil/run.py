@@ -37,6 +37,7 @@ import numpy as np
 
 from gsscommon.progress import progress
 from sil import lcm_layout, report
+from sil.plant import LIB as PLANT_LIB
 from sil.plant import Plant, PlantError
 from sil.scenario import Faults, Scenario, ScenarioError, load
 
@@ -53,6 +54,7 @@ MIN_NAV_VEL_KMPS = 1e-9  # and 1 micrometre/s
 # Polling before sleeping (tcpq): the other side's next message usually comes within ~100 us
 # (make bench); 300 us covers it with margin and bounds what a slow step wastes.
 DEFAULT_SPIN_US = 300
+SPIN_BACKOFF = 64  # waits without polling after a poll that ran out (the CPU was busy elsewhere)
 
 
 class Fault(Exception):
@@ -122,11 +124,12 @@ def encode_state(state_t, k, t, fix_t, r, v, valid):
 
 
 def corrupt_bytes(data: bytes, rng) -> bytes:
-    """Flip 1-4 random bits anywhere in the message (header, payload or CRC)."""
+    """Flip 1-4 distinct random bits anywhere in the message (header, payload or CRC): distinct,
+    so that the message always changes (a bit flipped twice would be no corruption)."""
     buf = bytearray(data)
-    for _ in range(int(rng.integers(1, 5))):
-        i = int(rng.integers(0, len(buf)))
-        buf[i] ^= 1 << int(rng.integers(0, 8))
+    n = int(rng.integers(1, 5))
+    for bit in rng.choice(8 * len(buf), size=n, replace=False):
+        buf[int(bit) // 8] ^= 1 << (int(bit) % 8)
     return bytes(buf)
 
 
@@ -211,10 +214,15 @@ class Link:
         self.replies["command"] = self.replies["telemetry"] = None
         self.steps["command"] = self.steps["telemetry"] = -1
 
+    command_fingerprint = b""  # gss.command_t's, set by run_one
+
     def command(self) -> dict | None:
-        """This step's command as {field: value} (sil/lcm_layout.py), None if malformed."""
+        """This step's command as {field: value} (sil/lcm_layout.py); None if it is not a
+        command_t (size or type fingerprint), as the generated decoder would refuse it."""
         data = self.replies["command"]
-        return COMMAND.unpack(data) if len(data) == COMMAND.size else None
+        if len(data) != COMMAND.size or data[:8] != self.command_fingerprint:
+            return None
+        return COMMAND.unpack(data)
 
     def service(self, timeout_s: float) -> None:
         time.sleep(timeout_s)
@@ -265,6 +273,8 @@ class TcpqLink(Link):
         self.subs = set()
         self.handshaken = False
         self.spin_s = 0.0  # set by run_one (--spin-us)
+        self._spin_skip = 0  # waits left without polling after a poll ran out
+        self.spin_misses = 0
 
     def _drop(self) -> None:
         if self.conn is not None:
@@ -358,9 +368,11 @@ class TcpqLink(Link):
 
     def _handle(self, timeout_s: float) -> None:
         """Read the node's reply: poll for up to spin_s first (the reply usually comes within
-        ~100 us, and a sleeping process costs a wake-up to resume), then wait in select."""
+        ~100 us, and a sleeping process costs a wake-up to resume), then wait in select. A poll
+        that ran out means the node did not get a CPU meanwhile (another process has it): the
+        next SPIN_BACKOFF waits then sleep at once, since polling would only delay the node."""
         conn = self.conn
-        if self.spin_s > 0.0 and conn is not None:
+        if self.spin_s > 0.0 and conn is not None and self._spin_skip == 0:
             clock = time.perf_counter
             until = clock() + min(self.spin_s, timeout_s)
             while True:
@@ -374,7 +386,11 @@ class TcpqLink(Link):
                     chunk = b""
                 self._take(chunk)
                 return
+            self._spin_skip = SPIN_BACKOFF
+            self.spin_misses += 1
             timeout_s = max(timeout_s - self.spin_s, 0.0)
+        elif self._spin_skip > 0:
+            self._spin_skip -= 1
         self._read(timeout_s)
 
     def close(self) -> None:
@@ -455,7 +471,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             spin_us: int = 0) -> dict:
     """One lockstep run for one alpha; writes its outputs to out and returns the summary."""
     import lcm
-    from gss import state_t
+    from gss import command_t, state_t, telemetry_t
 
     out.mkdir(parents=True, exist_ok=True)
     period = sc.control.period_s
@@ -465,11 +481,12 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     (out / "node.log").write_text("")
     link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
     link.spin_s = spin_us * 1e-6
+    link.command_fingerprint = command_t._get_packed_fingerprint()
     node = NodeProcess(node_command(sc, alpha, link.url, spin_us), out / "node.log")
     injector = FaultInjector(sc.faults, link)
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
-    rec = report.Recorder(n_steps, plant.r_station)
+    rec = report.Recorder(n_steps, plant.r_station, telemetry_t._get_packed_fingerprint())
     errors = []
     crashes = 0
     nonfinite = 0
@@ -600,12 +617,15 @@ def main(argv=None) -> int:
     except ScenarioError as exc:
         print(f"sil.run: scenario: {exc}", file=sys.stderr)
         return 2
-    if args.duration_days is not None and not args.duration_days > 0:
-        print("sil.run: --duration-days: must be > 0", file=sys.stderr)
+    if args.duration_days is not None and not 0 < args.duration_days < math.inf:
+        print(f"sil.run: --duration-days: a finite number > 0, got {args.duration_days!r}", file=sys.stderr)
+        return 2
+    if not 0 < args.reply_timeout_s <= 3600:
+        print(f"sil.run: --reply-timeout-s: in (0, 3600] s, got {args.reply_timeout_s!r}", file=sys.stderr)
         return 2
     if args.period_s is not None:
-        if not args.period_s > 0:
-            print("sil.run: --period-s: must be > 0", file=sys.stderr)
+        if not 0 < args.period_s < math.inf:
+            print(f"sil.run: --period-s: a finite number > 0, got {args.period_s!r}", file=sys.stderr)
             return 2
         sc.control.period_s = args.period_s
     spin_us = args.spin_us
@@ -619,9 +639,10 @@ def main(argv=None) -> int:
         return 2
     if args.plant is not None:
         sc.plant_mode = args.plant
-    if not NODE.exists():
-        print(f"sil.run: {NODE} is missing: run `make` first", file=sys.stderr)
-        return 2
+    for path in (NODE, PLANT_LIB):
+        if not path.exists():
+            print(f"sil.run: {path} is missing: run `make` first", file=sys.stderr)
+            return 2
     if os.environ.get(NETNS_ENV) != "1":
         return enter_netns(argv)
     if not in_private_netns():
@@ -637,9 +658,12 @@ def main(argv=None) -> int:
                                  args.inject_malformed, args.quiet, args.transport, spin_us))
     if len(summaries) > 1:
         report.write_sweep(out, sc, summaries)
+    def num(x):
+        return "n/a" if x is None else f"{x:.4g}"
+
     for s in summaries:
         print(f"sil.run: {s['scenario']} alpha={s['alpha']:g}: {s['steps']} steps, "
-              f"max |X| {s['max_position_error_km']:.4g} km, dV {s['delta_v_mps']:.4g} m/s, "
+              f"max |X| {num(s['max_position_error_km'])} km, dV {num(s['delta_v_mps'])} m/s, "
               f"outside onboard ellipsoid {s['outside_onboard_ellipsoid']}, errors {len(s['errors'])}"
               f" -> {s['out']}")
     return 0 if all(not s["errors"] for s in summaries) else 1

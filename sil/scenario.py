@@ -1,6 +1,7 @@
 """Scenario files (TOML) of the SIL: loading and validation with messages that name the field."""
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -137,6 +138,9 @@ def load(path: str | Path) -> Scenario:
     for key in data:
         if key not in known:
             raise ScenarioError(f"{key}: unknown field (known: {', '.join(sorted(known))})")
+    for key in ("control", "initial", "forces", "navigation", "integrator", "flight", "faults"):
+        if key in data and not isinstance(data[key], dict):
+            raise ScenarioError(f"{key}: expected a table ([{key}]), got {data[key]!r}")
     name = data.get("name", path.stem)
     try:
         epoch = datetime.fromisoformat(str(data.get("epoch", "2026-03-20T00:00:00+00:00")).replace("Z", "+00:00"))
@@ -158,7 +162,7 @@ def load(path: str | Path) -> Scenario:
         s_per_s=_vector(c, "s_per_s", "control", d["s"]),
         tau_s=_number(c, "tau_s", "control", d["tau-s"], positive=True),
         alphas=[float(a) for a in alphas],
-        period_s=_number(c, "period_s", "control", d["period-s"], positive=True),
+        period_s=_finite(_number(c, "period_s", "control", d["period-s"], positive=True), "control.period_s"),
         q_kmps2=_number(c, "q_kmps2", "control", d["q-kmps2"], positive=True),
         umax_kmps2=_number(c, "umax_kmps2", "control", d["umax-kmps2"], positive=True),
         method=method,
@@ -195,7 +199,7 @@ def load(path: str | Path) -> Scenario:
     faults = _faults(data.get("faults", {}))
     return Scenario(
         name=name, description=str(data.get("description", "")), epoch=epoch,
-        duration_days=_number(data, "duration_days", "scenario", 1.0, positive=True),
+        duration_days=_finite(_number(data, "duration_days", "scenario", 1.0, positive=True), "duration_days"),
         control=control, forces=forces_cfg,
         deviation_km=_vector(ini, "deviation_km", "initial", [0.0, 0.0, 0.0]),
         velocity_kmps=_vector(ini, "velocity_kmps", "initial", [0.0, 0.0, 0.0]),
@@ -205,6 +209,12 @@ def load(path: str | Path) -> Scenario:
         rtol=_rtol(integ), plant_mode=plant_mode,
         flight=flight, faults=faults,
         path=path)
+
+
+def _finite(val: float, where: str) -> float:
+    if not math.isfinite(val):
+        raise ScenarioError(f"{where}: must be finite, got {val!r}")
+    return val
 
 
 def _rtol(integ: dict) -> float:

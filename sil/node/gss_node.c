@@ -48,17 +48,28 @@ static double monotonic_us(void)
     return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
 }
 
-/* One message within 200 ms (0: none, < 0: LCM error), polling for up to spin_us first. */
-static int handle(lcm_t *lcm, long spin_us)
+/* Polling before sleeping: for up to spin_us, unless the last poll ran out (the runner did not
+ * get a CPU meanwhile: polling would only delay it), then not for the next SPIN_BACKOFF waits. */
+#define SPIN_BACKOFF 64
+typedef struct {
+    long spin_us;
+    int skip;
+} spin_t;
+
+/* One message within 200 ms (0: none, < 0: LCM error). */
+static int handle(lcm_t *lcm, spin_t *spin)
 {
-    if (spin_us > 0L) {
-        const double until = monotonic_us() + (double)spin_us;
+    if (spin->spin_us > 0L && spin->skip == 0) {
+        const double until = monotonic_us() + (double)spin->spin_us;
         do {
             const int r = lcm_handle_timeout(lcm, 0);
             if (r != 0) {
                 return r;
             }
         } while (monotonic_us() < until);
+        spin->skip = SPIN_BACKOFF;
+    } else if (spin->skip > 0) {
+        spin->skip--;
     }
     return lcm_handle_timeout(lcm, 200);
 }
@@ -276,7 +287,8 @@ int main(int argc, char **argv)
     if (pipe_mode) {
         return run_pipe(&node.core, zero_thrust);
     }
-    if ((strncmp(url, "udpm://", 7U) == 0) && !only_loopback() && !allow_host_multicast) {
+    if (((strncmp(url, "udpm://", 7U) == 0) || (strncmp(url, "mpudpm://", 9U) == 0)) && !only_loopback() &&
+        !allow_host_multicast) {
         fprintf(stderr,
                 "gss-node: --lcm-url %s: refusing UDP multicast outside a private network namespace "
                 "(run it through python -m sil.run, use memq://, or pass --allow-host-multicast)\n",
@@ -313,10 +325,13 @@ int main(int argc, char **argv)
     fprintf(stderr, "gss-node: ready (T = %g s, q_eff = %.3e km/s^2 of which linearization %.3e, bound rule %s)\n",
             cfg.ctrl.period_s, node.core.flight.q_eff_kmps2, node.core.flight.q_lin_kmps2,
             gss_cli_rule_name(cfg.bound.rule));
+    spin_t spin = { spin_us, 0 };
     while (!stop_requested) {
-        const int r = handle(node.lcm, spin_us);
+        const int r = handle(node.lcm, &spin);
         if (r < 0) {
-            fprintf(stderr, "gss-node: LCM error\n");
+            if (!stop_requested) { /* a signal interrupts the wait: that is a clean stop */
+                fprintf(stderr, "gss-node: LCM error\n");
+            }
             break;
         }
         if (verbose && r > 0 && node.core.flight.steps % 1000UL == 0UL) {

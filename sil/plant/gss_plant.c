@@ -328,17 +328,18 @@ static void moon_analytic(double jd_tt, double out[3])
     ecliptic_to_equatorial(lon, lat, dist, out);
 }
 
-/* One Chebyshev segment at JD(TDB) jd; out of its range: the range flag and zeros. */
-static void segment_eval(gss_plant_t *p, const segment_t *s, double jd, double out[3])
+/* One Chebyshev segment at JD(TDB) jd0 + t/86400 (the two parts kept apart: a single JD near
+ * 2.46e6 resolves only ~40 us); out of its range: the range flag and zeros. */
+static void segment_eval(gss_plant_t *p, const segment_t *s, double t, double out[3])
 {
     out[0] = out[1] = out[2] = 0.0;
     if (s->coef == NULL) {
         p->range_error = 1;
         return;
     }
-    const double x = (jd - s->init_jd) / s->len_days;
+    const double x = ((p->jd0 - s->init_jd) + t / 86400.0) / s->len_days;
     double idx = floor(x);
-    if (x < 0.0 || x > (double)s->n_int) { /* before the first interval or after the last one */
+    if (!(x >= 0.0) || x > (double)s->n_int) { /* before the first interval, after the last, NaN */
         p->range_error = 1;
         return;
     }
@@ -367,17 +368,16 @@ static void bodies(gss_plant_t *p, double t, double sun[3], double moon[3])
     double s0[3];
     double m0[3];
     if (p->chebyshev) {
-        const double jd = p->jd0 + t / 86400.0;
         double sun_ssb[3];
         double emb_ssb[3];
         double earth_emb[3];
         double moon_emb[3];
         double si[3];
         double mi[3];
-        segment_eval(p, &p->seg[GSS_PLANT_SEG_SUN_SSB], jd, sun_ssb);
-        segment_eval(p, &p->seg[GSS_PLANT_SEG_EMB_SSB], jd, emb_ssb);
-        segment_eval(p, &p->seg[GSS_PLANT_SEG_EARTH_EMB], jd, earth_emb);
-        segment_eval(p, &p->seg[GSS_PLANT_SEG_MOON_EMB], jd, moon_emb);
+        segment_eval(p, &p->seg[GSS_PLANT_SEG_SUN_SSB], t, sun_ssb);
+        segment_eval(p, &p->seg[GSS_PLANT_SEG_EMB_SSB], t, emb_ssb);
+        segment_eval(p, &p->seg[GSS_PLANT_SEG_EARTH_EMB], t, earth_emb);
+        segment_eval(p, &p->seg[GSS_PLANT_SEG_MOON_EMB], t, moon_emb);
         for (int i = 0; i < 3; i++) {
             si[i] = sun_ssb[i] - emb_ssb[i] - earth_emb[i];
             mi[i] = moon_emb[i] - earth_emb[i];
@@ -425,6 +425,9 @@ static double shadow(const gss_plant_t *p, const double r[3], const double sun[3
     }
     const double rn = sqrt(dot3(r, r));
     const double dn = sqrt(dot3(d, d));
+    if (rn <= p->r_earth) {
+        return 0.0; /* inside the Earth (a diverged trajectory): no sunlight */
+    }
     const double a = asin(p->r_sun / dn);
     const double b = asin(p->r_earth / rn);
     double cosc = -dot3(r, d) / (rn * dn);
@@ -548,7 +551,7 @@ int gss_plant_step(gss_plant_t *p, double t0_s, double dt_s, double *y6, const d
 
 int gss_plant_accel(gss_plant_t *p, double t_s, const double *y6, const double *u3, double *a3, double *f3)
 {
-    if (p == NULL || y6 == NULL || u3 == NULL) {
+    if (p == NULL || y6 == NULL || u3 == NULL || !isfinite(t_s)) {
         return GSS_PLANT_EARG;
     }
     double a[3];
@@ -571,7 +574,7 @@ int gss_plant_accel(gss_plant_t *p, double t_s, const double *y6, const double *
 
 int gss_plant_bodies(gss_plant_t *p, double t_s, const double *r3, double *sun3, double *moon3, double *nu)
 {
-    if (p == NULL || r3 == NULL || sun3 == NULL || moon3 == NULL || nu == NULL) {
+    if (p == NULL || r3 == NULL || sun3 == NULL || moon3 == NULL || nu == NULL || !isfinite(t_s)) {
         return GSS_PLANT_EARG;
     }
     p->range_error = 0;

@@ -36,12 +36,13 @@ def test_compiled_de421_matches_skyfields_own_positions(days):
     back = plant.frame.precession.T @ r3(plant.frame.theta(t)).T
     ts = skyfield_ts()
     eph = De421.kernel()
-    when = ts.tdb_jd(plant.frame.jd0_tt + t / 86400.0)
+    when = ts.tdb_jd(plant.frame.jd0_tt, t / 86400.0)  # two-part, as the core keeps its time
     sun_ref = (eph["sun"] - eph["earth"]).at(when).position.km
     moon_ref = (eph["moon"] - eph["earth"]).at(when).position.km
-    # The same Chebyshev data evaluated twice: only rounding (1.5e8 km * 1e-16 ~ 1e-8 km, and
-    # the rotation's) separates them; 1e-5 km is 1e-13 relative.
-    assert np.linalg.norm(back @ sun_g - sun_ref) < 1e-5
+    # The same Chebyshev data evaluated twice: only rounding separates them, mostly the rotation
+    # by theta = theta0 + eps t, whose rounding |theta| eps_mach reaches 4e-13 rad at 300 days
+    # (theta ~ 1,900 rad): 6e-5 km on the Sun's 1.5e8 km, 2e-7 km on the Moon's 4e5 km.
+    assert np.linalg.norm(back @ sun_g - sun_ref) < 2e-4
     assert np.linalg.norm(back @ moon_g - moon_ref) < 1e-6
 
 
@@ -181,10 +182,30 @@ def test_command_is_held_over_the_period():
 def test_ephemeris_out_of_range_is_an_error():
     """DE421 ends on 2053-10-09T00:00 TDB: a period that runs half a day past it is an error
     (not an extrapolation of the last Chebyshev interval), one that ends before it is not."""
-    plant = Plant(ForceConfig(**ALL), datetime(2053, 10, 8, tzinfo=UTC), 45.0)
-    plant.step(0.0, plant.r_station.copy(), np.zeros(3), np.zeros(3), 0.9 * 86400.0)
-    with pytest.raises(PlantError, match="outside the ephemeris"):
-        plant.step(0.0, plant.r_station.copy(), np.zeros(3), np.zeros(3), 1.5 * 86400.0)
+    for mode in ("fast", "reference"):  # the same rule in both (jplephem alone would extrapolate)
+        plant = Plant(ForceConfig(**ALL), datetime(2053, 10, 8, tzinfo=UTC), 45.0, mode=mode)
+        r0 = plant.r_station.copy()
+        plant.step(0.0, r0, np.zeros(3), np.zeros(3), 0.9 * 86400.0)
+        with pytest.raises(PlantError, match="outside the ephemeris"):
+            plant.step(0.0, r0, np.zeros(3), np.zeros(3), 1.5 * 86400.0)
+        early = Plant(ForceConfig(**ALL), datetime(1850, 1, 1, tzinfo=UTC), 45.0, mode=mode)
+        with pytest.raises(PlantError, match="outside the ephemeris"):
+            early.accel(0.0, r0, np.zeros(3), np.zeros(3))
+
+
+def test_degenerate_inputs_are_errors_or_defined():
+    """A NaN time is a bad argument (not an out-of-bounds read); a position inside the Earth has
+    no sunlight in both implementations (not a math domain error or a NaN)."""
+    fast = Plant(ForceConfig(**ALL), EPOCH, 45.0)
+    ref = Plant(ForceConfig(**ALL), EPOCH, 45.0, mode="reference")
+    with pytest.raises(PlantError, match="bad argument"):
+        fast.accel(float("nan"), fast.r_station, np.zeros(3), np.zeros(3))
+    sun = ref.bodies_greenwich(0.0)[0]
+    inside = -sun / np.linalg.norm(sun) * 5000.0  # 5,000 km from the centre, on the night side
+    assert forces.shadow_conical(inside, sun) == 0.0
+    assert fast._core.bodies(0.0, inside)[2] == 0.0
+    np.testing.assert_allclose(fast.accel(0.0, inside, np.zeros(3), np.zeros(3)),
+                               ref.accel(0.0, inside, np.zeros(3), np.zeros(3)), rtol=1e-12)
 
 
 def test_bad_configuration_names_the_field():

@@ -255,7 +255,8 @@ def test_packed_state_equals_the_generated_encoder():
 def test_both_lcm_transports_fly_the_same_trajectory(tmp_path):
     """The lockstep over LCM's tcpq (this runner as the hub, the default) and over udpm multicast
     on the private namespace's lo: the same messages, so byte-identical trajectories and logs with
-    the same events (their order around a fault is timing, e.g. a duplicate's second reply)."""
+    the same events, byte for byte (their order around a fault is timing, e.g. a duplicate's second
+    reply)."""
     from collections import Counter
 
     import lcm
@@ -265,8 +266,8 @@ def test_both_lcm_transports_fly_the_same_trajectory(tmp_path):
         proc, out, s = run_sil(tmp_path, transport, "--scenario", "sil/scenarios/faults_1d.toml",
                                "--duration-days", "0.1", "--transport", transport)
         assert proc.returncode == 0, proc.stderr
-        channels = [ev.channel for ev in lcm.EventLog(str(out / "sil.lcmlog"), "r")]
-        runs[transport] = ((out / "trajectory.csv").read_bytes(), channels, s)
+        events = [(ev.channel, ev.data) for ev in lcm.EventLog(str(out / "sil.lcmlog"), "r")]
+        runs[transport] = ((out / "trajectory.csv").read_bytes(), events, s)
     assert runs["tcpq"][0] == runs["udpm"][0]
     assert Counter(runs["tcpq"][1]) == Counter(runs["udpm"][1])
     assert runs["tcpq"][2]["node_counters"] == runs["udpm"][2]["node_counters"]
@@ -333,3 +334,20 @@ def test_a_run_past_the_ephemeris_ends_with_an_error_not_a_traceback(tmp_path):
     assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
     assert len(s["errors"]) == 1 and "outside the ephemeris" in s["errors"][0]
     assert 0 < s["steps"] < 29
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--duration-days", "inf"], "--duration-days"),
+    (["--reply-timeout-s", "nan"], "--reply-timeout-s"),
+    (["--period-s", "inf"], "--period-s"),
+])
+def test_non_finite_run_flags_are_rejected(tmp_path, args, needle):
+    proc, _, _ = run_sil(tmp_path, "bad", "--scenario", "sil/scenarios/paper.toml", *args)
+    assert proc.returncode == 2 and needle in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_run_that_ends_before_its_first_step_reports_it(tmp_path):
+    proc, _, s = run_sil(tmp_path, "k0", "--scenario", "sil/scenarios/paper.toml", "--kill-node-at-step", "0",
+                         "--reply-timeout-s", "2", timeout=120)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert s["steps"] == 0 and len(s["errors"]) == 1 and "step 0" in s["errors"][0]
