@@ -2,9 +2,13 @@
 
     python -m sil.run --scenario sil/scenarios/paper.toml [--duration-days D] [--out DIR]
 
-Network safety: LCM multicast runs only inside a private network namespace that this runner
-creates (unshare -n, then lo up with multicast and a 224.0.0.0/4 route on lo). It refuses to
-run if it cannot make one, or if it finds any interface besides lo in it.
+Network safety: the run happens inside a private network namespace that this runner creates
+(unshare -n, then lo up with multicast and a 224.0.0.0/4 route on lo). It refuses to run if it
+cannot make one, or if it finds any interface besides lo in it.
+
+Transport (--transport): LCM's tcpq provider with this runner as the hub on 127.0.0.1 (the
+default), or LCM's UDP multicast on the namespace's lo (udpm). Both sides poll for up to
+--spin-us before sleeping (docs/sil.md, "Software in the loop").
 
 Lockstep: the plant owns time. For step k it publishes the state (step k, t_k, r, v), waits
 for the node's command and telemetry with step k, then integrates [t_k, t_k + T] with the
