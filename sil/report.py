@@ -1,6 +1,7 @@
 """SIL outputs: trajectory.csv, summary.json, plots and a short report."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -131,6 +132,18 @@ class Recorder:
 
     def trimmed(self, name):
         return getattr(self, name)[: self.n]
+
+
+def forces_text(f: dict) -> str:
+    """The force model in words, e.g. "EGM96 4x4, Sun and Moon (JPL DE421), SRP (C_R 1.3, A/m 0.02 m^2/kg)"."""
+    parts = [f"EGM96 {f['gravity_degree']}x{f['gravity_order']}" if f["gravity_degree"] else "central gravity"]
+    bodies = [name for name in ("sun", "moon") if f[name]]
+    if bodies:
+        src = "JPL DE421" if f["ephemeris"] == "de421" else "analytic series"
+        parts.append(" and ".join(b.capitalize() for b in bodies) + f" ({src})")
+    if f["srp"]:
+        parts.append(f"SRP (C_R {f['cr']:g}, A/m {f['area_to_mass_m2pkg']:g} m^2/kg, conical shadow)")
+    return ", ".join(parts)
 
 
 def geographic_errors(r: np.ndarray, lambda_deg: float):
@@ -265,6 +278,8 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "plant_rhs_evaluations": plant.evaluations,
         "plant_mode": plant.mode,
         "ephemeris": sc.forces.ephemeris,
+        "transport": (injected or {}).get("transport"),
+        "forces": dataclasses.asdict(sc.forces),
         "wall_split_s": (injected or {}).get("wall_split_s"),
         "errors": errors,
         "crashes": (injected or {}).get("crashes", 0),
@@ -427,6 +442,8 @@ def write_report(out: Path, s: dict) -> None:
         "",
         f"* {s['steps']} steps of {s['period_s']:g} s ({s['simulated_s'] / 86400:.3g} days) in {s['wall_s']:.1f} s wall "
         f"({s['throughput_sim_s_per_wall_s'] or 0:.0f}x real time).",
+        f"* Plant: {'compiled' if s['plant_mode'] == 'fast' else 'reference (scipy DOP853)'}, {forces_text(s['forces'])}, "
+        f"every force at every integrator stage; lockstep over LCM {s['transport']}.",
         f"* Max position deviation {s['max_position_error_km']:.4g} km, final {s['final_position_error_km']:.4g} km; "
         f"max longitude error {s['max_longitude_error_deg']:.3g} deg, latitude {s['max_latitude_error_deg']:.3g} deg.",
         f"* dV used {s['delta_v_mps']:.4g} m/s ({s['delta_v_mps_per_year']:.4g} m/s per year at this rate); "

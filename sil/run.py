@@ -587,7 +587,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             rec.add(*pending)
     split["other"] = max(wall - sum(split.values()), 0.0)
     injected = {"faults": injector.log, "crashes": crashes, "nonfinite_commands": nonfinite,
-                "node_starts": node.starts,
+                "node_starts": node.starts, "transport": transport,
                 "wall_split_s": split}
     summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected)
     return summary

@@ -129,6 +129,8 @@ def test_faults_1d_survives_every_fault(tmp_path):
     assert 8e-9 < s["max_f_kmps2"] < s["q_effective_kmps2"]
     assert s["steps_with_f_above_q"] == 0
     assert 2e-8 < s["q_effective_kmps2"] < 3e-8  # q = 2e-8 plus the navigation, linearization terms
+    assert s["plant_mode"] == "fast" and s["forces"]["ephemeris"] == "de421" and s["transport"] == "tcpq"
+    assert "Plant: compiled, EGM96 4x4, Sun and Moon (JPL DE421), SRP" in (out / "report.md").read_text()
 
 
 def test_paper_modes(paper_run):
