@@ -163,8 +163,7 @@ static int parse_triple(const char *prog, const char *flag, const char *text, do
     return 1;
 }
 
-/* A count: a whole number in 0..UINT_MAX (the range of each count is the validator's). */
-static int parse_count(const char *prog, const char *flag, const char *text, unsigned int *out)
+int gss_cli_count(const char *prog, const char *flag, const char *text, unsigned int *out)
 {
     double x;
     if (!gss_cli_number(prog, flag, text, &x)) {
@@ -199,7 +198,7 @@ static int set_flag(const char *prog, const flag_t *f, const char *value, gss_fl
     case FLAG_TRIPLE:
         return parse_triple(prog, f->flag, value, f->number);
     case FLAG_COUNT:
-        return parse_count(prog, f->flag, value, f->count);
+        return gss_cli_count(prog, f->flag, value, f->count);
     default:
         return parse_rule(prog, value, &cfg->bound);
     }

@@ -39,6 +39,10 @@ int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *
 /** Parse a finite number for flag; prints the error. @return 1 on success. */
 int gss_cli_number(const char *prog, const char *flag, const char *text, double *out);
 
+/** Parse a count, a whole number in 0..UINT_MAX (its own range is the caller's); prints the
+ *  error. @return 1 on success. */
+int gss_cli_count(const char *prog, const char *flag, const char *text, unsigned int *out);
+
 /** Print why gss_flight_init failed, naming the flag where a field is at fault; f (may be NULL)
  *  is the flight state init left, for the spectral radius of an unstable sampled loop.
  *  @return the exit status: GSS_EXIT_USAGE for a configuration code, else GSS_EXIT_REJECTED. */

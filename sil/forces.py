@@ -8,8 +8,8 @@
   ~0.1 deg, Moon ~several arcmin), brought from the J2000 ecliptic to the mean ecliptic and
   equinox of date by the general precession in longitude (1.3972 deg per century; nutation,
   < 20", is neglected), then rotated into the Greenwich frame by the Greenwich angle
-  theta(t) = GMST(epoch) + eps t, eps being the frame's rotation rate (7.292115e-5 rad/s, as in
-  fsw/). They are third bodies:
+  theta(t) = GMST(epoch) + eps t (sil/plant.py's Frame; eps as in fsw/). JPL DE421 is the
+  plant's default instead (sil/plant.py). They are third bodies:
   a = mu_b ((r_b - r)/|r_b - r|^3 - r_b/|r_b|^3).
 * Solar radiation pressure: cannonball, a = -nu P C_R (A/m) (AU/d)^2 u, u the unit vector from
   the satellite to the Sun, P = 4.56e-6 N/m^2 at 1 AU, nu the visible fraction of the Sun's disc
@@ -33,7 +33,6 @@ AU_KM = 149597870.7  # IAU 2012
 R_SUN_KM = 696000.0  # solar radius for the shadow (Montenbruck & Gill, 3.4.2)
 P_SUN_NPM2 = 4.56e-6  # solar radiation pressure at 1 AU, N/m^2 (Montenbruck & Gill, 3.4)
 OBLIQUITY_DEG = 23.43929111  # of J2000
-RATE_RADPS = 7.292115e-5  # frame rotation, as the linear model
 TT_MINUS_UTC_S = 69.184  # 37 leap seconds + 32.184 s (valid since 2017)
 
 # Fully normalized EGM96 coefficients (n, m): (C, S), degree and order <= 4.
@@ -188,22 +187,6 @@ def moon_eci_km(jd_tt: float) -> np.ndarray:
 def eci_to_greenwich(vec: np.ndarray, theta: float) -> np.ndarray:
     c, s = math.cos(theta), math.sin(theta)
     return np.array([c * vec[0] + s * vec[1], -s * vec[0] + c * vec[1], vec[2]])
-
-
-class Ephemeris:
-    """Sun and Moon in the Greenwich frame at time t (s since the epoch)."""
-
-    def __init__(self, epoch: datetime):
-        self.jd0_utc = julian_date(epoch)
-        self.theta0 = gmst_rad(self.jd0_utc)  # UT1 ~ UTC (|dUT1| < 0.9 s)
-
-    def theta(self, t: float) -> float:
-        return self.theta0 + RATE_RADPS * t
-
-    def sun_moon(self, t: float):
-        jd_tt = self.jd0_utc + (t + TT_MINUS_UTC_S) / 86400.0
-        th = self.theta(t)
-        return eci_to_greenwich(sun_eci_km(jd_tt), th), eci_to_greenwich(moon_eci_km(jd_tt), th)
 
 
 def third_body(r: np.ndarray, r_body: np.ndarray, gm: float) -> np.ndarray:

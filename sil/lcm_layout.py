@@ -35,6 +35,12 @@ class Layout:
     def size(self) -> int:
         return self.dtype.itemsize
 
+    def struct_before(self, field: str) -> struct.Struct:
+        """The fingerprint and the fields before `field`: the part of the message a trailing
+        checksum field covers (state_t's CRC)."""
+        names = [name for name, _, _ in self.fields]
+        return struct.Struct(_format(self.fields[:names.index(field)]))
+
     def unpack(self, data: bytes) -> dict:
         """One message as {field: value}, arrays as tuples (no fingerprint check)."""
         vals = self.struct.unpack(data)
@@ -65,9 +71,16 @@ def layout(type_name: str) -> Layout:
             raise ValueError(f"gss_{type_name}.lcm: not a fixed-size primitive field: {line.strip()!r}")
         fields.append((m.group(2), m.group(1), int(m.group(3)) if m.group(3) else None))
     dt = [("fingerprint", "V8")]
-    fmt = ">8s"
     for name, typ, count in fields:
-        code, scode = PRIMITIVES[typ]
+        code = PRIMITIVES[typ][0]
         dt.append((name, code, (count,)) if count is not None else (name, code))
+    return Layout(type_name, tuple(fields), np.dtype(dt), struct.Struct(_format(fields)))
+
+
+def _format(fields) -> str:
+    """The struct format of the fingerprint and these fields (big-endian, arrays inline)."""
+    fmt = ">8s"
+    for _, typ, count in fields:
+        scode = PRIMITIVES[typ][1]
         fmt += f"{count}{scode}" if count is not None else scode
-    return Layout(type_name, tuple(fields), np.dtype(dt), struct.Struct(fmt))
+    return fmt

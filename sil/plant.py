@@ -86,7 +86,6 @@ def library() -> ctypes.CDLL:
             "gss_plant_set_linear": ([p, p, p, p], i), "gss_plant_set_tolerances": ([p, d, p], i),
             "gss_plant_step": ([p, d, d, p, p], i), "gss_plant_accel": ([p, d, p, p, p, p], i),
             "gss_plant_bodies": ([p, d, p, p, p, p], i), "gss_plant_evaluations": ([p], ctypes.c_int64),
-            "gss_plant_steps": ([p], ctypes.c_int64),
         }
         for name, (args, res) in sig.items():
             fn = getattr(lib, name)
@@ -279,11 +278,6 @@ class Plant:
         if solver.status != "finished":
             raise PlantError(f"reference integration failed at t = {t}: {solver.status}")
         return solver.y[:3].copy(), solver.y[3:].copy()
-
-    def close(self) -> None:
-        if self._core is not None:
-            self._core.close()
-            self._core = None
 
 
 class _Core:

@@ -277,7 +277,6 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "node_exit_status": node_status,
         "plant_rhs_evaluations": plant.evaluations,
         "plant_mode": plant.mode,
-        "ephemeris": sc.forces.ephemeris,
         "transport": (injected or {}).get("transport"),
         "forces": dataclasses.asdict(sc.forces),
         "wall_split_s": (injected or {}).get("wall_split_s"),

@@ -107,12 +107,11 @@ def stop_process(proc: subprocess.Popen | None, timeout_s: float = 5.0) -> int |
 FAULT_KINDS = Faults.KINDS
 
 
-# state_t's encoding (sil/lcm/gss_state_t.lcm, LCM's big-endian layout): the type fingerprint,
-# step, t_s, fix_t_s, r_km[3], v_kmps[3], valid, then the CRC. Packed in one call: the generated
-# encoder builds it field by field (tests/python/test_sil_link.py checks that both agree).
-STATE_HEAD = struct.Struct(">8sqdd3d3d?")
+# state_t's encoding up to its CRC, packed in one call from the layout of sil/lcm/gss_state_t.lcm
+# (the generated encoder builds it field by field; tests/python/test_sil.py checks both agree).
+STATE_HEAD = lcm_layout.layout("state_t").struct_before("crc")
 COMMAND = lcm_layout.layout("command_t")
-STEP_FIELD = struct.Struct(">q")
+STEP_FIELD = struct.Struct(">q")  # command_t's and telemetry_t's first field, after the fingerprint
 CRC_FIELD = struct.Struct(">I")
 
 
@@ -278,7 +277,6 @@ class TcpqLink(Link):
         self.handshaken = False
         self.spin_s = 0.0  # set by run_one (--spin-us)
         self._spin_skip = 0  # waits left without polling after a poll ran out
-        self.spin_misses = 0
 
     def _drop(self) -> None:
         if self.conn is not None:
@@ -391,7 +389,6 @@ class TcpqLink(Link):
                 self._take(chunk)
                 return
             self._spin_skip = SPIN_BACKOFF
-            self.spin_misses += 1
             timeout_s = max(timeout_s - self.spin_s, 0.0)
         elif self._spin_skip > 0:
             self._spin_skip -= 1
@@ -508,6 +505,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     zero = np.zeros(3)
     noisy = bool(sc.nav_pos_err_km or sc.nav_vel_err_kmps)
     pending = None  # the previous step's record, written while the node computes this one
+    progress_every = max(n_steps // 1000, 1)  # the bar moves in 0.1 % steps: no write per step
     wall0 = time.monotonic()
     try:
         node.start(link)
@@ -574,7 +572,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             split["overlapped"] += c2 - c1
             split["wait"] += c3 - c2
             split["plant"] += c4 - c3
-            if not quiet:
+            if not quiet and ((k + 1) % progress_every == 0 or k + 1 == n_steps):
                 progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)
     except (Fault, PlantError) as exc:
         errors.append(str(exc))

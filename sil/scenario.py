@@ -104,6 +104,8 @@ def _number(table: dict, key: str, where: str, default=None, positive=False, non
     val = table[key]
     if isinstance(val, bool) or not isinstance(val, (int, float)):
         raise ScenarioError(f"{where}.{key}: expected a number, got {val!r}")
+    if not math.isfinite(val):  # TOML has inf and nan; no field means either
+        raise ScenarioError(f"{where}.{key}: must be finite, got {val!r}")
     if positive and not val > 0:
         raise ScenarioError(f"{where}.{key}: must be > 0, got {val!r}")
     if nonneg and not val >= 0:
@@ -113,9 +115,17 @@ def _number(table: dict, key: str, where: str, default=None, positive=False, non
 
 def _vector(table: dict, key: str, where: str, default):
     val = table.get(key, default)
-    if not isinstance(val, list) or len(val) != 3 or not all(isinstance(x, (int, float)) for x in val):
-        raise ScenarioError(f"{where}.{key}: expected three numbers, got {val!r}")
+    if (not isinstance(val, list) or len(val) != 3 or
+            not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in val)):
+        raise ScenarioError(f"{where}.{key}: expected three finite numbers, got {val!r}")
     return [float(x) for x in val]
+
+
+def _choice(table: dict, key: str, where: str, choices, default: str) -> str:
+    val = table.get(key, default)
+    if not isinstance(val, str) or val not in choices:
+        raise ScenarioError(f"{where}.{key}: expected one of {', '.join(choices)}, got {val!r}")
+    return val
 
 
 def _bool(table: dict, key: str, where: str, default: bool) -> bool:
@@ -154,15 +164,13 @@ def load(path: str | Path) -> Scenario:
         raise ScenarioError(f"control.alphas: expected a list of numbers, got {alphas!r}")
     d = names.names()["defaults"]
     rules = names.names()["bound_rules"]
-    method = c.get("method", d["method"])
-    if method not in rules:
-        raise ScenarioError(f"control.method: expected one of {', '.join(rules)}, got {method!r}")
+    method = _choice(c, "method", "control", rules, d["method"])
     control = Control(
         lambda_deg=_number(c, "lambda_deg", "control", d["lambda-deg"]),
         s_per_s=_vector(c, "s_per_s", "control", d["s"]),
         tau_s=_number(c, "tau_s", "control", d["tau-s"], positive=True),
         alphas=[float(a) for a in alphas],
-        period_s=_finite(_number(c, "period_s", "control", d["period-s"], positive=True), "control.period_s"),
+        period_s=_number(c, "period_s", "control", d["period-s"], positive=True),
         q_kmps2=_number(c, "q_kmps2", "control", d["q-kmps2"], positive=True),
         umax_kmps2=_number(c, "umax_kmps2", "control", d["umax-kmps2"], positive=True),
         method=method,
@@ -171,9 +179,7 @@ def load(path: str | Path) -> Scenario:
     f = data.get("forces", {})
     _known(f, "forces", {"gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg",
                          "ephemeris"})
-    ephemeris = f.get("ephemeris", "de421")
-    if ephemeris not in EPHEMERIDES:
-        raise ScenarioError(f"forces.ephemeris: expected one of {', '.join(EPHEMERIDES)}, got {ephemeris!r}")
+    ephemeris = _choice(f, "ephemeris", "forces", EPHEMERIDES, "de421")
     deg = int(_number(f, "gravity_degree", "forces", 0.0, nonneg=True))
     order = int(_number(f, "gravity_order", "forces", float(deg), nonneg=True))
     if deg > 4 or order > deg:
@@ -192,14 +198,12 @@ def load(path: str | Path) -> Scenario:
                             f"got {latency!r}")
     integ = data.get("integrator", {})
     _known(integ, "integrator", {"rtol", "mode"})
-    plant_mode = integ.get("mode", "fast")
-    if plant_mode not in MODES:
-        raise ScenarioError(f"integrator.mode: expected one of {', '.join(MODES)}, got {plant_mode!r}")
+    plant_mode = _choice(integ, "mode", "integrator", MODES, "fast")
     flight = _flight(data.get("flight", {}))
     faults = _faults(data.get("faults", {}))
     return Scenario(
         name=name, description=str(data.get("description", "")), epoch=epoch,
-        duration_days=_finite(_number(data, "duration_days", "scenario", 1.0, positive=True), "duration_days"),
+        duration_days=_number(data, "duration_days", "scenario", 1.0, positive=True),
         control=control, forces=forces_cfg,
         deviation_km=_vector(ini, "deviation_km", "initial", [0.0, 0.0, 0.0]),
         velocity_kmps=_vector(ini, "velocity_kmps", "initial", [0.0, 0.0, 0.0]),
@@ -209,12 +213,6 @@ def load(path: str | Path) -> Scenario:
         rtol=_rtol(integ), plant_mode=plant_mode,
         flight=flight, faults=faults,
         path=path)
-
-
-def _finite(val: float, where: str) -> float:
-    if not math.isfinite(val):
-        raise ScenarioError(f"{where}: must be finite, got {val!r}")
-    return val
 
 
 def _rtol(integ: dict) -> float:

@@ -92,6 +92,8 @@ def dR3(a):
     return np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
 
 
+# The frame convention written again here on purpose (not imported from sil/plant.py): the peer's
+# conversion of the initial state and of its output is an independent check of the plant's.
 def precession_iau1976(jd_tt):
     """IAU 1976 precession matrix (Lieske 1977), J2000 -> mean of date."""
     T = (jd_tt - 2451545.0) / 36525.0

@@ -17,7 +17,7 @@ the station's right ascension. For a near-circular, near-equatorial orbit of spe
 * eccentricity: SRP and the Sun drive a yearly eccentricity circle that a box of +-0.05 deg
   contains (reported, not charged: 2 e in longitude).
 
-The integrals use the trapezoidal rule on a 600 s grid (the integrands are smooth and periodic
+The integrals use the trapezoidal rule (numpy, scipy) on a 600 s grid (the integrands are smooth and periodic
 within a day: the error is far below the forces' own). The sum is the minimum for holding the
 station with ideal impulsive control; a real law pays more (thrust limits, firing arcs).
 Exit status: 0, or 2 for bad input.
@@ -31,6 +31,7 @@ import sys
 from datetime import UTC, datetime
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from gsscommon.model import R_S_KM, RATE_RADPS
 from sil.plant import ForceConfig, Plant
@@ -65,23 +66,19 @@ def minimum(lambda_deg: float, epoch: datetime, days: float, cr: float = 1.3,
     acc = np.array([plant.accel(tk, r_s, zero, zero) for tk in t]) - central
     a_r, a_t, a_n = acc @ radial, acc @ east, acc @ north
     u = plant.frame.theta(t) + math.radians(lambda_deg)  # the station's right ascension
-    weights = np.full(n + 1, STEP_S)
-    weights[[0, -1]] = 0.5 * STEP_S
-    ew_kmps = abs(float(np.sum(weights * a_t)))
-    ns_vec = np.array([np.sum(weights * a_n * np.sin(u)), np.sum(weights * -a_n * np.cos(u))])
+    ew_kmps = abs(float(np.trapezoid(a_t, dx=STEP_S)))
+    ns_vec = np.trapezoid(np.column_stack([a_n * np.sin(u), -a_n * np.cos(u)]), dx=STEP_S, axis=0)
     ns_kmps = float(np.linalg.norm(ns_vec))
-    # Eccentricity forcing (Gauss, near-circular): de/dt = (a_R (sin u, -cos u) + 2 a_T (cos u, sin u)) / V
+    # Eccentricity forcing (Gauss, near-circular): de/dt = (a_R (sin u, -cos u) + 2 a_T (cos u, sin u)) / V;
+    # its path over the span and the radius of the circle it draws about its mean (a law that keeps
+    # it centred leaves a daily longitude libration of +-2 e)
     v_kmps = R_S_KM * RATE_RADPS
-    e_vec = np.array([np.sum(weights * (a_r * np.sin(u) + 2.0 * a_t * np.cos(u))),
-                      np.sum(weights * (-a_r * np.cos(u) + 2.0 * a_t * np.sin(u)))]) / v_kmps
-    # the eccentricity vector's path over the span and the radius of the circle it draws (about
-    # its mean: a law that keeps it centred leaves a daily longitude libration of +-2 e)
-    de = np.column_stack([np.cumsum(weights * (a_r * np.sin(u) + 2.0 * a_t * np.cos(u))),
-                          np.cumsum(weights * (-a_r * np.cos(u) + 2.0 * a_t * np.sin(u)))]) / v_kmps
+    de_dt = np.column_stack([a_r * np.sin(u) + 2.0 * a_t * np.cos(u), -a_r * np.cos(u) + 2.0 * a_t * np.sin(u)]) / v_kmps
+    de = cumulative_trapezoid(de_dt, dx=STEP_S, axis=0, initial=0.0)
     e_radius = float(np.max(np.linalg.norm(de - de.mean(axis=0), axis=1)))
     years = days / 365.25
     seconds = days * 86400.0
-    lam_ddot = -3.0 * float(np.sum(weights * a_t)) / seconds / R_S_KM  # rad/s^2, mean over the span
+    lam_ddot = -3.0 * float(np.trapezoid(a_t, dx=STEP_S)) / seconds / R_S_KM  # rad/s^2, mean over the span
     return {
         "lambda_deg": lambda_deg, "epoch": epoch.isoformat(), "days": days, "ephemeris": ephemeris,
         "cr": cr, "area_to_mass_m2pkg": area_to_mass_m2pkg,
@@ -92,7 +89,7 @@ def minimum(lambda_deg: float, epoch: datetime, days: float, cr: float = 1.3,
         "longitude_acceleration_deg_per_day2": math.degrees(lam_ddot) * 86400.0**2,
         "inclination_change_deg": math.degrees(ns_kmps / v_kmps),
         "inclination_change_direction_deg": math.degrees(math.atan2(ns_vec[1], ns_vec[0])),
-        "eccentricity_change": float(np.linalg.norm(e_vec)),
+        "eccentricity_change": float(np.linalg.norm(de[-1])),
         "eccentricity_circle_radius": e_radius,
         "eccentricity_longitude_libration_deg": math.degrees(2.0 * e_radius),
         "method": "integrals of the plant's perturbing acceleration at the station over the span "

@@ -52,14 +52,14 @@ static double monotonic_us(void)
  * get a CPU meanwhile: polling would only delay it), then not for the next SPIN_BACKOFF waits. */
 #define SPIN_BACKOFF 64
 typedef struct {
-    long spin_us;
+    unsigned int spin_us;
     int skip;
 } spin_t;
 
 /* One message within 200 ms (0: none, < 0: LCM error). */
 static int handle(lcm_t *lcm, spin_t *spin)
 {
-    if (spin->spin_us > 0L && spin->skip == 0) {
+    if (spin->spin_us > 0U && spin->skip == 0) {
         const double until = monotonic_us() + (double)spin->spin_us;
         do {
             const int r = lcm_handle_timeout(lcm, 0);
@@ -250,7 +250,7 @@ int main(int argc, char **argv)
     const char *url = "udpm://239.255.76.67:7667?ttl=0";
     int verbose = 0;
     const char *spin_arg = "0";
-    long spin_us = 0;
+    unsigned int spin_us = 0U;
     int zero_thrust = 0;
     int pipe_mode = 0;
     int allow_host_multicast = 0;
@@ -272,13 +272,12 @@ int main(int argc, char **argv)
         print_help();
         return 0;
     }
-    {
-        char *end = NULL;
-        spin_us = strtol(spin_arg, &end, 10);
-        if ((end == spin_arg) || (*end != '\0') || (spin_us < 0L) || (spin_us > 1000000L)) {
-            fprintf(stderr, "gss-node: --spin-us: an integer in 0..1000000, got '%s'\n", spin_arg);
-            return GSS_EXIT_USAGE;
-        }
+    if (!gss_cli_count("gss-node", "--spin-us", spin_arg, &spin_us)) {
+        return GSS_EXIT_USAGE;
+    }
+    if (spin_us > 1000000U) {
+        fprintf(stderr, "gss-node: --spin-us: at most 1000000, got %u\n", spin_us);
+        return GSS_EXIT_USAGE;
     }
     st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
     if (st != GSS_OK) {

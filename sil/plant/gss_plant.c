@@ -38,9 +38,9 @@ struct gss_plant {
     N_Vector y, atol_v;
     void *mem;
     double u[3];
-    double h_last;
+    double h_next; /* the step the controller chose last, s */
     int range_error;
-    int64_t evaluations, steps;
+    int64_t evaluations;
 };
 
 gss_plant_t *gss_plant_new(void)
@@ -525,19 +525,17 @@ int gss_plant_step(gss_plant_t *p, double t0_s, double dt_s, double *y6, const d
         return GSS_PLANT_ESOLVER;
     }
     const double t1 = t0_s + dt_s;
-    /* The last accepted step as the first guess: ARKODE's own estimate costs extra evaluations. */
-    const double h0 = p->h_last > 0.0 && p->h_last < dt_s ? p->h_last : dt_s;
+    /* The step the controller chose last as the first guess: ARKODE's own estimate costs extra
+     * evaluations. */
+    const double h0 = p->h_next > 0.0 && p->h_next < dt_s ? p->h_next : dt_s;
     if (ERKStepSetStopTime(p->mem, t1) != ARK_SUCCESS || ERKStepSetInitStep(p->mem, h0) != ARK_SUCCESS) {
         return GSS_PLANT_ESOLVER;
     }
     sunrealtype tret = t0_s;
     const int flag = ERKStepEvolve(p->mem, t1, p->y, &tret, ARK_NORMAL);
-    long nst = 0;
-    (void)ERKStepGetNumSteps(p->mem, &nst);
-    p->steps += nst;
     sunrealtype hcur = 0.0; /* the step the controller would try next */
     if (ERKStepGetCurrentStep(p->mem, &hcur) == ARK_SUCCESS && hcur > 0.0) {
-        p->h_last = hcur;
+        p->h_next = hcur;
     }
     if (p->range_error) {
         return GSS_PLANT_ERANGE;
@@ -584,5 +582,3 @@ int gss_plant_bodies(gss_plant_t *p, double t_s, const double *r3, double *sun3,
 }
 
 int64_t gss_plant_evaluations(const gss_plant_t *p) { return p == NULL ? 0 : p->evaluations; }
-
-int64_t gss_plant_steps(const gss_plant_t *p) { return p == NULL ? 0 : p->steps; }

@@ -80,8 +80,7 @@ int gss_plant_accel(gss_plant_t *p, double t_s, const double *y6, const double *
 /* The Sun and the Moon in the Greenwich frame at t (km) and the shadow function there. */
 int gss_plant_bodies(gss_plant_t *p, double t_s, const double *r3, double *sun3, double *moon3, double *nu);
 
-/* Right-hand-side evaluations and integrator steps so far. */
+/* Right-hand-side evaluations so far. */
 int64_t gss_plant_evaluations(const gss_plant_t *p);
-int64_t gss_plant_steps(const gss_plant_t *p);
 
 #endif

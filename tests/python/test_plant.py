@@ -29,46 +29,50 @@ def r3(a):
 @pytest.mark.parametrize("days", [0.0, 0.37, 45.2, 300.9])
 def test_compiled_de421_matches_skyfields_own_positions(days):
     """The C core's Chebyshev evaluation against skyfield's geometric Earth->Sun and Earth->Moon
-    vectors at the same TDB, brought back to ICRF with the run's frame."""
+    vectors at the same TDB, brought into the Greenwich frame with the run's frame."""
     plant = Plant(ForceConfig(**ALL, ephemeris="de421"), EPOCH, 45.0)
     t = days * 86400.0
     sun_g, moon_g, _ = plant._core.bodies(t, plant.r_station)
-    back = plant.frame.precession.T @ r3(plant.frame.theta(t)).T
+    to_g = r3(plant.frame.theta(t)) @ plant.frame.precession
     ts = skyfield_ts()
     eph = De421.kernel()
     when = ts.tdb_jd(plant.frame.jd0_tt, t / 86400.0)  # two-part, as the core keeps its time
-    sun_ref = (eph["sun"] - eph["earth"]).at(when).position.km
-    moon_ref = (eph["moon"] - eph["earth"]).at(when).position.km
-    # The same Chebyshev data evaluated twice: only rounding separates them, mostly the rotation
-    # by theta = theta0 + eps t, whose rounding |theta| eps_mach reaches 4e-13 rad at 300 days
-    # (theta ~ 1,900 rad): 6e-5 km on the Sun's 1.5e8 km, 2e-7 km on the Moon's 4e5 km.
-    assert np.linalg.norm(back @ sun_g - sun_ref) < 2e-4
-    assert np.linalg.norm(back @ moon_g - moon_ref) < 1e-6
+    sun_ref = to_g @ (eph["sun"] - eph["earth"]).at(when).position.km
+    moon_ref = to_g @ (eph["moon"] - eph["earth"]).at(when).position.km
+    # The same Chebyshev data evaluated twice. What separates them is the time: jplephem takes the
+    # offset into the interval in seconds from J2000 (~8.3e8 s, rounded to ~1.2e-7 s), the core in
+    # days from the interval's start; the Earth-Sun vector moves 30 km/s, 3.6e-6 km per 1.2e-7 s
+    # (measured at most 1.1e-5 km at these dates), the Earth-Moon one ~1 km/s (3.6e-7 km).
+    assert np.linalg.norm(sun_g - sun_ref) < 3e-5
+    assert np.linalg.norm(moon_g - moon_ref) < 1e-6
 
 
 def test_precession_matches_skyfield():
-    """IAU 1976 (ours) against skyfield's IAU 2006 precession with the ICRS frame bias: they
-    differ by the frame bias (0.023") and the models' difference (< 0.01" by 2030), 1.6e-7 rad."""
+    """IAU 1976 (ours) against skyfield's IAU 2006 precession with the ICRS frame bias. They differ
+    by the bias (23 mas, 1.1e-7 rad) and by IAU 2000's correction to the precession rate in
+    longitude (-0.30"/century: 0.08" = 3.7e-7 rad by 2026, ~0.4 of it in any matrix element);
+    measured 2.8e-7 at the epoch, so 6e-7 bounds both with margin."""
     from skyfield.framelib import ICRS_to_J2000
     from skyfield.precessionlib import compute_precession as precession_2006
 
     jd = forces.julian_date(EPOCH) + forces.TT_MINUS_UTC_S / 86400.0
     ours = precession_iau1976(jd)
     theirs = precession_2006(jd) @ ICRS_to_J2000
-    assert np.max(np.abs(ours - theirs)) < 3e-7
+    assert np.max(np.abs(ours - theirs)) < 6e-7
     assert np.max(np.abs(ours - np.eye(3))) > 1e-3  # 26 years of precession (0.36 deg) are in it
 
 
 def test_gmst_matches_skyfield():
     """IAU 1982 GMST against skyfield's (IAU 2006, from the Earth rotation angle) at the same UT1:
-    the two expressions agree to a few milliarcseconds over these decades (1e-7 rad)."""
+    the 2006 expression carries the same precession-rate correction as above (3.7e-7 rad by
+    2026, 4.3e-7 by 2030; measured 2.8e-7 and 3.4e-7), so 6e-7 rad."""
     ts = skyfield_ts()
     for iso in ("2026-03-20T00:00:00", "2030-07-01T12:34:56"):
         dt = datetime.fromisoformat(iso).replace(tzinfo=UTC)
         jd = forces.julian_date(dt)
         theirs = ts.ut1_jd(jd).gmst / 24.0 * 2.0 * math.pi
         diff = (forces.gmst_rad(jd) - theirs + math.pi) % (2 * math.pi) - math.pi
-        assert abs(diff) < 1e-6
+        assert abs(diff) < 6e-7
 
 
 @pytest.mark.parametrize("ephemeris", ["de421", "analytic"])
@@ -121,14 +125,22 @@ def test_conical_shadow_geometry():
     cs = np.linspace(b - a, a + b, 50)
     nus = [forces.shadow_conical(at_separation(c), r_sun) for c in cs]
     assert all(x <= y + 1e-15 for x, y in zip(nus, nus[1:], strict=False))  # monotonic through the penumbra
-    assert 2 * a / 7.292115e-5 == pytest.approx(128.0, rel=0.05)
+    # Crossing the penumbra on an equatorial GEO orbit with the Sun in the equator (the equinox):
+    # the separation c grows at the orbital rate eps, so sunlit -> umbra takes 2 a / eps (128 s);
+    # the Sun's ~1e-5 rad of motion in that time and its finite distance are far below 1 %.
+    eps = 7.292115e-5
+    phase = np.arange(0.0, 4000.0, 0.5) * eps + math.pi - b - 0.01  # entering the shadow
+    partial = [0.0 < forces.shadow_conical(rn * np.array([math.cos(p), math.sin(p), 0.0]), r_sun) < 1.0
+               for p in phase]
+    assert sum(partial) * 0.5 == pytest.approx(2 * a / eps, rel=0.01)
 
 
 @pytest.mark.parametrize("period", [60.0, 600.0])
 def test_fast_plant_matches_the_reference(period):
     """One day of free drift with every force: the compiled plant (Dormand-Prince 4(5), rtol 1e-11)
-    against scipy's DOP853 at rtol 1e-13 on the Python forces. Measured 5e-8 km at 60 s and
-    1.2e-6 km at 600 s; 1e-4 km (0.1 m) is 5000x below the 0.5 km the plant is allowed in 30 days."""
+    against scipy's DOP853 at rtol 1e-13 on the Python forces. Measured 5.3e-8 km at 60 s and
+    1.2e-6 km at 600 s; 1e-5 km is 8x the larger (an error of 1e-14 km/s^2 in a force would
+    already move the day's end by ~4e-5 km)."""
     fast = Plant(ForceConfig(**ALL), EPOCH, 45.0)
     ref = Plant(ForceConfig(**ALL), EPOCH, 45.0, mode="reference")
     n = int(round(86400.0 / period))
@@ -137,14 +149,14 @@ def test_fast_plant_matches_the_reference(period):
     for k in range(n):
         y_f = fast.step(k * period, *y_f, np.zeros(3), period)
         y_r = ref.step(k * period, *y_r, np.zeros(3), period)
-    assert np.linalg.norm(y_f[0] - y_r[0]) < 1e-4
+    assert np.linalg.norm(y_f[0] - y_r[0]) < 1e-5
     assert np.linalg.norm(y_f[0] - fast.r_station) > 1.0  # it drifted: the forces acted
 
 
 def test_accuracy_does_not_depend_on_the_control_period():
     """The defect of the held forces: after one day of free drift the old plant was 0.53 km off
     at T = 600 s (against Basilisk). With every force at every stage the end state is the same at
-    T = 10, 60 and 600 s to the integrator's tolerance (1e-4 km, as above)."""
+    T = 10, 60 and 600 s to the integrator's tolerance: measured 1.2e-6 km, bounded by 1e-5."""
     ends = {}
     for period in (10.0, 60.0, 600.0):
         plant = Plant(ForceConfig(**ALL), EPOCH, 45.0)
@@ -152,8 +164,8 @@ def test_accuracy_does_not_depend_on_the_control_period():
         for k in range(int(round(86400.0 / period))):
             r, v = plant.step(k * period, r, v, np.zeros(3), period)
         ends[period] = r
-    assert np.linalg.norm(ends[10.0] - ends[600.0]) < 1e-4
-    assert np.linalg.norm(ends[60.0] - ends[600.0]) < 1e-4
+    assert np.linalg.norm(ends[10.0] - ends[600.0]) < 1e-5
+    assert np.linalg.norm(ends[60.0] - ends[600.0]) < 1e-5
 
 
 def test_command_is_held_over_the_period():

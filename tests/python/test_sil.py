@@ -153,6 +153,10 @@ def test_paper_modes(paper_run):
     ('[integrator]\nmode = "rk4"\n', "integrator.mode"),
     ("[integrator]\nrtol = 0.5\n", "integrator.rtol"),
     ("[integrator]\nrtoll = 1e-9\n", "integrator.rtoll: unknown field"),
+    ("duration_days = inf\n", "scenario.duration_days: must be finite"),  # every number is checked
+    ("[control]\nlambda_deg = nan\n", "control.lambda_deg: must be finite"),
+    ("[initial]\ndeviation_km = [nan, 0.0, 0.0]\n", "initial.deviation_km: expected three finite numbers"),
+    ("[control]\nmethod = [1]\n", "control.method: expected one of"),
 ])
 def test_bad_fault_and_flight_sections(tmp_path, text, needle):
     path = tmp_path / "bad.toml"
@@ -322,7 +326,7 @@ def test_polling_before_sleeping_flies_the_same_trajectory(tmp_path):
     for bad in (["--spin-us", "5", "--transport", "udpm"], ["--spin-us", "-1"]):
         c = run_sil(tmp_path, "bad", "--scenario", "sil/scenarios/faults_1d.toml", *bad)
         assert c[0].returncode == 2 and "--spin-us" in c[0].stderr
-    proc = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--spin-us", "1e3"], capture_output=True,
+    proc = subprocess.run([str(ROOT / "build" / "bin" / "gss-node"), "--spin-us", "1.5"], capture_output=True,
                           text=True, timeout=30)
     assert proc.returncode == 2 and "--spin-us" in proc.stderr
 
