@@ -90,7 +90,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -175,7 +175,14 @@ $(PLANT_LIB): sil/plant/gss_plant.c sil/plant/gss_plant.h
 	@mkdir -p $(@D)
 	$(CC) $(WARN) -O2 -g -fPIC -shared $< -o $@ -lsundials_arkode -lsundials_nvecserial -lm
 
-sil-build: $(GSS_NODE) $(LCMGEN_STAMP) $(PLANT_LIB)
+# The flight library as a shared object for the ground tools and tests that call the onboard
+# model from Python (tools/onboard_model.py): the same sources and flags, position-independent.
+FSW_SO := $(BUILD)/lib/libgssfsw.so
+$(FSW_SO): $(FSW_SRC) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(FSW_FLAGS) -fPIC -shared $(FSW_SRC) -o $@
+
+sil-build: $(GSS_NODE) $(LCMGEN_STAMP) $(PLANT_LIB) $(FSW_SO)
 
 # ---- onboard targets (cross builds of fsw/, resource report) ----
 CROSS_TARGETS := cortex-m7 rv32 ppc750
@@ -213,7 +220,7 @@ XTEST_PREFIX_ppc := powerpc-linux-gnu-
 XTEST_QEMU_ppc := qemu-ppc
 XTEST_FLAGS_ppc := -mcpu=750
 # Test programs only: glibc's powerpc sin/cos execute mffscrni, which qemu-ppc 7.2 rejects
-# (750-class hardware treats it as mffs): link tests/unit/xtest_trig_ppc.c's sin/cos instead,
+# (750-class hardware treats it as mffs): link tests/unit/xtest_trig_ppc.c's sin/cos/atan2 instead,
 # and keep gcc from fusing sin and cos into libm's sincos.
 XTEST_TESTFLAGS_ppc := -fno-builtin
 XTEST_EXTRA_ppc := tests/unit/xtest_trig_ppc.c
@@ -355,8 +362,12 @@ $(BUILD)/bench/bench_step: scripts/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) $< $(FSW_LIB) -o $@
 
-bench: all $(BUILD)/bench/bench_step
+bench: all cross $(BUILD)/bench/bench_step
 	$(PY) scripts/bench.py
+
+# The box law's table (docs/economy.md, README): make economy [DAYS=365]  (~15 min for a year)
+economy: all
+	$(PY) -m tools.economy_table --days $(or $(DAYS),365)
 
 # The plant's accuracy: make plant-accuracy [DAYS=30] [PEER=file.csv]  (docs/sil.md, "The plant")
 plant-accuracy: all

@@ -7,6 +7,7 @@
 #include <string.h>
 
 static const char *const RULE_NAMES[GSS_BOUND_RULES] = { "paper", "scaled_trace", "normalized" };
+static const char *const LAW_NAMES[2] = { "paper", "box" };
 static const char *const MODE_NAMES[GSS_MODE_COUNT] = { "nominal", "degraded", "safe" };
 static const struct {
     unsigned int bit;
@@ -19,7 +20,7 @@ static const char *const OUTPUT_NAMES[GSS_BOUND_OUTPUTS] = { "x",  "y",         
                                                              "vz", "longitude", "latitude", "radius" };
 
 /* The flags of the flight configuration: kind, the field each one sets, the help text. */
-typedef enum { FLAG_NUMBER, FLAG_TRIPLE, FLAG_COUNT, FLAG_RULE } flag_kind_t;
+typedef enum { FLAG_NUMBER, FLAG_TRIPLE, FLAG_COUNT, FLAG_RULE, FLAG_LAW } flag_kind_t;
 typedef struct {
     const char *flag;
     flag_kind_t kind;
@@ -27,7 +28,7 @@ typedef struct {
     unsigned int *count; /* FLAG_COUNT */
     const char *help;
 } flag_t;
-enum { N_FLAGS = 15 };
+enum { N_FLAGS = 21 };
 
 static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
 {
@@ -51,6 +52,14 @@ static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
           "cycles without a usable fix before SAFE, 1..1000" },
         { "--safe-exit-cycles", FLAG_COUNT, NULL, &c->safe_exit_good_cycles,
           "consecutive usable fixes to leave SAFE, >= 1" },
+        { "--law", FLAG_LAW, NULL, NULL,
+          "control law: paper (about the station) or box (about the onboard reference)" },
+        { "--box-lon-deg", FLAG_NUMBER, &c->sk.box_lon_deg, NULL, "box law: allocated longitude half-width, deg" },
+        { "--box-lat-deg", FLAG_NUMBER, &c->sk.box_lat_deg, NULL, "box law: allocated latitude half-width, deg" },
+        { "--epoch-jd-tt", FLAG_NUMBER, &c->sk.model.jd0_tt, NULL, "box law: Julian date (TT) at t = 0" },
+        { "--theta0-rad", FLAG_NUMBER, &c->sk.model.theta0_rad, NULL, "box law: Greenwich angle at t = 0, rad" },
+        { "--srp-k-km3ps2", FLAG_NUMBER, &c->sk.model.srp_k_km3ps2, NULL,
+          "box law: SRP constant 1e-3 P C_R (A/m) AU^2, km^3/s^2 (0: none)" },
     };
     size_t k;
     for (k = 0U; k < (size_t)N_FLAGS; ++k) {
@@ -76,6 +85,9 @@ static void flag_value(const flag_t *f, const gss_flight_config_t *c, char *buf,
     case FLAG_COUNT:
         snprintf(buf, n, "%u", *f->count);
         break;
+    case FLAG_LAW:
+        snprintf(buf, n, "%s", (c->sk.law == GSS_LAW_BOX) ? LAW_NAMES[1] : LAW_NAMES[0]);
+        break;
     default:
         snprintf(buf, n, "%s", gss_cli_rule_name(c->bound.rule));
         break;
@@ -91,10 +103,10 @@ void gss_cli_print_common_help(FILE *out, const gss_flight_config_t *cfg)
     for (k = 0U; k < (size_t)N_FLAGS; ++k) {
         char value[96];
         char name[48];
-        const char *arg = (t[k].kind == FLAG_TRIPLE)  ? " A,B,C"
-                          : (t[k].kind == FLAG_COUNT) ? " N"
-                          : (t[k].kind == FLAG_RULE)  ? " NAME"
-                                                      : " X";
+        const char *arg = (t[k].kind == FLAG_TRIPLE)                              ? " A,B,C"
+                          : (t[k].kind == FLAG_COUNT)                             ? " N"
+                          : ((t[k].kind == FLAG_RULE) || (t[k].kind == FLAG_LAW)) ? " NAME"
+                                                                                  : " X";
         if (t[k].number == &c.max_fix_age_s) {
             snprintf(value, sizeof value, "T");
         } else if (t[k].kind == FLAG_NUMBER) {
@@ -190,9 +202,25 @@ static int parse_rule(const char *prog, const char *value, gss_bound_config_t *b
     return 0;
 }
 
+static int parse_law(const char *prog, const char *value, gss_sk_config_t *sk)
+{
+    if (strcmp(value, LAW_NAMES[0]) == 0) {
+        sk->law = GSS_LAW_PAPER;
+        return 1;
+    }
+    if (strcmp(value, LAW_NAMES[1]) == 0) {
+        sk->law = GSS_LAW_BOX;
+        return 1;
+    }
+    fprintf(stderr, "%s: --law: expected paper or box, got '%s'\n", prog, value);
+    return 0;
+}
+
 static int set_flag(const char *prog, const flag_t *f, const char *value, gss_flight_config_t *cfg)
 {
     switch (f->kind) {
+    case FLAG_LAW:
+        return parse_law(prog, value, &cfg->sk);
     case FLAG_NUMBER:
         return gss_cli_number(prog, f->flag, value, f->number);
     case FLAG_TRIPLE:
@@ -298,6 +326,8 @@ static const struct {
       "must be > 0, with the position region and its one-period reach below r_S / 2 (21,082 km)" },
     { GSS_ECFG_FIX_AGE, "--max-fix-age-s", "must be within [0, T] (one control period)" },
     { GSS_ECFG_CYCLES, "--max-propagated-cycles / --safe-exit-cycles", "must be within 1..1000 / >= 1" },
+    { GSS_ECFG_BOX, "--box-lon-deg / --box-lat-deg / --epoch-jd-tt / --theta0-rad / --srp-k-km3ps2",
+      "box half-widths within [1e-4, 1] deg, epoch JD(TT) within 1900..2100, |theta0| <= 100 rad, SRP k >= 0" },
 };
 
 int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f)
@@ -364,7 +394,7 @@ void gss_cli_print_names_json(FILE *out)
         if (t[k].kind == FLAG_TRIPLE) {
             fprintf(out, "%s\"%s\": [%.17g, %.17g, %.17g]", (k == 0U) ? "" : ", ", t[k].flag + 2, t[k].number[0],
                     t[k].number[1], t[k].number[2]);
-        } else if (t[k].kind == FLAG_RULE) {
+        } else if ((t[k].kind == FLAG_RULE) || (t[k].kind == FLAG_LAW)) {
             fprintf(out, "%s\"%s\": \"%s\"", (k == 0U) ? "" : ", ", t[k].flag + 2, value);
         } else {
             fprintf(out, "%s\"%s\": %s", (k == 0U) ? "" : ", ", t[k].flag + 2, value);

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "build" / "bench" / "bench_step"
 GSS_DESIGN = ROOT / "build" / "bin" / "gss-design"
 OUT = ROOT / "build" / "bench"
-OPS = ["control", "predict-normalized", "predict-scaled", "predict-paper", "outputs", "step", "flight-step",
+OPS = ["control", "predict-normalized", "predict-scaled", "predict-paper", "outputs", "step", "flight-step", "flight-step-box",
        "flight-step-aged"]
 N1, N2 = 2000, 4000
 METHODS = ["discrete_default", "discrete_tight", "discrete_scaled_trace", "discrete_paper", "continuous_eq28",
@@ -116,6 +116,24 @@ def plant_accuracy() -> dict:
     return json.loads((out / "accuracy.json").read_text())
 
 
+def economy() -> dict:
+    """The box law's year (station_keeping_1y): dV against the minimum, the box, and the cycle's
+    code and stack on cortex-m7 (make cross's report, the same build)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run([sys.executable, "-m", "sil.run", "--scenario", "sil/scenarios/station_keeping_1y.toml",
+                               "--out", tmp, "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
+        if proc.returncode != 0:
+            raise RuntimeError(f"bench: station_keeping_1y failed: {proc.stderr[-2000:]}")
+        s = json.loads((Path(tmp) / "summary.json").read_text())
+    cross = json.loads((ROOT / "build" / "cross" / "report.json").read_text())
+    m7 = next(t for t in cross["targets"] if t["target"] == "cortex-m7")
+    return {k: s[k] for k in ("delta_v_mps_per_year", "delta_v_min_mps_per_year", "delta_v_ratio",
+                              "max_longitude_error_deg", "max_latitude_error_deg", "guaranteed_box_deg",
+                              "outside_onboard_ellipsoid", "saturated_steps", "wall_s")} | {
+        "cortex_m7_cycle_code_bytes": m7["cycle_code_bytes"], "cortex_m7_cycle_stack_bytes": m7["cycle_stack_bytes"],
+        "budget": cross["budget"]}
+
+
 def report_md(r: dict) -> str:
     lines = ["# Benchmarks", "",
              "Host x86-64, gcc -O2, instructions counted by valgrind callgrind as the difference",
@@ -124,7 +142,10 @@ def report_md(r: dict) -> str:
     lines += [f"| {op} | {n} |" for op, n in r["instructions_per_call"].items()]
     lines += ["", "step = control command + normalized predict + outputs (the bound work of one cycle);",
               "flight-step = gss_flight_step in NOMINAL: validation, mode logic, command, bound update, outputs.",
-              "flight-step-aged = the same with fixes half a period old (brought to the cycle time).", "",
+              "flight-step-aged = the same with fixes half a period old (brought to the cycle time).",
+              "flight-step-box = the box law's cycle (station_keeping_1y's configuration): the reference's RK4",
+              "step in the onboard model (4 evaluations of EGM96 4x4, the analytic Sun and Moon, SRP), the",
+              "plan, the tracking law and the bound.", "",
               "## SIL throughput", "",
               "perturbed_30d (EGM96 4x4, Sun, Moon, SRP at every stage), lockstep over LCM in a private",
               "network namespace (tcpq: this runner as the hub on 127.0.0.1; udpm: multicast on lo).",
@@ -142,6 +163,17 @@ def report_md(r: dict) -> str:
                      f"({lo:,.0f}–{hi:,.0f}) | "
                      f"{us['publish']:.0f} | {us['overlapped']:.0f} | {us['wait']:.0f} | {us['plant']:.0f} | "
                      f"{us['other']:.0f} |")
+    e = r["economy"]
+    lines += ["", "## Box law: station_keeping_1y (a year at 45 deg E, every force, umax 1e-7 km/s^2)", "",
+              f"dV {e['delta_v_mps_per_year']:.2f} m/s per year against the physical minimum "
+              f"{e['delta_v_min_mps_per_year']:.2f}: **{e['delta_v_ratio']:.3f} x**; true longitude within "
+              f"{e['max_longitude_error_deg']:.4f} deg, latitude {e['max_latitude_error_deg']:.4f} deg; guaranteed "
+              f"box {e['guaranteed_box_deg']['longitude']:.4f} x {e['guaranteed_box_deg']['latitude']:.4f} deg; "
+              f"{e['outside_onboard_ellipsoid']} steps outside the guaranteed set, {e['saturated_steps']} saturated; "
+              f"{e['wall_s']:.0f} s wall for the year.", "",
+              f"One flight cycle on cortex-m7 (make cross, -O2): {e['cortex_m7_cycle_code_bytes']} B of code, "
+              f"{e['cortex_m7_cycle_stack_bytes']} B of stack (budget {e['budget']['code_bytes']} B, "
+              f"{e['budget']['stack_bytes']} B)."]
     pa = r["plant_accuracy"]
     lines += ["", f"## Plant accuracy and speed alone ({pa['days']:g} days of free drift, every force)", "",
               "| run | max / final distance from the reference (km) | simulated s / wall s |", "|---|---|---|"]
@@ -186,6 +218,11 @@ def main() -> int:
         print(f"bench: SIL perturbed_30d at T = {row['period_s']:g} s over {row['transport']}: "
               f"{row['throughput']:,.0f} simulated s per wall s (range {row['throughput_range'][0]:,.0f}-"
               f"{row['throughput_range'][1]:,.0f})")
+    r["economy"] = economy()
+    e = r["economy"]
+    print(f"bench: box law, a year at 45 deg E: dV {e['delta_v_mps_per_year']:.2f} m/s per year = "
+          f"{e['delta_v_ratio']:.3f} x the minimum; cortex-m7 cycle {e['cortex_m7_cycle_code_bytes']} B code, "
+          f"{e['cortex_m7_cycle_stack_bytes']} B stack")
     r["plant_accuracy"] = plant_accuracy()
     for key, val in r["plant_accuracy"]["fast_vs_reference_km"].items():
         print(f"bench: plant T = {key} s: {val['final']:.2e} km from the reference after "

@@ -294,6 +294,10 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
                   "explanation": "the true deviation is tested against the onboard ellipsoid only on steps "
                                  "whose telemetry says the bound is guaranteed (mode-aware)"},
     }
+    if sc.control.law == "box" and n > 1:
+        eco = economy(sc, t, r, v, u, lon, lat, rec, valid)
+        summary.update(eco)
+        plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, eco)
     if sc.control.zero_thrust:
         summary["note"] = ("free drift: the thrusters were inhibited, so the flight software flew no law "
                            "and reported no guaranteed bound")
@@ -314,6 +318,132 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
     write_report(out, summary)
     return summary
+
+
+# ---- box keeping: the economy review (docs/economy.md) ---------------------------------------
+
+def synchronous_elements(t, r, v, theta0: float, lambda_deg: float, r_s: float):
+    """Eccentricity and inclination vectors of Greenwich states (Hill's linear theory about the
+    station at radius r_s, the same formulas as fsw/include/internal/gss_sk.h)."""
+    from gsscommon.model import RATE_RADPS as eps
+    rho2 = r[:, 0] ** 2 + r[:, 1] ** 2
+    rho = np.sqrt(rho2)
+    rn = np.linalg.norm(r, axis=1)
+    lam = np.arctan2(r[:, 1], r[:, 0])
+    lam_dot = (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0]) / rho2
+    rho_dot = (r[:, 0] * v[:, 0] + r[:, 1] * v[:, 1]) / rho
+    dr = rho - r_s
+    c1 = r_s * lam_dot + 2.0 * eps * dr
+    e1 = -(dr - 2.0 * c1 / eps) / r_s
+    e2 = -rho_dot / (eps * r_s)
+    u = theta0 + eps * t + lam
+    su, cu = np.sin(u), np.cos(u)
+    ecc = np.column_stack([cu * e1 - su * e2, su * e1 + cu * e2])
+    inc = np.column_stack([su * v[:, 2] / (eps * rn) - cu * r[:, 2] / rn,
+                           -(cu * v[:, 2] / (eps * rn) + su * r[:, 2] / rn)])
+    return ecc, inc
+
+
+def economy(sc, t, r, v, u, lon, lat, rec, valid) -> dict:
+    """Delta-V against the physical minimum over the same span, the box flown and guaranteed."""
+    from tools.sk_minimum import minimum
+    period = sc.control.period_s
+    days = float(len(t) * period / 86400.0)
+    mini = minimum(sc.control.lambda_deg, sc.epoch, max(days, 1.0), cr=sc.forces.cr,
+                   area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg, ephemeris=sc.forces.ephemeris)
+    lam = math.radians(sc.control.lambda_deg)
+    radial, east = np.array([math.cos(lam), math.sin(lam), 0.0]), np.array([-math.sin(lam), math.cos(lam), 0.0])
+    per_year = 365.25 * 86400.0 / (len(t) * period) * period * 1e3  # km/s^2 -> m/s per year
+    axes = {"radial": float(np.sum(np.abs(u @ radial)) * per_year), "east": float(np.sum(np.abs(u @ east)) * per_year),
+            "north": float(np.sum(np.abs(u[:, 2])) * per_year)}
+    dv_year = float(np.sum(np.linalg.norm(u, axis=1)) * per_year)
+    center, half = rec.trimmed("center"), rec.trimmed("half")
+    g = {}
+    for name, k in (("longitude", 6), ("latitude", 7)):
+        if np.any(valid):
+            g[name] = {"guaranteed_deg": float(np.max(np.abs(center[valid, k]) + half[valid, k])),
+                       "reference_excursion_deg": float(np.max(np.abs(center[valid, k]))),
+                       "residual_half_width_deg": float(np.max(half[valid, k]))}
+    return {
+        "law": "box",
+        "box_allocated_deg": {"longitude": sc.control.box_lon_deg, "latitude": sc.control.box_lat_deg},
+        "guaranteed_box_deg": {k: x["guaranteed_deg"] for k, x in g.items()},
+        "guaranteed_box_parts": g,
+        "inside_allocated_box": bool(np.max(np.abs(lon)) <= sc.control.box_lon_deg and
+                                     np.max(np.abs(lat)) <= sc.control.box_lat_deg),
+        "delta_v_mps_per_year": dv_year,
+        "delta_v_axes_mps_per_year": axes,
+        "delta_v_min_mps_per_year": mini["delta_v_min_mps_per_year"],
+        "delta_v_min": {k: mini[k] for k in ("days", "north_south_mps_per_year", "east_west_mps_per_year",
+                                             "inclination_change_deg", "longitude_acceleration_deg_per_day2",
+                                             "eccentricity_circle_radius", "method")},
+        "delta_v_ratio": dv_year / mini["delta_v_min_mps_per_year"],
+        "max_thrust_kmps2": float(np.max(np.linalg.norm(u, axis=1))),
+        "thrust_limit_kmps2": sc.control.umax_kmps2,
+    }
+
+
+def plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, eco) -> None:
+    """cumulative dV against the minimum; the longitude-latitude trace with the allocated and the
+    guaranteed box; the eccentricity and inclination vectors; thrust per axis."""
+    from gsscommon.model import R_S_KM
+    from sil.plant import Frame
+    plt = _plt()
+    days = t / 86400.0
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9))
+    ax = axes[0, 0]
+    ax.plot(days, dv, color="tab:orange", label=f"flown ({eco['delta_v_mps_per_year']:.2f} m/s per year)")
+    ax.plot(days, eco["delta_v_min_mps_per_year"] * days / 365.25, color="black", ls="--",
+            label=f"physical minimum ({eco['delta_v_min_mps_per_year']:.2f} m/s per year)")
+    ax.set_xlabel("time (days)")
+    ax.set_ylabel("cumulative dV (m/s)")
+    ax.set_title(f"dV: {eco['delta_v_ratio']:.3f} x the minimum")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    ax = axes[0, 1]
+    ax.plot(lon, lat, color="black", lw=0.3, label="true (SIL)")
+    bl, bb = sc.control.box_lon_deg, sc.control.box_lat_deg
+    ax.plot([-bl, bl, bl, -bl, -bl], [-bb, -bb, bb, bb, -bb], color="tab:red", label="allocated box")
+    gb = eco["guaranteed_box_deg"]
+    if gb:
+        gl, gt = gb["longitude"], gb["latitude"]
+        ax.plot([-gl, gl, gl, -gl, -gl], [-gt, -gt, gt, gt, -gt], color="tab:blue", ls="--",
+                label="guaranteed (reference + residual bound)")
+    ax.set_xlabel("longitude - station (deg)")
+    ax.set_ylabel("latitude (deg)")
+    ax.set_title("the year in the box")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(True, alpha=0.3)
+    frame = Frame.at(sc.epoch)
+    ecc, inc = synchronous_elements(t, r, v, frame.theta0, sc.control.lambda_deg, R_S_KM)
+    step = max(len(t) // 5000, 1)
+    ax = axes[1, 0]
+    ax.plot(np.degrees(inc[::step, 0]), np.degrees(inc[::step, 1]), color="tab:green", lw=0.5, label="inclination (deg)")
+    ax.plot(ecc[::step, 0] * 100.0, ecc[::step, 1] * 100.0, color="tab:purple", lw=0.5,
+            label="eccentricity (x 100)")
+    ax.set_xlabel("x component")
+    ax.set_ylabel("y component")
+    ax.set_title("inclination and eccentricity vectors (osculating)")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    ax = axes[1, 1]
+    lam = math.radians(sc.control.lambda_deg)
+    for vec, name in ((np.array([math.cos(lam), math.sin(lam), 0.0]), "radial"),
+                      (np.array([-math.sin(lam), math.cos(lam), 0.0]), "east"), (np.array([0.0, 0.0, 1.0]), "north")):
+        ax.plot(days, (u @ vec) * 1e3, lw=0.4, label=name)
+    ax.axhline(sc.control.umax_kmps2 * 1e3, color="tab:red", ls=":", label="thrust limit")
+    ax.axhline(-sc.control.umax_kmps2 * 1e3, color="tab:red", ls=":")
+    ax.set_xlabel("time (days)")
+    ax.set_ylabel("command (m/s^2)")
+    ax.set_title("thrust per axis")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{sc.name}: station keeping at {sc.control.lambda_deg:g} deg E")
+    fig.tight_layout()
+    fig.savefig(out / "economy.png", dpi=110)
+    plt.close(fig)
 
 
 def _plt():
@@ -463,6 +593,19 @@ def write_report(out: Path, s: dict) -> None:
         f"* Node counters: {s['node_counters']}. Errors: {s['errors'] or 'none'}; crashes {s['crashes']}, "
         f"non-finite commands {s['nonfinite_commands']}.",
     ]
+    if s.get("law") == "box":
+        gb = s["guaranteed_box_deg"]
+        lines += [
+            f"* Box law: dV {s['delta_v_mps_per_year']:.2f} m/s per year against the physical minimum "
+            f"{s['delta_v_min_mps_per_year']:.2f} (north-south {s['delta_v_min']['north_south_mps_per_year']:.2f} + "
+            f"east-west {s['delta_v_min']['east_west_mps_per_year']:.2f}): **{s['delta_v_ratio']:.3f} x**; per axis "
+            + ", ".join(f"{k} {x:.2f}" for k, x in s["delta_v_axes_mps_per_year"].items()) + " m/s per year.",
+            f"* Allocated box +-{s['box_allocated_deg']['longitude']:g} deg x +-{s['box_allocated_deg']['latitude']:g} "
+            f"deg; true state inside it all the run: {'yes' if s['inside_allocated_box'] else 'NO'}; guaranteed box "
+            f"(reference's excursion + residual bound): longitude {gb.get('longitude', float('nan')):.4f}, "
+            f"latitude {gb.get('latitude', float('nan')):.4f} deg.",
+            f"* Largest command {s['max_thrust_kmps2']:.3g} km/s^2 (limit {s['thrust_limit_kmps2']:.3g}).",
+        ]
     if s["faults"]:
         lines.append("* Injected faults: " + "; ".join(
             f"{k} {v['injected']}" for k, v in s["faults"].items()) + " (summary.json says how each was handled).")
@@ -474,6 +617,8 @@ def write_report(out: Path, s: dict) -> None:
     if "note" in s:
         lines.append(f"* Note: {s['note']}.")
     lines += ["", "Plots: transient.png (Figs. 1-4 analogues), geographic_bounds.png, delta_v.png"
+              + (", economy.png (dV against the minimum, the box, e and i vectors, thrust per axis)"
+                 if s.get("law") == "box" else "")
               + (", modes.png (mode per step, ellipsoid level)." if s["modes"]["nominal"] != s["steps"] else ".")]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 

@@ -41,6 +41,8 @@ import numpy as np
 
 from gsscommon.progress import progress
 from sil import lcm_layout, report
+from sil.onboard import LIB_PATH as FSW_SO
+from sil.onboard import OnboardModel
 from sil.plant import LIB as PLANT_LIB
 from sil.plant import Plant, PlantError
 from sil.scenario import Faults, Scenario, ScenarioError, load
@@ -461,7 +463,8 @@ def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 
     # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
     fix_age = [] if sc.flight.max_fix_age_s is not None else \
         ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
-    return [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.flight.node_flags(), *fix_age,
+    return [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.control.law_flags(sc.epoch, sc.forces),
+            *sc.flight.node_flags(), *fix_age,
             "--lcm-url", url, *(["--spin-us", str(spin_us)] if spin_us else []),
             "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
             "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
@@ -478,6 +481,10 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     period = sc.control.period_s
     n_steps = int(round(duration_days * 86400.0 / period))
     plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
+    # The disturbance the bound assumes: f of the linear model (the paper's law), or the residual
+    # of the onboard model the box law's reference flies in (sil/onboard.py; what the node is told)
+    onboard = OnboardModel(sc.epoch, cr=sc.forces.cr, area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg,
+                           srp=sc.forces.srp) if sc.control.law == "box" else None
     rng = np.random.default_rng(7)
     (out / "node.log").write_text("")
     link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
@@ -530,7 +537,8 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             c1 = clock()
             # While the node computes: f does not depend on the command (it cancels), so it is
             # taken before the reply; the previous step's record and the event log likewise.
-            f_dist = plant.disturbance(t, r, v, zero)
+            f_dist = plant.disturbance(t, r, v, zero) if onboard is None else \
+                plant.accel(t, r, v, zero) - onboard.accel(t, r, v)
             if pending is not None:
                 rec.add(*pending)
                 pending = None
@@ -641,7 +649,7 @@ def main(argv=None) -> int:
         return 2
     if args.plant is not None:
         sc.plant_mode = args.plant
-    for path in (NODE, PLANT_LIB):
+    for path in (NODE, PLANT_LIB, FSW_SO):
         if not path.exists():
             print(f"sil.run: {path} is missing: run `make` first", file=sys.stderr)
             return 2

@@ -4,10 +4,11 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
+from datetime import datetime
 from pathlib import Path
 
 from gsscommon import names
+from gsscommon.utc import parse_utc
 from sil.plant import EPHEMERIDES, MODES, ForceConfig
 
 
@@ -28,12 +29,29 @@ class Control:
     umax_kmps2: float
     method: str
     zero_thrust: bool = False
+    law: str = "paper"              # "paper" (about the station) or "box" (about the onboard reference)
+    box_lon_deg: float = 0.05       # the allocated box (law "box"), deg
+    box_lat_deg: float = 0.05
 
     def node_flags(self, alpha: float) -> list[str]:
         return ["--lambda-deg", repr(self.lambda_deg), "--s", ",".join(repr(x) for x in self.s_per_s),
                 "--tau-s", repr(self.tau_s), "--alpha", repr(alpha), "--period-s", repr(self.period_s),
                 "--q-kmps2", repr(self.q_kmps2), "--umax-kmps2", repr(self.umax_kmps2),
                 "--method", self.method] + (["--zero-thrust"] if self.zero_thrust else [])
+
+    def law_flags(self, epoch: datetime, forces_cfg: ForceConfig) -> list[str]:
+        """The box law's flags: the box, and the onboard model's epoch and SRP constant (the
+        scenario's nominal C_R and A/m: what the flight software is told)."""
+        if self.law != "box":
+            return []
+        from sil import forces as f
+        from sil.plant import Frame
+        frame = Frame.at(epoch)
+        srp_k = 1e-3 * f.P_SUN_NPM2 * forces_cfg.cr * forces_cfg.area_to_mass_m2pkg * f.AU_KM**2 \
+            if forces_cfg.srp else 0.0
+        return ["--law", "box", "--box-lon-deg", repr(self.box_lon_deg), "--box-lat-deg", repr(self.box_lat_deg),
+                "--epoch-jd-tt", repr(frame.jd0_tt), "--theta0-rad", repr(frame.theta0),
+                "--srp-k-km3ps2", repr(srp_k)]
 
 
 @dataclass
@@ -153,11 +171,9 @@ def load(path: str | Path) -> Scenario:
             raise ScenarioError(f"{key}: expected a table ([{key}]), got {data[key]!r}")
     name = data.get("name", path.stem)
     try:
-        epoch = datetime.fromisoformat(str(data.get("epoch", "2026-03-20T00:00:00+00:00")).replace("Z", "+00:00"))
+        epoch = parse_utc(str(data.get("epoch", "2026-03-20T00:00:00+00:00")))
     except ValueError:
         raise ScenarioError(f"epoch: not an ISO 8601 time: {data.get('epoch')!r}") from None
-    if epoch.tzinfo is None:
-        epoch = epoch.replace(tzinfo=UTC)
     c = data.get("control", {})
     alphas = c.get("alphas", [c.get("alpha", names.names()["defaults"]["alpha"])])
     if not isinstance(alphas, list) or not alphas or not all(isinstance(a, (int, float)) for a in alphas):
@@ -175,6 +191,9 @@ def load(path: str | Path) -> Scenario:
         umax_kmps2=_number(c, "umax_kmps2", "control", d["umax-kmps2"], positive=True),
         method=method,
         zero_thrust=_bool(c, "zero_thrust", "control", False),
+        law=_choice(c, "law", "control", ("paper", "box"), "paper"),
+        box_lon_deg=_number(c, "box_lon_deg", "control", 0.05, positive=True),
+        box_lat_deg=_number(c, "box_lat_deg", "control", 0.05, positive=True),
     )
     f = data.get("forces", {})
     _known(f, "forces", {"gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg",

@@ -28,12 +28,13 @@ import argparse
 import json
 import math
 import sys
-from datetime import UTC, datetime
+from datetime import datetime
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
 from gsscommon.model import R_S_KM, RATE_RADPS
+from gsscommon.utc import parse_utc
 from sil.plant import ForceConfig, Plant
 
 STEP_S = 600.0
@@ -109,12 +110,10 @@ def main(argv=None) -> int:
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     args = parser.parse_args(argv)
     try:
-        epoch = datetime.fromisoformat(args.epoch.replace("Z", "+00:00"))
+        epoch = parse_utc(args.epoch)
     except ValueError:
         print(f"sk_minimum: --epoch: not an ISO 8601 time: {args.epoch!r}", file=sys.stderr)
         return 2
-    if epoch.tzinfo is None:
-        epoch = epoch.replace(tzinfo=UTC)
     for name, val, ok in (("--lambda-deg", args.lambda_deg, -180.0 <= args.lambda_deg <= 360.0),
                           ("--days", args.days, 1.0 <= args.days <= 3660.0),
                           ("--cr", args.cr, 0.0 <= args.cr <= 2.0),

@@ -172,4 +172,100 @@ typedef struct {
     double tight_half_width[GSS_BOUND_OUTPUTS]; /**< tight family: sqrt(l^T M l) + sqrt(l^T S_l l) */
 } gss_bound_outputs_t;
 
+/* ---- onboard orbit model and station keeping in a box (gss_orbit.h, gss_sk.h) ---- */
+
+/** Largest degree and order of the onboard gravity field. */
+#define GSS_FIELD_MAX_DEGREE 4U
+
+/** The onboard force model (gss_orbit.h): Earth's field, the analytic Sun and Moon, SRP with
+ *  the conical shadow, in the Greenwich frame. Ground-set; validated at init. */
+typedef struct {
+    double gm_km3ps2;    /**< the field's GM, km^3/s^2 (EGM96 398600.4415) */
+    double radius_km;    /**< the field's reference radius, km (EGM96 6378.1363) */
+    unsigned int degree; /**< degree = order of the field, 0 (central) .. GSS_FIELD_MAX_DEGREE */
+    double c[GSS_FIELD_MAX_DEGREE + 1U][GSS_FIELD_MAX_DEGREE + 1U]; /**< unnormalized C_nm (C_00 = 1) */
+    double s[GSS_FIELD_MAX_DEGREE + 1U][GSS_FIELD_MAX_DEGREE + 1U]; /**< unnormalized S_nm */
+    double rate_radps;                                              /**< Earth's rotation rate eps, rad/s */
+    double theta0_rad;   /**< Greenwich angle at t = 0, rad: theta(t) = theta0 + eps t */
+    double jd0_tt;       /**< Julian date (TT) at t = 0, days */
+    int sun;             /**< 1: the Sun's third-body term */
+    int moon;            /**< 1: the Moon's third-body term */
+    double srp_k_km3ps2; /**< SRP constant 1e-3 P C_R (A/m) AU^2, km^3/s^2 (0: no SRP) */
+} gss_orbit_model_t;
+
+/** Control laws of the flight software. */
+typedef enum {
+    GSS_LAW_PAPER = 0, /**< eq. (22) about the station point (the paper's law) */
+    GSS_LAW_BOX = 1    /**< eq. (22) about a reference flown onboard by the box-keeping plan */
+} gss_law_t;
+
+/** Box keeping (gss_sk.h): the allocated box and the plan that keeps the reference in it. */
+typedef struct {
+    gss_law_t law;           /**< GSS_LAW_PAPER (default) or GSS_LAW_BOX */
+    gss_orbit_model_t model; /**< the onboard model the reference flies in */
+    double box_lon_deg;      /**< allocated half-width in longitude, deg, (0, 1] */
+    double box_lat_deg;      /**< allocated half-width in latitude, deg, (0, 1] */
+    double plan_fraction;    /**< the plan's thrust limit as a fraction of umax, (0, 1) */
+    double ecc_radius;       /**< target radius of the sun-pointing eccentricity circle, >= 0 */
+    double ecc_tolerance;    /**< eccentricity error that starts a pure eccentricity pair, > 0 */
+    double lon_window_deg;   /**< half-width of the mean-longitude window, deg, > 0 */
+    double incl_cycle_days;  /**< days between inclination corrections, [1, 365] */
+    double incl_max_deg;     /**< inclination that starts a correction early, deg, > 0 */
+    double lon_accel_radps2; /**< mean longitude acceleration the plan expects, rad/s^2
+                                    (0: from the onboard field at the station) */
+} gss_sk_config_t;
+
+/** A firing arc the plan has committed to: thrust `accel_kmps2` along `axis` (0 radial,
+ *  1 east, 2 north of the station) over [t_start_s, t_end_s]. */
+typedef struct {
+    double t_start_s;
+    double t_end_s;
+    double accel_kmps2; /**< signed */
+    unsigned int axis;
+    int active;
+} gss_sk_arc_t;
+
+/** Synchronous elements the plan averages over a day (gss_sk.h). */
+#define GSS_SK_ELEMENTS 6U
+
+/** Number of arcs the plan can hold at once (a north-south arc and an east-west pair). */
+#define GSS_SK_ARCS 3U
+
+/** State of the box-keeping plan and its reference (caller-owned inside gss_flight_t). */
+typedef struct {
+    gss_sk_config_t cfg;
+    double r_station_km[3]; /**< the station at the onboard field's radial equilibrium, km */
+    double r_s_km;          /**< its radius, km */
+    double lambda_rad;      /**< the station's longitude, rad */
+    double cos_lambda;      /**< its cosine and sine */
+    double sin_lambda;
+    double lon_accel_radps2;    /**< the mean longitude acceleration the plan uses, rad/s^2 */
+    double plan_umax_kmps2;     /**< the plan's thrust limit, km/s^2 */
+    gss_vec6_t ref;             /**< reference state (r, v) in the Greenwich frame, km, km/s */
+    double ref_t_s;             /**< its time, s */
+    gss_vec3_t plan_kmps2;      /**< the plan's command over the period from ref_t_s */
+    double plan_local_kmps2[3]; /**< the same along the station's radial, east, north */
+    gss_sk_arc_t arc[GSS_SK_ARCS];
+    double thrust_effect[GSS_SK_ELEMENTS]; /**< what the plan's thrust did to the elements
+                                                (L, D, e_x, e_y, i_x, i_y) since the start */
+    double sum[GSS_SK_ELEMENTS];           /**< this day's sums of the thrust-free elements */
+    double sum_t_s;                        /**< ... and of their times */
+    unsigned long samples;                 /**< samples in this day's sums */
+    double block_start_s;                  /**< start of this day */
+    double mean[GSS_SK_ELEMENTS];          /**< thrust-free daily means of the last complete day */
+    double mean_t_s;                       /**< their mean time */
+    double mean_dt_s;                      /**< from the day before's mean time */
+    double rate[GSS_SK_ELEMENTS];          /**< their rates from the day before (0 until two days) */
+    unsigned int days;                     /**< complete days averaged (saturates at 2) */
+    double incl_goal[2];                   /**< the inclination the current correction aims at, rad */
+    double incl_dir[2];                    /**< direction of the year's predicted inclination drift */
+    double incl_cross_centre;              /**< centre of its predicted swing across that direction, rad */
+    double incl_last_t_s;                  /**< time of the last correction's start, s */
+    int incl_active;                       /**< 1 while a correction is flying */
+    int incl_started;                      /**< 1 after the first correction */
+    int incl_cross_fixed;                  /**< 1: the correction also sets i across the drift */
+    double u_rad;                          /**< the reference's right ascension at ref_t_s, rad */
+    int ready;                             /**< 1 while a reference is flying */
+} gss_sk_t;
+
 #endif /* GSS_DESIGN_TYPES_H */

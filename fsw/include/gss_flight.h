@@ -63,11 +63,24 @@
  * period: it is added to the disturbance bound,
  *   q_eff = q + ||K_x||_F e_pos + ||K_v||_F e_vel + q_lin + q_age.
  *
+ * Box keeping (cfg.sk.law = GSS_LAW_BOX, internal/gss_sk.h). A reference satellite is flown
+ * onboard in the onboard model (gss_orbit.h) from the first fix of a guaranteed bound, under a
+ * fuel-economic plan u_p(t) (arcs of thrust for the secular drift only). The law of eq. (22)
+ * then acts on E = Z - Z_ref, the deviation of the fix from the reference, and the command is
+ * u = u_p + K E: the error obeys the same sampled closed loop Phi driven by the residual
+ * f - f_model (|.| <= q = q_res: the model's measured error, docs/economy.md), so the bound is
+ * the same machinery on E, and the guaranteed set is Z_ref + E(E^, H) (center_z). The
+ * linearization term covers the reference's distance from r_S (at most ref_reach_km, from
+ * the box) and the perturbations' gradient over the region. Missed periods fly the held command
+ * (the reference flies the held plan); SAFE and inhibited cycles stop the reference, which
+ * restarts at the fix that restarts the bound; with no reference flying, a fix farther than
+ * ref_reach_km from r_S starts none (SAFE: zero thrust). Fix ages must be 0 with this law.
+ *
  * Counters (gss_flight_t): fixes by outcome, saturated cycles, missed periods, mode entries,
  * mode changes and one count per status code.
  *
  * Units: km, s, km/s, km/s^2; Greenwich frame. Memory: gss_flight_t is caller-owned
- * (8,320 B on x86-64, sizeof); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
+ * (10,000 B on x86-64, sizeof); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
  */
 #ifndef GSS_FLIGHT_H
 #define GSS_FLIGHT_H
@@ -103,6 +116,8 @@ typedef struct {
     double max_fix_age_s;               /**< oldest usable fix, s, in [0, T] (its cost is q_age) */
     unsigned int max_propagated_cycles; /**< cycles without a usable fix before SAFE, >= 1 */
     unsigned int safe_exit_good_cycles; /**< consecutive usable fixes to leave SAFE, >= 1 */
+    gss_sk_config_t sk;                 /**< the law (GSS_LAW_PAPER default) and, for GSS_LAW_BOX,
+                                       the box and the onboard model (see "Box keeping") */
 } gss_flight_config_t;
 
 /**
@@ -123,6 +138,9 @@ typedef struct {
     gss_bound_design_t design;   /**< the bound's design, for |f| <= q_eff (design.q_kmps2) */
     gss_ellipsoid_t bound;       /**< bound.ready = 0 while not guaranteed */
     gss_mat6_t lyap_p;           /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
+    gss_sk_t sk;                 /**< box keeping: the reference and its plan (GSS_LAW_BOX) */
+    gss_vec3_t last_plan_kmps2;  /**< the plan's part of the last command (0 for the paper's law) */
+    double ref_reach_km;         /**< box keeping: the farthest the reference may be from r_S */
     double q_eff_kmps2;          /**< q + navigation + linearization + fix-age terms */
     double q_nav_kmps2;          /**< the navigation term of q_eff, ||K_x||_F e_pos + ||K_v||_F e_vel */
     double q_lin_kmps2;          /**< the linearization term of q_eff (taken at x_reach_km) */
@@ -165,6 +183,10 @@ typedef struct {
     gss_bound_outputs_t bounds; /**< current bounds (guaranteed when bound_valid) */
     int bound_valid;            /**< 1: the true deviation is guaranteed inside the bounds */
     double lyapunov_value;      /**< Z^T P Z of the deviation used for the command */
+    gss_vec6_t center_z;        /**< centre of the guaranteed set as a deviation from r_S (km,
+                                     km/s): the bound's centre, plus the reference's deviation
+                                     for the box law (the set is E(center_z, bound.h)) */
+    gss_vec3_t plan_kmps2;      /**< the plan's part of the command (box law; 0 otherwise) */
 } gss_flight_output_t;
 
 /** One cycle's input. */

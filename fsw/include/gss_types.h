@@ -68,11 +68,12 @@ typedef enum {
     GSS_ECFG_REGION = 18,  /**< validity region not finite, <= 0, or its one-period reach
                                 not below r_S / 2 */
     GSS_ECFG_FIX_AGE = 19, /**< oldest usable fix age not finite, < 0 or above one period */
-    GSS_ECFG_CYCLES = 20   /**< a cycle count (propagated cycles, SAFE exit) out of range */
+    GSS_ECFG_CYCLES = 20,  /**< a cycle count (propagated cycles, SAFE exit) out of range */
+    GSS_ECFG_BOX = 21      /**< a box-keeping or onboard-model field out of range (gss_sk.h) */
 } gss_status_t;
 
 /** One more than the largest status value (size of per-status counters). */
-#define GSS_STATUS_COUNT 21U
+#define GSS_STATUS_COUNT 22U
 
 /**
  * Short, stable, lower-case name of a status code ("ok", "bad_argument", ...).

@@ -161,6 +161,12 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
 
 gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z, gss_vec3_t *accel_cmd_kmps2, int *saturated)
 {
+    return gss_ctrl_command_ff(ctrl, z, NULL, accel_cmd_kmps2, saturated);
+}
+
+gss_status_t gss_ctrl_command_ff(const gss_ctrl_t *ctrl, const gss_vec6_t *z, const gss_vec3_t *ff_kmps2,
+                                 gss_vec3_t *accel_cmd_kmps2, int *saturated)
+{
     gss_vec3_t u;
     double norm;
     size_t i;
@@ -184,7 +190,7 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z, gss_v
         for (j = 0U; j < 6U; ++j) {
             sum += ctrl->k.m[i][j] * z->v[j];
         }
-        u.v[i] = sum;
+        u.v[i] = (ff_kmps2 != NULL) ? (ff_kmps2->v[i] + sum) : sum;
     }
     if (!gss_all_finite(u.v, 3U)) {
 

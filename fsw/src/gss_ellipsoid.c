@@ -248,15 +248,21 @@ gss_status_t gss_bound_widen_geography(const gss_bound_design_t *d, gss_bound_ou
 
 gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d, gss_bound_outputs_t *out)
 {
+    return gss_ellipsoid_outputs_at(e, d, (e != NULL) ? &e->center : NULL, out);
+}
+
+gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                      gss_bound_outputs_t *out)
+{
     size_t k;
-    if ((e == NULL) || (d == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
+    if ((e == NULL) || (d == NULL) || (center == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
         return GSS_EBADARG;
     }
     for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
         const double qh = gss_sym6_quad(&e->h, &d->out_dir[k]);
         const double qm = gss_sym6_quad(&e->transient, &d->out_dir[k]);
         const double sm = gss_sqrt((qm > 0.0) ? qm : 0.0);
-        out->center[k] = gss_vec6_dot(&d->out_dir[k], &e->center);
+        out->center[k] = gss_vec6_dot(&d->out_dir[k], center);
         out->half_width[k] = gss_sqrt((qh > 0.0) ? qh : 0.0);
         /* Exact support of E(M) (+) E(S_l) along l; no disturbance before the first step. */
         out->tight_half_width[k] = (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;

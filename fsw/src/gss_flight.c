@@ -5,6 +5,7 @@
 
 #include "gss_control.h"
 #include "gss_ellipsoid.h"
+#include "gss_sk.h"
 
 /* Fix propagation: Taylor terms of phi1 until the remainder is below this (scaled norm) ... */
 #define GSS_AGE_REMAINDER_TOL 1e-20
@@ -17,6 +18,14 @@
 #define GSS_REACH_MARGIN 1.001
 /* A cycle spacing within this many ulps of whole periods is rounding, not slack. */
 #define GSS_TIME_ROUNDING_ULPS 64.0
+/* Box keeping: a bound on the gradient of the perturbations the onboard model predicts (J2
+ * 4 (3/2) J2 mu R^2 / r^5 = 7.9e-13, the Moon's and the Sun's tides 2 mu_b / d^3 = 1.7e-13 and
+ * 0.8e-13, the tesserals and SRP far below), 1/s^2, with a margin of 2.5. */
+#define GSS_PERT_GRADIENT_PS2 3e-12
+/* The reference may be this many times the allocated box from r_S (its start transient) plus
+ * the radial excursion, km, before the bound stops being guaranteed. */
+#define GSS_REF_REACH_BOXES 2.0
+#define GSS_REF_REACH_RADIAL_KM 10.0
 
 void gss_flight_config_default(gss_flight_config_t *cfg)
 {
@@ -31,6 +40,7 @@ void gss_flight_config_default(gss_flight_config_t *cfg)
         cfg->max_fix_age_s = cfg->ctrl.period_s;
         cfg->max_propagated_cycles = 10U;
         cfg->safe_exit_good_cycles = 3U;
+        gss_sk_config_default(&cfg->sk, 2451545.0, 0.0);
     }
 }
 
@@ -55,6 +65,27 @@ static double linearization_bound(double mu_km3ps2, double r_s_km, double x_max_
     const double rho_min = r_s_km - x_max_km;
     const double rho2 = rho_min * rho_min;
     return (3.0 * mu_km3ps2 * x_max_km * x_max_km) / (rho2 * rho2);
+}
+
+/* The same for the error E about a reference within R = ref_reach of r_S (box law): the true
+ * acceleration minus the reference's, g(r_ref + E) - g(r_ref) - J(r_S) E, is at most
+ * ||J(r_ref) - J(r_S)|| |E| + 3 mu |E|^2 / rho^4 with ||J(r_ref) - J(r_S)|| <= 6 mu R / rho^4
+ * (the same third-derivative bound), rho >= r_S - R - x_max; the perturbations the model adds
+ * differ between r_ref + E and r_ref by at most GSS_PERT_GRADIENT_PS2 |E|. */
+static double lin_bound(const gss_flight_t *f, double x_max_km)
+{
+    const double mu = f->ctrl.model.mu_km3ps2;
+    const double r_s = f->ctrl.model.r_s_km;
+    if (f->cfg.sk.law != GSS_LAW_BOX) {
+        return linearization_bound(mu, r_s, x_max_km);
+    }
+    {
+        const double reach = f->ref_reach_km;
+        const double rho_min = r_s - reach - x_max_km;
+        const double rho4 = (rho_min * rho_min) * (rho_min * rho_min);
+        return ((((6.0 * mu * reach) / rho4) + GSS_PERT_GRADIENT_PS2) * x_max_km) +
+               ((3.0 * mu * x_max_km * x_max_km) / rho4);
+    }
 }
 
 /* sqrt(tr K H K^T) >= max |K (Z - Z^)| over the ellipsoid E(Z^, H): the command error of
@@ -102,8 +133,7 @@ static void reach_map(const gss_flight_t *f, double x, double v, double *x_next,
     const double x0 = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
     const double v0 = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
     const double acc = (mat3_frobenius(&f->ctrl.model.a_tilde) * x) + (mat3_frobenius(&f->ctrl.model.a_under) * v) +
-                       f->u_bound_kmps2 + f->cfg.q_kmps2 +
-                       linearization_bound(f->ctrl.model.mu_km3ps2, f->ctrl.model.r_s_km, x);
+                       f->u_bound_kmps2 + f->cfg.q_kmps2 + lin_bound(f, x);
     *v_next = v0 + (t * acc);
     *x_next = x0 + (t * v0) + (0.5 * t * t * acc);
 }
@@ -136,7 +166,7 @@ static gss_status_t reach_region(gss_flight_t *f)
     }
     f->x_reach_km = x;
     f->v_reach_kmps = v;
-    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, r_s, x);
+    f->q_lin_kmps2 = lin_bound(f, x);
     return GSS_OK;
 }
 
@@ -354,6 +384,12 @@ gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
          (cfg->safe_exit_good_cycles < 1U))) {
         st = GSS_ECFG_CYCLES;
     }
+    if (st == GSS_OK) {
+        st = gss_sk_config_validate(&cfg->sk);
+    }
+    if ((st == GSS_OK) && (cfg->sk.law == GSS_LAW_BOX) && (cfg->max_fix_age_s != 0.0)) {
+        st = GSS_ECFG_FIX_AGE; /* the box law takes current fixes only (the header) */
+    }
     return st;
 }
 
@@ -377,6 +413,18 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     }
     if (!(cfg->max_dev_pos_km < (0.5 * f->ctrl.model.r_s_km))) {
         return GSS_ECFG_REGION;
+    }
+    f->ref_reach_km = 0.0;
+    if (cfg->sk.law == GSS_LAW_BOX) {
+        st = gss_sk_init(&f->sk, &cfg->sk, cfg->ctrl.lambda_deg, cfg->ctrl.umax_kmps2);
+        if (st != GSS_OK) {
+            return st;
+        }
+        f->ref_reach_km = (GSS_REF_REACH_BOXES * f->ctrl.model.r_s_km *
+                           ((cfg->sk.box_lon_deg + cfg->sk.box_lat_deg) * (3.14159265358979323846 / 180.0))) +
+                          GSS_REF_REACH_RADIAL_KM;
+    } else {
+        f->sk.ready = 0;
     }
     /* The navigation error enters as the held acceleration K e, the linearization error as
      * its bound over what one period can reach from inside the validity region (see the
@@ -414,6 +462,10 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
         f->last_cmd_kmps2.v[k] = 0.0;
     }
     f->pending_extra_kmps2 = 0.0;
+    for (k = 0U; k < 3U; ++k) {
+        f->last_plan_kmps2.v[k] = 0.0;
+    }
+    f->sk.ready = 0;
     f->last_t_s = 0.0;
     f->last_step = -1;
     f->propagated_run = 0U;
@@ -465,33 +517,25 @@ gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS]
     return st;
 }
 
+/* Zero values (read-only: static storage, no state). */
+static const gss_flight_output_t zero_output;
+
 static void clear_output(gss_flight_output_t *out)
 {
-    size_t k;
-    for (k = 0U; k < 3U; ++k) {
-        out->accel_cmd_kmps2.v[k] = 0.0;
-    }
-    for (k = 0U; k < GSS_BOUND_OUTPUTS; ++k) {
-        out->bounds.center[k] = 0.0;
-        out->bounds.half_width[k] = 0.0;
-        out->bounds.tight_half_width[k] = 0.0;
-    }
-    out->saturated = 0;
+    *out = zero_output;
     out->mode = GSS_MODE_SAFE;
-    out->degraded = 0U;
     out->status = GSS_OK;
-    out->bound_valid = 0;
-    out->lyapunov_value = 0.0;
 }
 
-/* |u - K z| (km/s^2): how far a flown command is from the law the bound assumes. */
-static double command_error(const gss_mat36_t *k, const gss_vec3_t *u, const gss_vec6_t *z)
+/* |u - p - K z| (km/s^2): how far a flown command is from the law the bound assumes (p: the
+ * box law's plan, which the reference flies too; zero for the paper's law). */
+static double command_error(const gss_mat36_t *k, const gss_vec3_t *u, const gss_vec3_t *p, const gss_vec6_t *z)
 {
     double sum = 0.0;
     size_t i;
     size_t j;
     for (i = 0U; i < 3U; ++i) {
-        double kz = 0.0;
+        double kz = p->v[i];
         for (j = 0U; j < 6U; ++j) {
             kz += k->m[i][j] * z->v[j];
         }
@@ -552,6 +596,24 @@ static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t
     double age = 0.0;
     if (in->valid != 0) {
         st = gss_geo_deviation(&f->ctrl.model, &in->r_km, &in->v_kmps, z);
+    }
+    if ((st == GSS_OK) && (f->cfg.sk.law == GSS_LAW_BOX)) {
+        /* the box law works on the fix's deviation from the reference; with no reference
+         * flying, the fix starts one (E = 0) if it is within the reference's reach */
+        if (f->sk.ready == 1) {
+            size_t k;
+            for (k = 0U; k < 3U; ++k) {
+                z->v[k] -= f->sk.ref.v[k] - f->ctrl.model.r_station_km.v[k];
+                z->v[k + 3U] -= f->sk.ref.v[k + 3U];
+            }
+        } else if (vec3_norm_of(&z->v[0]) <= f->ref_reach_km) {
+            size_t k;
+            for (k = 0U; k < 6U; ++k) {
+                z->v[k] = 0.0;
+            }
+        } else {
+            st = GSS_ERANGE;
+        }
     }
     if (st == GSS_OK) {
         age = in->t_s - in->fix_t_s;
@@ -631,8 +693,8 @@ static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *infl
         if (bound_in_region(f) == 0) {
             *inside = 0;
         } else {
-            const double extra =
-                command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->bound.center) + gain_spread(&f->ctrl.k, &f->bound.h);
+            const double extra = command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->last_plan_kmps2, &f->bound.center) +
+                                 gain_spread(&f->ctrl.k, &f->bound.h);
             st = gss_ellipsoid_predict_extra(&f->bound, &f->design, extra);
             *inflated = 1;
         }
@@ -687,21 +749,72 @@ static int decide(gss_flight_t *f, gss_status_t fix_st, gss_vec6_t *z_cmd, int *
 
 /* The command for z_cmd, and what the next prediction must absorb: the saturation deficit and,
  * for a propagated command, the spread of K over the bound. */
-static gss_status_t fly(gss_flight_t *f, const gss_vec6_t *z_cmd, int propagated, gss_flight_output_t *out,
-                        unsigned int *flags)
+static gss_status_t fly(gss_flight_t *f, const gss_vec6_t *z_cmd, int propagated, const gss_vec3_t *plan,
+                        gss_flight_output_t *out, unsigned int *flags)
 {
-    const gss_status_t st = gss_ctrl_command(&f->ctrl, z_cmd, &out->accel_cmd_kmps2, &out->saturated);
+    /* the box law's plan as a feedforward (the sum is limited to umax, direction kept) */
+    const gss_status_t st = gss_ctrl_command_ff(&f->ctrl, z_cmd, (f->cfg.sk.law == GSS_LAW_BOX) ? plan : NULL,
+                                                &out->accel_cmd_kmps2, &out->saturated);
     if (st == GSS_OK) {
         if (out->saturated != 0) { /* unsaturated, the command is K z_cmd exactly */
             ++f->saturated_steps;
             *flags |= GSS_DEG_SATURATED;
-            f->pending_extra_kmps2 = command_error(&f->ctrl.k, &out->accel_cmd_kmps2, z_cmd);
+            f->pending_extra_kmps2 = command_error(&f->ctrl.k, &out->accel_cmd_kmps2, plan, z_cmd);
         }
         if ((propagated != 0) && (f->bound.ready == 1)) {
             f->pending_extra_kmps2 += gain_spread(&f->ctrl.k, &f->bound.h);
         }
     }
     return st;
+}
+
+/* Box law: the reference flies the held plan over the elapsed periods (a gap longer than
+ * max_propagated_cycles stops it; it restarts with the bound). */
+static void box_advance(gss_flight_t *f, double t_s, long long missed)
+{
+    if ((f->cfg.sk.law == GSS_LAW_BOX) && (f->sk.ready == 1)) {
+        if (missed > (long long)f->cfg.max_propagated_cycles) {
+            f->sk.ready = 0;
+        } else {
+            gss_sk_advance(&f->sk, t_s, (unsigned long)missed + 1UL);
+        }
+    }
+}
+
+/* Box law: the plan's command over the coming period (zero for the paper's law). Returns 0 when
+ * there is no reference to track (a fix outside its reach): no command. */
+static int box_plan(gss_flight_t *f, gss_vec3_t *plan)
+{
+    int command = 1;
+    if (f->cfg.sk.law == GSS_LAW_BOX) {
+        if (f->sk.ready == 1) {
+            gss_sk_plan(&f->sk, f->cfg.ctrl.period_s);
+            *plan = f->sk.plan_kmps2;
+        } else {
+            command = 0;
+        }
+    }
+    return command;
+}
+
+/* The guaranteed set's centre as a deviation from r_S: the bound's centre, plus the reference's
+ * deviation for the box law. Returns 0 when a box-law bound is held while the reference is not
+ * flying or has left its reach (the bound must then stop). */
+static int box_centre(const gss_flight_t *f, gss_vec6_t *c)
+{
+    size_t k;
+    *c = f->bound.center;
+    if ((f->bound.ready != 1) || (f->cfg.sk.law != GSS_LAW_BOX)) {
+        return 1;
+    }
+    if (f->sk.ready != 1) {
+        return 0;
+    }
+    for (k = 0U; k < 3U; ++k) {
+        c->v[k] += f->sk.ref.v[k] - f->ctrl.model.r_station_km.v[k];
+        c->v[k + 3U] += f->sk.ref.v[k + 3U];
+    }
+    return (vec3_norm_of(&c->v[0]) <= f->ref_reach_km) ? 1 : 0;
 }
 
 static void set_mode(gss_flight_t *f, gss_mode_t mode)
@@ -715,8 +828,10 @@ static void set_mode(gss_flight_t *f, gss_mode_t mode)
 
 gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_flight_output_t *out)
 {
+    static const gss_vec3_t zero_vec3 = { { 0.0, 0.0, 0.0 } };
     gss_vec6_t z;
     gss_vec6_t z_cmd;
+    gss_vec3_t plan;
     gss_status_t fix_st;
     gss_status_t st = GSS_OK;
     unsigned int flags = 0U;
@@ -745,6 +860,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         return out->status;
     }
     missed = (f->last_step >= 0LL) ? (in->step - f->last_step - 1LL) : 0LL;
+    box_advance(f, in->t_s, missed);
     fix_st = classify_fix(f, in, (f->last_step < 0LL) ? 1 : 0, f->last_t_s, &z, &fix_age_s);
     f->last_step = in->step;
     f->last_t_s = in->t_s;
@@ -798,6 +914,9 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
             drop_bound(f); /* not guaranteed outside the region; restarts back inside */
             flags |= GSS_DEG_OUTSIDE;
         } else if (f->bound.ready != 1) {
+            if ((f->cfg.sk.law == GSS_LAW_BOX) && (f->sk.ready != 1)) {
+                gss_sk_start(&f->sk, in->t_s, &in->r_km, &in->v_kmps); /* E = 0: z is zero */
+            }
             st = start_bound(f, &z, fix_age_s);
             inflated = 0;
             flags &= ~GSS_DEG_OUTSIDE;
@@ -815,14 +934,15 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
 
     /* 3. The command, and what the next prediction must absorb. */
     f->pending_extra_kmps2 = 0.0;
+    plan = zero_vec3;
     if ((command != 0) && (st == GSS_OK)) {
-        st = fly(f, &z_cmd, propagated, out, &flags);
+        command = box_plan(f, &plan);
+    }
+    if ((command != 0) && (st == GSS_OK)) {
+        st = fly(f, &z_cmd, propagated, &plan, out, &flags);
     }
     if ((command == 0) || (st != GSS_OK)) {
-        size_t k;
-        for (k = 0U; k < 3U; ++k) {
-            out->accel_cmd_kmps2.v[k] = 0.0;
-        }
+        out->accel_cmd_kmps2 = zero_vec3;
         out->saturated = 0;
         flags = 0U;
         if (st != GSS_OK) {
@@ -830,17 +950,27 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
             f->good_run = 0U;
         }
         set_mode(f, GSS_MODE_SAFE);
+        plan = zero_vec3;
+        f->sk.ready = 0; /* the plan is not flown: the reference stops (restarts with its plan zero) */
     } else {
         set_mode(f, (flags != 0U) ? GSS_MODE_DEGRADED : GSS_MODE_NOMINAL);
     }
     f->last_cmd_kmps2 = out->accel_cmd_kmps2;
+    f->last_plan_kmps2 = plan;
+    out->plan_kmps2 = plan;
 
-    /* 4. Outputs. */
+    /* 4. Outputs: the guaranteed set E(center_z, H), for the box law about the reference. */
+    if (box_centre(f, &out->center_z) == 0) {
+        drop_bound(f); /* the reference left its reach: the linearization term does not hold */
+        flags |= GSS_DEG_OUTSIDE;
+    }
     if (f->bound.ready == 1) {
-        const gss_status_t ost = gss_ellipsoid_outputs(&f->bound, &f->design, &out->bounds);
+        const gss_status_t ost = gss_ellipsoid_outputs_at(&f->bound, &f->design, &out->center_z, &out->bounds);
         if ((ost == GSS_OK) && ((flags & GSS_DEG_SATURATED) == 0U) && (f->mode != GSS_MODE_SAFE)) {
             out->bound_valid = 1;
         }
+    } else {
+        out->center_z = zero_output.center_z;
     }
     out->lyapunov_value = gss_sym6_quad(&f->lyap_p, &z_cmd);
     out->mode = f->mode;

@@ -46,6 +46,51 @@ static void sincos_small(double x, double *s, double *c)
     *c = cos_sum;
 }
 
+/* atan of 0 <= t <= 1 (see gss_atan2). */
+#define GSS_ATAN_TERMS 14
+static double atan_unit(double t_in)
+{
+    double t = t_in;
+    double t2;
+    double term;
+    double terms[GSS_ATAN_TERMS];
+    double sum = 0.0;
+    int k;
+    /* atan t = 2 atan(t / (1 + sqrt(1 + t^2))), twice: t <= tan(pi/16) < 0.2 */
+    t = t / (1.0 + gss_sqrt(1.0 + (t * t)));
+    t = t / (1.0 + gss_sqrt(1.0 + (t * t)));
+    t2 = t * t;
+    term = t;
+    for (k = 0; k < GSS_ATAN_TERMS; ++k) {
+        terms[k] = term / ((2.0 * (double)k) + 1.0);
+        term *= -t2;
+    }
+    for (k = GSS_ATAN_TERMS - 1; k >= 0; --k) { /* smallest first */
+        sum += terms[k];
+    }
+    return 4.0 * sum;
+}
+
+double gss_atan2(double y, double x)
+{
+    static const double pi = 3.14159265358979323846;
+    const double ay = gss_fabs(y);
+    const double ax = gss_fabs(x);
+    double a;
+    if (!gss_isfinite(y) || !gss_isfinite(x) || ((ay == 0.0) && (ax == 0.0))) {
+        return 0.0;
+    }
+    if (ay <= ax) {
+        a = atan_unit(ay / ax);
+    } else {
+        a = (0.5 * pi) - atan_unit(ax / ay);
+    }
+    if (x < 0.0) {
+        a = pi - a;
+    }
+    return (y < 0.0) ? -a : a;
+}
+
 gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out)
 {
     static const double pi = 3.14159265358979323846;

@@ -65,6 +65,9 @@ const char *gss_status_name(gss_status_t status)
     case GSS_ECFG_CYCLES:
         name = "bad_cycles";
         break;
+    case GSS_ECFG_BOX:
+        name = "bad_box_config";
+        break;
     case GSS_ECFG_UMAX:
         name = "bad_umax";
         break;

@@ -5,10 +5,13 @@
  *
  * Usage: bench_step OP N    OP: control | predict-paper | predict-scaled |
  *                               predict-normalized | outputs | step | flight-step |
- *                               flight-step-aged
+ *                               flight-step-aged | flight-step-box
  *   step = control command + normalized predict + outputs (one flight cycle's bound work);
  *   flight-step = gss_flight_step, the whole cycle (validation, modes, command, bound, outputs);
- *   flight-step-aged = the same with every fix half a period old (propagated to the cycle).
+ *   flight-step-aged = the same with every fix half a period old (propagated to the cycle);
+ *   flight-step-box = the box law's cycle (station_keeping_1y's configuration at 45 deg E from
+ *   2026-03-20): the reference's RK4 step in the onboard model, the plan, the tracking law and the
+ *   bound, the fix being the reference one cycle earlier (tens of metres off: NOMINAL).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,6 +61,16 @@ int main(int argc, char **argv)
         return 1;
     }
     gss_flight_config_default(&fcfg);
+    if (strcmp(op, "flight-step-box") == 0) {
+        fcfg.sk.law = GSS_LAW_BOX;
+        fcfg.sk.model.jd0_tt = 2461119.5 + (69.184 / 86400.0);
+        fcfg.sk.model.theta0_rad = 3.1; /* any Greenwich angle: the cost does not depend on it */
+        fcfg.ctrl.umax_kmps2 = 1e-7;
+        fcfg.q_kmps2 = 1.6e-10;
+        fcfg.max_fix_age_s = 0.0;
+        fcfg.max_dev_pos_km = 1.0;
+        fcfg.max_dev_vel_kmps = 1e-3;
+    }
     if (gss_flight_init(&flight, &fcfg, &work) != GSS_OK) {
         fprintf(stderr, "bench_step: flight design failed\n");
         return 1;
@@ -75,6 +88,19 @@ int main(int argc, char **argv)
         } else if (strcmp(op, "outputs") == 0) {
             (void)gss_ellipsoid_outputs(&e, &design, &out);
             checksum += out.half_width[0];
+        } else if (strcmp(op, "flight-step-box") == 0) {
+            in.step = k;
+            in.t_s = (double)k * fcfg.ctrl.period_s;
+            in.fix_t_s = in.t_s;
+            if (flight.sk.ready == 1) {
+                size_t i;
+                for (i = 0U; i < 3U; ++i) {
+                    in.r_km.v[i] = flight.sk.ref.v[i];
+                    in.v_kmps.v[i] = flight.sk.ref.v[i + 3U];
+                }
+            }
+            (void)gss_flight_step(&flight, &in, &fout);
+            checksum += fout.accel_cmd_kmps2.v[0];
         } else if ((strcmp(op, "flight-step") == 0) || (strcmp(op, "flight-step-aged") == 0)) {
             in.step = k;
             in.t_s = (double)k * fcfg.ctrl.period_s;

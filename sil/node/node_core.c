@@ -59,7 +59,7 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
         t->shape[k] = valid ? f->bound.h.m[k / 6U][k % 6U] : 0.0;
     }
     for (k = 0U; k < 6U; ++k) {
-        t->center_z[k] = valid ? f->bound.center.v[k] : 0.0;
+        t->center_z[k] = valid ? o->center_z.v[k] : 0.0;
     }
     t->lyapunov_value = o->lyapunov_value;
     t->q_effective_kmps2 = f->q_eff_kmps2;

@@ -1,4 +1,4 @@
-/* sin and cos for the emulated PowerPC test run only (make cross-test).
+/* sin, cos and atan2 for the emulated PowerPC test run only (make cross-test).
  *
  * Debian's powerpc glibc executes mffscrni (a POWER9 instruction that 750-class hardware
  * treats as mffs) on entry to sin and cos, and qemu-ppc 7.2 rejects it. Linked before libm,
@@ -67,4 +67,31 @@ double cos(double x)
     const long q = reduce(x, &r) & 3L;
     taylor(r, &s, &c);
     return quadrant(s, c, (q + 1L) & 3L); /* cos x = sin(x + pi/2) */
+}
+
+/* atan2 for the same reason (glibc's powerpc atan2 traps the same way): Newton's iteration on
+ * f(t) = x sin t - y cos t, whose root in the quadrant of (x, y) is the angle, with the sin and
+ * cos above; from the octant's middle it converges to the last bit in <= 6 steps (20 is a
+ * bound). An implementation independent of fsw's gss_atan2 (argument halving + series). */
+double atan2(double y, double x)
+{
+    static const double PI = 3.14159265358979323846;
+    double t;
+    int k;
+    if (x == 0.0 && y == 0.0) {
+        return 0.0;
+    }
+    t = (fabs(y) <= fabs(x)) ? ((x > 0.0) ? 0.0 : ((y >= 0.0) ? PI : -PI)) : ((y > 0.0) ? 0.5 * PI : -0.5 * PI);
+    for (k = 0; k < 20; ++k) {
+        const double s = sin(t);
+        const double c = cos(t);
+        const double f = x * s - y * c;
+        const double fp = x * c + y * s;
+        const double next = t - f / fp;
+        if (next == t) {
+            break;
+        }
+        t = next;
+    }
+    return t;
 }

@@ -64,4 +64,12 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
  */
 gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z, gss_vec3_t *accel_cmd_kmps2, int *saturated);
 
+/**
+ * The same with a feedforward: U = ff + K Z, the sum saturated to umax (the box law's plan plus
+ * its tracking, gss_flight.h). ff NULL is gss_ctrl_command. Returns as gss_ctrl_command; a
+ * non-finite ff gives GSS_ENONFINITE.
+ */
+gss_status_t gss_ctrl_command_ff(const gss_ctrl_t *ctrl, const gss_vec6_t *z, const gss_vec3_t *ff_kmps2,
+                                 gss_vec3_t *accel_cmd_kmps2, int *saturated);
+
 #endif /* GSS_CONTROL_H */

@@ -74,6 +74,11 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
  */
 gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_design_t *d, gss_bound_outputs_t *out);
 
+/** The same for the ellipsoid's shapes about another centre (the box law's reference plus the
+ *  bound's centre): E(center, h) and the tight family about it. */
+gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                      gss_bound_outputs_t *out);
+
 /**
  * Nonlinear remainder of the geographic outputs. In the station frame a deviation X has the
  * radial, tangential and normal components (a, b, z) with |a| <= radial_km, |b| <= along_km,

@@ -20,6 +20,15 @@
 
 #include "gss_design_types.h"
 
+/** Marks a small helper called from many places that must stay out of line: inlining it at
+ *  each call site (-O2) would grow the flight cycle's code past its budget (make cross). Empty
+ *  on compilers without the GNU attribute syntax. */
+#if defined(__GNUC__)
+#define GSS_NOINLINE __attribute__((noinline))
+#else
+#define GSS_NOINLINE
+#endif
+
 /* ---- scalar helpers (builtins: no libm on targets with a hardware sqrt) ---- */
 
 /** Square root; x must be >= 0 (callers check). */
@@ -40,6 +49,14 @@ int gss_all_finite(const double *x, size_t n);
  *         lose accuracy); GSS_ENONFINITE if deg is not finite. Outputs are 0 on failure.
  */
 gss_status_t gss_sincos_deg(double deg, double *sin_out, double *cos_out);
+
+/**
+ * atan2(y, x) in radians, in [-pi, pi], to a few ulps: the octant reduction to
+ * t = min/max in [0, 1], two argument halvings t <- t / (1 + sqrt(1 + t^2)) (|t| <= tan(pi/16)),
+ * then the Taylor series of atan to t^27 (omitted term < 1e-19). atan2(0, 0) = 0; a non-finite
+ * argument gives 0 (callers check finiteness).
+ */
+double gss_atan2(double y, double x);
 
 /* ---- 3- and 6-vectors ---- */
 

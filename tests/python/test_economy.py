@@ -1,0 +1,91 @@
+"""The box law in the SIL (short: the year is `make sil SCENARIO=station_keeping_1y`, its figures
+in docs/economy.md): the guarantee about the onboard reference holds, the box is kept, the
+thrust limit is respected, and the economy figures of summary.json are consistent."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+from test_sil import run_sil
+
+
+@pytest.fixture(scope="module")
+def box_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("economy")
+    return run_sil(tmp, "box", "--scenario", "sil/scenarios/station_keeping_1y.toml", "--duration-days", "3")
+
+
+def test_box_law_keeps_its_guarantee(box_run):
+    proc, out, s = box_run
+    assert proc.returncode == 0, proc.stderr
+    assert s["law"] == "box" and s["steps"] == 3 * 1440
+    # the residual never above the q the bound assumes, the true state never outside the set
+    assert s["steps_with_f_above_q"] == 0
+    assert s["outside_onboard_ellipsoid"] == 0
+    assert s["bound"]["true_state_outside_guaranteed_intervals"] == {"single": 0, "tight": 0}
+    # guaranteed from the SAFE exit (3 usable fixes) on
+    assert s["guaranteed_steps"] >= s["steps"] - 3
+    assert s["saturated_steps"] == 0
+    assert s["max_thrust_kmps2"] <= s["thrust_limit_kmps2"]
+
+
+def test_box_law_stays_in_the_box(box_run):
+    _, out, s = box_run
+    assert s["inside_allocated_box"]
+    assert s["max_longitude_error_deg"] < s["box_allocated_deg"]["longitude"]
+    assert s["max_latitude_error_deg"] < s["box_allocated_deg"]["latitude"]
+    g = s["guaranteed_box_parts"]["longitude"]
+    # the guaranteed box is the reference's excursion plus the residual's bound (not fitted)
+    assert g["guaranteed_deg"] <= g["reference_excursion_deg"] + g["residual_half_width_deg"] + 1e-12
+    assert g["residual_half_width_deg"] < 1e-3  # metres-scale residual bound at GEO (~0.8 km is 1e-3 deg)
+    assert (out / "economy.png").stat().st_size > 10000
+
+
+def test_economy_figures_are_consistent(box_run):
+    _, _, s = box_run
+    assert s["delta_v_min_mps_per_year"] > 40.0  # the plant's minimum at 45 deg E: ~52 m/s per year
+    assert s["delta_v_ratio"] == pytest.approx(s["delta_v_mps_per_year"] / s["delta_v_min_mps_per_year"], rel=1e-12)
+    axes = s["delta_v_axes_mps_per_year"]
+    assert sum(axes.values()) >= s["delta_v_mps_per_year"] * (1 - 1e-12)  # |u| <= |u_r| + |u_e| + |u_n|
+    # the report says it
+    report = (ROOT / s["out"] / "report.md").read_text()
+    assert "Box law" in report and f"{s['delta_v_ratio']:.3f} x" in report
+
+
+@pytest.mark.parametrize("line, needle", [
+    ('law = "boxy"', "control.law"),
+    ("box_lon_deg = -1.0", "control.box_lon_deg"),
+])
+def test_bad_box_fields_are_rejected(tmp_path, line, needle):
+    text = (ROOT / "sil/scenarios/station_keeping_1y.toml").read_text()
+    key = line.split(" = ")[0]
+    text = "\n".join(line if ln.startswith(key + " ") else ln for ln in text.splitlines())
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    proc = subprocess.run([sys.executable, "-m", "sil.run", "--scenario", str(path), "--quiet"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and needle in proc.stderr
+
+
+def test_economy_table_rows_are_the_scenario_changed_as_named(tmp_path):
+    """tools/economy_table.py's scenarios: station_keeping_1y with only the row's station, alpha
+    and (for the comparison) law changed; the paper's law row has no box fields."""
+    from sil.scenario import load
+    from tools.economy_table import ROWS, scenario_text
+    base = load(ROOT / "sil/scenarios/station_keeping_1y.toml")
+    for i, (_, lam, alpha, law) in enumerate(ROWS):
+        path = tmp_path / f"row{i}.toml"
+        path.write_text(scenario_text(lam, alpha, law))
+        sc = load(path)
+        assert (sc.control.lambda_deg, sc.control.alphas, sc.control.law) == (lam, [alpha], law)
+        assert sc.forces == base.forces and sc.duration_days == base.duration_days
+        assert sc.control.umax_kmps2 == base.control.umax_kmps2 == 1e-7
+        if law == "paper":
+            assert sc.control.q_kmps2 == 2e-8 and sc.flight.max_dev_pos_km is None
+        else:
+            assert sc.control.q_kmps2 == base.control.q_kmps2 and sc.flight == base.flight
+    bad = subprocess.run([sys.executable, "-m", "tools.economy_table", "--days", "0"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--days" in bad.stderr
