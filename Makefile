@@ -119,9 +119,10 @@ CLI_HDR := cli/gss_cli.h
 REF_SRC := tools/gss_design/reference_bounds.c
 REF_HDR := tools/gss_design/reference_bounds.h
 
-$(GSS_DESIGN): tools/gss_design/gss_design.c $(REF_SRC) $(REF_HDR) $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR)
+BOX_SRC := tools/gss_design/box_design.c
+$(GSS_DESIGN): tools/gss_design/gss_design.c $(REF_SRC) $(REF_HDR) $(BOX_SRC) tools/gss_design/box_design.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_FLAGS) -Itools/gss_design -Icli tools/gss_design/gss_design.c $(REF_SRC) $(CLI_SRC) $(FSW_LIB) -lm -o $@
+	$(CC) $(HOST_FLAGS) -Itools/gss_design -Icli tools/gss_design/gss_design.c $(REF_SRC) $(BOX_SRC) $(CLI_SRC) $(FSW_LIB) -lm -o $@
 
 # The C side's names and defaults for the Python side (gsscommon/names.py reads this).
 $(NAMES_JSON): $(GSS_DESIGN)

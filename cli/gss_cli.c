@@ -28,7 +28,7 @@ typedef struct {
     unsigned int *count; /* FLAG_COUNT */
     const char *help;
 } flag_t;
-enum { N_FLAGS = 21 };
+enum { N_FLAGS = 23 };
 
 static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
 {
@@ -60,6 +60,9 @@ static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
         { "--theta0-rad", FLAG_NUMBER, &c->sk.model.theta0_rad, NULL, "box law: Greenwich angle at t = 0, rad" },
         { "--srp-k-km3ps2", FLAG_NUMBER, &c->sk.model.srp_k_km3ps2, NULL,
           "box law: SRP constant 1e-3 P C_R (A/m) AU^2, km^3/s^2 (0: none)" },
+        { "--lon-window-deg", FLAG_NUMBER, &c->sk.lon_window_deg, NULL,
+          "box law: half-width of the mean-longitude window, deg" },
+        { "--ecc-radius", FLAG_NUMBER, &c->sk.ecc_radius, NULL, "box law: radius of the eccentricity target circle" },
     };
     size_t k;
     for (k = 0U; k < (size_t)N_FLAGS; ++k) {
@@ -326,8 +329,10 @@ static const struct {
       "must be > 0, with the position region and its one-period reach below r_S / 2 (21,082 km)" },
     { GSS_ECFG_FIX_AGE, "--max-fix-age-s", "must be within [0, T] (one control period)" },
     { GSS_ECFG_CYCLES, "--max-propagated-cycles / --safe-exit-cycles", "must be within 1..1000 / >= 1" },
-    { GSS_ECFG_BOX, "--box-lon-deg / --box-lat-deg / --epoch-jd-tt / --theta0-rad / --srp-k-km3ps2",
-      "box half-widths within [1e-4, 1] deg, epoch JD(TT) within 1900..2100, |theta0| <= 100 rad, SRP k >= 0" },
+    { GSS_ECFG_BOX,
+      "--box-lon-deg / --box-lat-deg / --epoch-jd-tt / --theta0-rad / --srp-k-km3ps2 / --lon-window-deg / --ecc-radius",
+      "box half-widths within [1e-4, 1] deg, epoch JD(TT) within 1900..2100, |theta0| <= 100 rad, SRP k >= 0, "
+      "window within [1e-5, 1] deg, eccentricity radius within [0, 0.01]" },
 };
 
 int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f)

@@ -32,6 +32,8 @@ class Control:
     law: str = "paper"              # "paper" (about the station) or "box" (about the onboard reference)
     box_lon_deg: float = 0.05       # the allocated box (law "box"), deg
     box_lat_deg: float = 0.05
+    lon_window_deg: float | None = None  # the plan's mean-longitude window (None: the flight's default)
+    ecc_radius: float | None = None      # the plan's eccentricity circle (None: the flight's default)
 
     def node_flags(self, alpha: float) -> list[str]:
         return ["--lambda-deg", repr(self.lambda_deg), "--s", ",".join(repr(x) for x in self.s_per_s),
@@ -49,9 +51,11 @@ class Control:
         frame = Frame.at(epoch)
         srp_k = 1e-3 * f.P_SUN_NPM2 * forces_cfg.cr * forces_cfg.area_to_mass_m2pkg * f.AU_KM**2 \
             if forces_cfg.srp else 0.0
+        plan = [] if self.lon_window_deg is None else ["--lon-window-deg", repr(self.lon_window_deg)]
+        plan += [] if self.ecc_radius is None else ["--ecc-radius", repr(self.ecc_radius)]
         return ["--law", "box", "--box-lon-deg", repr(self.box_lon_deg), "--box-lat-deg", repr(self.box_lat_deg),
                 "--epoch-jd-tt", repr(frame.jd0_tt), "--theta0-rad", repr(frame.theta0),
-                "--srp-k-km3ps2", repr(srp_k)]
+                "--srp-k-km3ps2", repr(srp_k), *plan]
 
 
 @dataclass
@@ -194,6 +198,8 @@ def load(path: str | Path) -> Scenario:
         law=_choice(c, "law", "control", ("paper", "box"), "paper"),
         box_lon_deg=_number(c, "box_lon_deg", "control", 0.05, positive=True),
         box_lat_deg=_number(c, "box_lat_deg", "control", 0.05, positive=True),
+        lon_window_deg=_number(c, "lon_window_deg", "control", positive=True) if "lon_window_deg" in c else None,
+        ecc_radius=_number(c, "ecc_radius", "control", nonneg=True) if "ecc_radius" in c else None,
     )
     f = data.get("forces", {})
     _known(f, "forces", {"gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg",

@@ -89,3 +89,26 @@ def test_economy_table_rows_are_the_scenario_changed_as_named(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "tools.economy_table", "--days", "0"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "--days" in bad.stderr
+
+
+def test_box_law_guarantee_survives_faults_and_navigation_noise(tmp_path):
+    """Adversarial: the box law for 2 days under the faults of faults_1d (drops, duplicates,
+    corruption, delays, reordering, invalid fixes, a node restart mid-run, which restarts the
+    reference) and navigation errors at their declared bounds (1 m, 1 mm/s, uniform per axis):
+    the true state is never outside the guaranteed set on a guaranteed step, no command is above
+    the thrust limit, the box holds."""
+    text = (ROOT / "sil/scenarios/station_keeping_1y.toml").read_text()
+    text += ("\n[navigation]\npos_err_km = 0.001\nvel_err_kmps = 1e-6\n\n"
+             "[faults]\nseed = 11\ndrop = 0.01\nduplicate = 0.01\ncorrupt = 0.005\ndelay = 0.005\n"
+             "reorder = 0.005\ninvalid = 0.005\ndelay_s = 0.05\nrestart_node_at_steps = [1500]\n")
+    path = tmp_path / "box_faults.toml"
+    path.write_text(text)
+    proc, out, s = run_sil(tmp_path, "box_faults", "--scenario", str(path), "--duration-days", "2")
+    assert proc.returncode == 0, proc.stderr
+    assert s["crashes"] == 0 and s["nonfinite_commands"] == 0 and not s["errors"]
+    assert s["faults"]["restart"]["injected"] == 1 and s["faults"]["drop"]["injected"] > 0
+    assert s["guaranteed_steps"] > 0.9 * s["steps"]
+    assert s["outside_onboard_ellipsoid"] == 0
+    assert s["bound"]["true_state_outside_guaranteed_intervals"] == {"single": 0, "tight": 0}
+    assert s["max_thrust_kmps2"] <= s["thrust_limit_kmps2"] * (1 + 1e-12)
+    assert s["inside_allocated_box"]

@@ -173,3 +173,52 @@ def test_onboard_numbers_are_the_flights(flags):
         mine = d["onboard"][family]
         flat = mine[keys[0]] + mine[keys[1]] + [mine["longitude_deg"], mine["latitude_deg"], mine["radius_km"]]
         assert flat == node_box, family
+
+
+# ---- the box law's design mode (docs/tools.md, docs/economy.md) ----
+
+def _box_args(*extra: str) -> list[str]:
+    from sil.scenario import load
+    sc = load(ROOT / "sil/scenarios/station_keeping_1y.toml")
+    flags = sc.control.law_flags(sc.epoch, sc.forces)
+    return [*flags, "--umax-kmps2", "1e-7", "--q-kmps2", repr(sc.control.q_kmps2), "--max-fix-age-s", "0",
+            "--max-dev-pos-km", "1", "--max-dev-vel-kmps", "1e-3", *extra]
+
+
+def test_box_design_reports_the_guaranteed_box_and_margins():
+    """The box: the predicted reference excursion plus the error loop's steady residual box (the
+    flight's own gss_flight_box), the margins against the allocated box, and a dV prediction."""
+    d = design_json(*_box_args("--predict-days", "5"))
+    b = d["box_law"]
+    for k in ("longitude", "latitude"):
+        assert b["guaranteed_box_deg"][k] == pytest.approx(
+            b["predicted"]["reference_excursion_deg"][k] + b["residual_half_width_deg"][k], rel=1e-15)
+        assert b["margin_deg"][k] == pytest.approx(b["allocated_deg"][k] - b["guaranteed_box_deg"][k], rel=1e-12)
+    # the residual's box is the onboard steady box of the flight (the same number)
+    assert b["residual_half_width_deg"]["longitude"] == d["onboard"]["box"]["longitude_deg"]
+    assert b["inside"] is True
+    pred = b["predicted"]
+    assert pred["days"] == 5.0
+    assert pred["delta_v_mps_per_year"] == pytest.approx(
+        sum(pred["delta_v_axes_mps"].values()) * 365.25 / 5.0, rel=1e-12)
+    assert 0.45 < b["station_radius_km"] - 42164.17 < 0.6
+
+
+def test_box_design_rejects_a_box_it_cannot_keep():
+    proc = run_design(*_box_args("--predict-days", "3", "--box-lon-deg", "0.001", "--box-lat-deg", "0.001"),
+                      check=False)
+    assert proc.returncode == 1 and "OUTSIDE THE ALLOCATED BOX" in proc.stdout
+
+
+def test_box_design_choose_picks_a_fitting_grid_point():
+    d = design_json(*_box_args("--predict-days", "3", "--choose"))
+    b = d["box_law"]
+    assert b["inside"] is True
+    assert b["plan"]["ecc_radius"] in (2.0e-4, 2.2e-4, 2.4e-4, 2.6e-4, 2.8e-4, 3.0e-4, 3.2e-4, 3.4e-4)
+    assert b["plan"]["lon_window_deg"] in (0.004, 0.006, 0.008, 0.010)
+
+
+@pytest.mark.parametrize("value", ["0", "nan", "5000"])
+def test_box_design_bad_prediction_span(value):
+    proc = run_design(*_box_args("--predict-days", value), check=False)
+    assert proc.returncode == 2 and "--predict-days" in proc.stderr

@@ -15,6 +15,7 @@
 #include "gss_cli.h"
 #include "gss_flight.h"
 #include "gss_matfun.h"
+#include "box_design.h"
 #include "reference_bounds.h"
 
 static void print_help(FILE *out)
@@ -28,7 +29,10 @@ static void print_help(FILE *out)
                  "\n"
                  "Options (defaults are the paper's scenario):\n");
     gss_cli_print_common_help(out, &d);
-    fprintf(out, "  --json            print the design and its bounds as JSON on stdout\n"
+    fprintf(out, "  --predict-days D  box law: days of the plan's prediction in the onboard model [365]\n"
+                 "  --choose          box law: choose --ecc-radius and --lon-window-deg (a grid) for the\n"
+                 "                    lowest predicted dV whose guaranteed box fits (progress on stderr)\n"
+                 "  --json            print the design and its bounds as JSON on stdout\n"
                  "  --names           print the names and defaults of the C side as JSON and exit\n"
                  "  --version         print the flight software version and exit\n"
                  "  --help            print this help and exit\n"
@@ -40,7 +44,15 @@ static void print_help(FILE *out)
                  "loop (support function of its limit set, by quadrature), and the onboard box\n"
                  "(gss_flight_box: geographic widths for the true longitude, latitude and radius).\n"
                  "\n"
-                 "Exit status: 0 ok, 1 design rejected (not stable), 2 bad command line.\n");
+                 "\n"
+                 "With --law box: the plan's dV per year predicted by flying the flight's own plan in\n"
+                 "the onboard model for --predict-days from rest at the station, and the guaranteed box\n"
+                 "it implies (the reference's excursion + the residual's steady-state bound), with the\n"
+                 "margins to the allocated box (--box-lon-deg, --box-lat-deg). The epoch: --epoch-jd-tt,\n"
+                 "--theta0-rad (Julian date TT and Greenwich angle at t = 0).\n"
+                 "\n"
+                 "Exit status: 0 ok, 1 design rejected (not stable, or the box law's guaranteed box\n"
+                 "outside the allocated one), 2 bad command line.\n");
 }
 
 static void json_row(const double *row, size_t n)
@@ -305,7 +317,11 @@ int main(int argc, char **argv)
     double box[GSS_BOUND_OUTPUTS];
     double box_tight[GSS_BOUND_OUTPUTS];
     int json = 0;
+    const char *predict_text = NULL;
+    double predict_days = 365.0;
+    box_prediction_t pred;
     int names = 0;
+    int choose = 0;
     int version = 0;
     gss_status_t st;
 
@@ -313,11 +329,22 @@ int main(int argc, char **argv)
     {
         const gss_cli_option_t extra[] = { { "--json", 1, NULL, &json },
                                            { "--names", 1, NULL, &names },
-                                           { "--version", 1, NULL, &version } };
+                                           { "--version", 1, NULL, &version },
+                                           { "--predict-days", 0, &predict_text, NULL },
+                                           { "--choose", 1, NULL, &choose } };
         int help = 0;
-        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 3U, &help);
+        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 5U, &help);
         if (rc != 0) {
             return rc;
+        }
+        if (predict_text != NULL) {
+            if (!gss_cli_number("gss-design", "--predict-days", predict_text, &predict_days)) {
+                return GSS_EXIT_USAGE;
+            }
+            if (!(predict_days >= 1.0) || !(predict_days <= 3660.0)) {
+                fprintf(stderr, "gss-design: --predict-days: in [1, 3660] days, got %s\n", predict_text);
+                return GSS_EXIT_USAGE;
+            }
         }
         if (help) {
             print_help(stdout);
@@ -354,9 +381,26 @@ int main(int argc, char **argv)
         fprintf(stderr, "gss-design: reference bound failed (status %s)\n", gss_status_name(st));
         return GSS_EXIT_REJECTED;
     }
+    if ((cfg.sk.law == GSS_LAW_BOX) && (choose != 0)) {
+        if (box_choose(&cfg, predict_days, &flight, &work, &pred, box) == 0) {
+            fprintf(stderr, "gss-design: --choose: no eccentricity circle and window of the grid fits the box\n");
+            if (json) {
+                printf("{\"status\": \"no_box_design\", ");
+                json_config(&cfg);
+                printf("}\n");
+            }
+            return GSS_EXIT_REJECTED;
+        }
+        cfg = flight.cfg;
+    } else if (cfg.sk.law == GSS_LAW_BOX) {
+        box_predict(&flight, predict_days, &pred);
+    }
     if (!json) {
         print_text(&flight, &sets, box, box_tight, re_c, im_c);
-        return 0;
+        if (cfg.sk.law == GSS_LAW_BOX) {
+            box_print_text(&flight, &pred, box);
+        }
+        return box_inside(&flight, &pred, box) ? 0 : GSS_EXIT_REJECTED;
     }
     {
         const gss_ctrl_t *ctrl = &flight.ctrl;
@@ -393,7 +437,11 @@ int main(int argc, char **argv)
         json_eig("eigenvalues", re_d, im_d);
         printf(", \"spectral_radius\": %.17g}, ", ctrl->spectral_radius);
         json_bounds(&flight, &sets, box, box_tight);
+        if (cfg.sk.law == GSS_LAW_BOX) {
+            printf(", ");
+            box_print_json(&flight, &pred, box);
+        }
         printf("}\n");
     }
-    return 0;
+    return box_inside(&flight, &pred, box) ? 0 : GSS_EXIT_REJECTED;
 }
