@@ -55,6 +55,9 @@ NODE = Path(os.environ.get("GSS_NODE_BIN", ROOT / "build" / "bin" / "gss-node"))
 NODE_PREFIX = os.environ.get("GSS_NODE_PREFIX", "").split()
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_ENV = "GSS_SIL_NETNS"
+# Every file a run writes into its folder (report.py writes the last six when they apply).
+OUTPUT_FILES = ("node.log", "sil.lcmlog", "trajectory.csv", "summary.json", "report.md", "transient.png",
+                "geographic_bounds.png", "delta_v.png", "modes.png", "linear_residual.png", "economy.png")
 MIN_NAV_POS_KM = 1e-6  # the node needs a nonzero initial-knowledge bound: 1 mm
 MIN_NAV_VEL_KMPS = 1e-9  # and 1 micrometre/s
 # Polling before sleeping (tcpq): the other side's next message usually comes within ~100 us
@@ -478,6 +481,8 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     from gss import command_t, state_t, telemetry_t
 
     out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUT_FILES:  # an earlier run's outputs must not stay beside this run's
+        (out / name).unlink(missing_ok=True)
     period = sc.control.period_s
     n_steps = int(round(duration_days * 86400.0 / period))
     plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)

@@ -179,6 +179,8 @@ def load(path: str | Path) -> Scenario:
     except ValueError:
         raise ScenarioError(f"epoch: not an ISO 8601 time: {data.get('epoch')!r}") from None
     c = data.get("control", {})
+    _known(c, "control", {"lambda_deg", "s_per_s", "tau_s", "alpha", "alphas", "period_s", "q_kmps2", "umax_kmps2",
+                          "method", "zero_thrust", "law", "box_lon_deg", "box_lat_deg", "lon_window_deg", "ecc_radius"})
     alphas = c.get("alphas", [c.get("alpha", names.names()["defaults"]["alpha"])])
     if not isinstance(alphas, list) or not alphas or not all(isinstance(a, (int, float)) for a in alphas):
         raise ScenarioError(f"control.alphas: expected a list of numbers, got {alphas!r}")
@@ -205,8 +207,10 @@ def load(path: str | Path) -> Scenario:
     _known(f, "forces", {"gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg",
                          "ephemeris"})
     ephemeris = _choice(f, "ephemeris", "forces", EPHEMERIDES, "de421")
-    deg = int(_number(f, "gravity_degree", "forces", 0.0, nonneg=True))
-    order = int(_number(f, "gravity_order", "forces", float(deg), nonneg=True))
+    deg = _count(f, "gravity_degree", "forces", 0, 4)
+    deg = 0 if deg is None else deg
+    order = _count(f, "gravity_order", "forces", 0, 4)
+    order = deg if order is None else order
     if deg > 4 or order > deg:
         raise ScenarioError(f"forces.gravity_degree/order: need order <= degree <= 4, got {deg}/{order}")
     forces_cfg = ForceConfig(gravity_degree=deg, gravity_order=order, sun=_bool(f, "sun", "forces", False),
@@ -215,6 +219,7 @@ def load(path: str | Path) -> Scenario:
                              area_to_mass_m2pkg=_number(f, "area_to_mass_m2pkg", "forces", 0.02, nonneg=True),
                              ephemeris=ephemeris)
     ini = data.get("initial", {})
+    _known(ini, "initial", {"deviation_km", "velocity_kmps"})
     nav = data.get("navigation", {})
     _known(nav, "navigation", {"pos_err_km", "vel_err_kmps", "latency_s"})
     latency = _number(nav, "latency_s", "navigation", 0.0, nonneg=True)

@@ -112,3 +112,32 @@ def test_box_law_guarantee_survives_faults_and_navigation_noise(tmp_path):
     assert s["bound"]["true_state_outside_guaranteed_intervals"] == {"single": 0, "tight": 0}
     assert s["max_thrust_kmps2"] <= s["thrust_limit_kmps2"] * (1 + 1e-12)
     assert s["inside_allocated_box"]
+
+
+@pytest.mark.parametrize("section, key", [("control", "box_lon_dg"), ("control", "perod_s"), ("initial", "deviaton_km")])
+def test_a_misspelt_control_or_initial_key_is_rejected(tmp_path, section, key):
+    """A typo in the box law's keys (or any [control] / [initial] key) must not fly the defaults
+    silently: the scenario is rejected naming the field."""
+    text = (ROOT / "sil/scenarios/station_keeping_1y.toml").read_text()
+    text = text.replace(f"[{section}]\n", f"[{section}]\n{key} = 0.04\n", 1)
+    path = tmp_path / "typo.toml"
+    path.write_text(text)
+    proc = subprocess.run([sys.executable, "-m", "sil.run", "--scenario", str(path), "--quiet"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and f"{section}.{key}: unknown field" in proc.stderr
+
+
+def test_a_rerun_into_the_same_folder_leaves_no_stale_outputs(tmp_path):
+    """A box-law run then a paper-law run into one folder: the second must not leave the first's
+    economy.png (nor the paper's linear_residual.png after a box run) beside its own outputs."""
+    proc, out, s = run_sil(tmp_path, "same", "--scenario", "sil/scenarios/station_keeping_1y.toml",
+                           "--duration-days", "0.05")
+    assert proc.returncode == 0 and (out / "economy.png").exists()
+    proc = subprocess.run([sys.executable, "-m", "sil.run", "--quiet", "--out", str(out), "--scenario",
+                           "sil/scenarios/paper.toml", "--duration-days", "0.05"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert not (out / "economy.png").exists() and (out / "linear_residual.png").exists()
+    proc, out, s = run_sil(tmp_path, "same", "--scenario", "sil/scenarios/station_keeping_1y.toml",
+                           "--duration-days", "0.05")
+    assert proc.returncode == 0 and not (out / "linear_residual.png").exists()

@@ -157,6 +157,7 @@ def test_paper_modes(paper_run):
     ("[control]\nlambda_deg = nan\n", "control.lambda_deg: must be finite"),
     ("[initial]\ndeviation_km = [nan, 0.0, 0.0]\n", "initial.deviation_km: expected three finite numbers"),
     ("[control]\nmethod = [1]\n", "control.method: expected one of"),
+    ("[forces]\ngravity_degree = 2.7\n", "forces.gravity_degree: expected an integer in 0..4"),
 ])
 def test_bad_fault_and_flight_sections(tmp_path, text, needle):
     path = tmp_path / "bad.toml"
