@@ -222,8 +222,12 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
     data = np.column_stack([t, r, v, u, fnorm, lon, lat, rec.trimmed("half")[:, 6], rec.trimmed("half")[:, 7], level])
     np.savetxt(out / "trajectory.csv", data, delimiter=",", header=header, comments="", fmt="%.12g")
     q = sc.control.q_kmps2
+    # The disturbance's assumption: |f| <= q_eff for the paper's law (f there includes the
+    # linearization error, which q_eff covers); for the box law f is the onboard model's residual,
+    # bounded by q itself (q_eff's other terms cover the linearization and the navigation).
+    q_assumed = q if sc.control.law == "box" else rec.q_eff
     valid = np.isfinite(level)
-    f_ok_so_far = np.cumprod(fnorm <= rec.q_eff) > 0 if n else np.zeros(0, dtype=bool)
+    f_ok_so_far = np.cumprod(fnorm <= q_assumed) > 0 if n else np.zeros(0, dtype=bool)
     outside = int(np.sum(level[valid] > 1.0))
     outside_while_ok = int(np.sum((level > 1.0) & valid & f_ok_so_far))
     # Every reported interval against the true outputs (the geographic ones exact, not linearized):
@@ -268,8 +272,9 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "q_kmps2": q,
         "q_effective_kmps2": rec.q_eff,
         "max_f_kmps2": float(fnorm.max()) if n else None,
-        "steps_with_f_above_q": int(np.sum(fnorm > rec.q_eff)),
-        "first_step_f_above_q": int(np.argmax(fnorm > rec.q_eff)) if np.any(fnorm > rec.q_eff) else None,
+        "q_assumed_kmps2": q_assumed,
+        "steps_with_f_above_q": int(np.sum(fnorm > q_assumed)),
+        "first_step_f_above_q": int(np.argmax(fnorm > q_assumed)) if np.any(fnorm > q_assumed) else None,
         "max_ellipsoid_level": float(np.max(level[valid])) if np.any(valid) else None,
         "outside_onboard_ellipsoid": outside,
         "outside_onboard_ellipsoid_while_f_le_q": outside_while_ok,
@@ -581,7 +586,7 @@ def write_report(out: Path, s: dict) -> None:
          if s.get("thrust_inhibited") else "* Guaranteed steady-state box (onboard): ") +
         f"x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
         f"longitude {box['longitude']:.3g} deg, latitude {box['latitude']:.3g} deg, radius {box['radius']:.4g} km.",
-        f"* Unmodelled acceleration: max |f| = {s['max_f_kmps2']:.3g} km/s^2 against q = {s['q_effective_kmps2']:.3g} "
+        f"* Unmodelled acceleration: max |f| = {s['max_f_kmps2']:.3g} km/s^2 against q = {s['q_assumed_kmps2']:.3g} "
         f"({s['steps_with_f_above_q']} steps above q).",
         f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} steps "
         f"({s['outside_onboard_ellipsoid_while_f_le_q']} while |f| <= q had held), max level {s['max_ellipsoid_level']}.",

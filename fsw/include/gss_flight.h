@@ -186,7 +186,6 @@ typedef struct {
     gss_vec6_t center_z;        /**< centre of the guaranteed set as a deviation from r_S (km,
                                      km/s): the bound's centre, plus the reference's deviation
                                      for the box law (the set is E(center_z, bound.h)) */
-    gss_vec3_t plan_kmps2;      /**< the plan's part of the command (box law; 0 otherwise) */
 } gss_flight_output_t;
 
 /** One cycle's input. */

@@ -598,20 +598,17 @@ static gss_status_t classify_fix(const gss_flight_t *f, const gss_flight_input_t
         st = gss_geo_deviation(&f->ctrl.model, &in->r_km, &in->v_kmps, z);
     }
     if ((st == GSS_OK) && (f->cfg.sk.law == GSS_LAW_BOX)) {
-        /* the box law works on the fix's deviation from the reference; with no reference
-         * flying, the fix starts one (E = 0) if it is within the reference's reach */
-        if (f->sk.ready == 1) {
-            size_t k;
-            for (k = 0U; k < 3U; ++k) {
-                z->v[k] -= f->sk.ref.v[k] - f->ctrl.model.r_station_km.v[k];
-                z->v[k + 3U] -= f->sk.ref.v[k + 3U];
-            }
-        } else if (vec3_norm_of(&z->v[0]) <= f->ref_reach_km) {
-            size_t k;
-            for (k = 0U; k < 6U; ++k) {
-                z->v[k] = 0.0;
-            }
-        } else {
+        /* the box law works on the fix's deviation from the reference (one flies: box_advance);
+         * a reference beyond its reach of r_S leaves the linearization term: OUTSIDE (the plan
+         * alone is flown until it is back) */
+        gss_vec3_t d;
+        size_t k;
+        for (k = 0U; k < 3U; ++k) {
+            d.v[k] = f->sk.ref.v[k] - f->ctrl.model.r_station_km.v[k];
+            z->v[k] -= d.v[k];
+            z->v[k + 3U] -= f->sk.ref.v[k + 3U];
+        }
+        if (!(gss_vec3_norm(&d) <= f->ref_reach_km)) {
             st = GSS_ERANGE;
         }
     }
@@ -769,15 +766,19 @@ static gss_status_t fly(gss_flight_t *f, const gss_vec6_t *z_cmd, int propagated
 }
 
 /* Box law: the reference flies the held plan over the elapsed periods (a gap longer than
- * max_propagated_cycles stops it; it restarts with the bound). */
-static void box_advance(gss_flight_t *f, double t_s, long long missed)
+ * max_propagated_cycles stops it); with none flying, a new one starts at this cycle's fix. */
+static void box_advance(gss_flight_t *f, const gss_flight_input_t *in, long long missed)
 {
     if ((f->cfg.sk.law == GSS_LAW_BOX) && (f->sk.ready == 1)) {
         if (missed > (long long)f->cfg.max_propagated_cycles) {
             f->sk.ready = 0;
         } else {
-            gss_sk_advance(&f->sk, t_s, (unsigned long)missed + 1UL);
+            gss_sk_advance(&f->sk, in->t_s, (unsigned long)missed + 1UL);
         }
+    }
+    if ((f->cfg.sk.law == GSS_LAW_BOX) && (f->sk.ready != 1) && (in->valid != 0) &&
+        (gss_all_finite(in->r_km.v, 3U) != 0) && (gss_all_finite(in->v_kmps.v, 3U) != 0)) {
+        gss_sk_start(&f->sk, in->t_s, &in->r_km, &in->v_kmps); /* a new reference at this fix */
     }
 }
 
@@ -798,23 +799,17 @@ static int box_plan(gss_flight_t *f, gss_vec3_t *plan)
 }
 
 /* The guaranteed set's centre as a deviation from r_S: the bound's centre, plus the reference's
- * deviation for the box law. Returns 0 when a box-law bound is held while the reference is not
- * flying or has left its reach (the bound must then stop). */
-static int box_centre(const gss_flight_t *f, gss_vec6_t *c)
+ * deviation for the box law (a box-law bound is held only while its reference flies). */
+static void box_centre(const gss_flight_t *f, gss_vec6_t *c)
 {
-    size_t k;
     *c = f->bound.center;
-    if ((f->bound.ready != 1) || (f->cfg.sk.law != GSS_LAW_BOX)) {
-        return 1;
+    if ((f->cfg.sk.law == GSS_LAW_BOX) && (f->sk.ready == 1)) {
+        size_t k;
+        for (k = 0U; k < 3U; ++k) {
+            c->v[k] += f->sk.ref.v[k] - f->ctrl.model.r_station_km.v[k];
+            c->v[k + 3U] += f->sk.ref.v[k + 3U];
+        }
     }
-    if (f->sk.ready != 1) {
-        return 0;
-    }
-    for (k = 0U; k < 3U; ++k) {
-        c->v[k] += f->sk.ref.v[k] - f->ctrl.model.r_station_km.v[k];
-        c->v[k + 3U] += f->sk.ref.v[k + 3U];
-    }
-    return (vec3_norm_of(&c->v[0]) <= f->ref_reach_km) ? 1 : 0;
 }
 
 static void set_mode(gss_flight_t *f, gss_mode_t mode)
@@ -860,7 +855,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
         return out->status;
     }
     missed = (f->last_step >= 0LL) ? (in->step - f->last_step - 1LL) : 0LL;
-    box_advance(f, in->t_s, missed);
+    box_advance(f, in, missed);
     fix_st = classify_fix(f, in, (f->last_step < 0LL) ? 1 : 0, f->last_t_s, &z, &fix_age_s);
     f->last_step = in->step;
     f->last_t_s = in->t_s;
@@ -914,9 +909,6 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
             drop_bound(f); /* not guaranteed outside the region; restarts back inside */
             flags |= GSS_DEG_OUTSIDE;
         } else if (f->bound.ready != 1) {
-            if ((f->cfg.sk.law == GSS_LAW_BOX) && (f->sk.ready != 1)) {
-                gss_sk_start(&f->sk, in->t_s, &in->r_km, &in->v_kmps); /* E = 0: z is zero */
-            }
             st = start_bound(f, &z, fix_age_s);
             inflated = 0;
             flags &= ~GSS_DEG_OUTSIDE;
@@ -957,13 +949,9 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     }
     f->last_cmd_kmps2 = out->accel_cmd_kmps2;
     f->last_plan_kmps2 = plan;
-    out->plan_kmps2 = plan;
 
     /* 4. Outputs: the guaranteed set E(center_z, H), for the box law about the reference. */
-    if (box_centre(f, &out->center_z) == 0) {
-        drop_bound(f); /* the reference left its reach: the linearization term does not hold */
-        flags |= GSS_DEG_OUTSIDE;
-    }
+    box_centre(f, &out->center_z);
     if (f->bound.ready == 1) {
         const gss_status_t ost = gss_ellipsoid_outputs_at(&f->bound, &f->design, &out->center_z, &out->bounds);
         if ((ost == GSS_OK) && ((flags & GSS_DEG_SATURATED) == 0U) && (f->mode != GSS_MODE_SAFE)) {

@@ -16,6 +16,9 @@
 /* The east-west decision looks this far ahead: the longest wait for the arc's centre (one
  * sidereal day) plus the longest arc. */
 #define GSS_SK_LEAD_S (86164.1 + 14400.0)
+/* Longitude kept free of the plan's footprint for the short-period lunisolar terms (~0.002 deg)
+ * and the residual's bound, deg. */
+#define GSS_SK_LON_GUARD_DEG 0.006
 /* Step of the inclination drift prediction (the Moon moves ~6.6 deg in it). */
 #define GSS_SK_INCL_STEP_S 43200.0
 /* A correction ends when less than this is left, rad (0.001 deg). */
@@ -67,6 +70,16 @@ gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg)
          (in_range(cfg->incl_cycle_days, 1.0, 365.0) == 0) || (in_range(cfg->incl_max_deg, 1e-4, 1.0) == 0) ||
          (in_range(cfg->lon_accel_radps2, -1e-12, 1e-12) == 0))) {
         st = GSS_ECFG_BOX;
+    }
+    /* The plan's footprint must fit the box it is given: in longitude the eccentricity's daily
+     * libration 2 e, the mean-longitude window and a guard for the short-period terms and the
+     * residual; in latitude the inclination that starts an early correction. */
+    if (st == GSS_OK) {
+        const double footprint_lon_deg =
+            (((2.0 * cfg->ecc_radius) / GSS_SK_DEG2RAD) + cfg->lon_window_deg) + GSS_SK_LON_GUARD_DEG;
+        if ((footprint_lon_deg > cfg->box_lon_deg) || (cfg->incl_max_deg > cfg->box_lat_deg)) {
+            st = GSS_ECFG_BOX;
+        }
     }
     return st;
 }

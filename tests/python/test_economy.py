@@ -141,3 +141,15 @@ def test_a_rerun_into_the_same_folder_leaves_no_stale_outputs(tmp_path):
     proc, out, s = run_sil(tmp_path, "same", "--scenario", "sil/scenarios/station_keeping_1y.toml",
                            "--duration-days", "0.05")
     assert proc.returncode == 0 and not (out / "linear_residual.png").exists()
+
+
+def test_box_law_residual_is_checked_against_q_itself(tmp_path):
+    """With q below the onboard model's residual, the runner must see the assumption broken
+    (steps above q), not hide it behind q_eff's linearization and navigation terms."""
+    text = (ROOT / "sil/scenarios/station_keeping_1y.toml").read_text().replace("q_kmps2 = 1.6e-10", "q_kmps2 = 2e-12")
+    path = tmp_path / "small_q.toml"
+    path.write_text(text)
+    proc, out, s = run_sil(tmp_path, "small_q", "--scenario", str(path), "--duration-days", "0.3")
+    assert proc.returncode == 0, proc.stderr
+    assert s["q_assumed_kmps2"] == 2e-12 < s["q_effective_kmps2"]
+    assert s["steps_with_f_above_q"] > 0 and s["first_step_f_above_q"] is not None

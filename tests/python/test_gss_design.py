@@ -205,8 +205,14 @@ def test_box_design_reports_the_guaranteed_box_and_margins():
 
 
 def test_box_design_rejects_a_box_it_cannot_keep():
-    proc = run_design(*_box_args("--predict-days", "3", "--box-lon-deg", "0.001", "--box-lat-deg", "0.001"),
-                      check=False)
+    """A box smaller than the plan's footprint is a configuration error (exit 2, the flags
+    named); one that fits the footprint but not the predicted excursion is rejected (exit 1)."""
+    proc = run_design(*_box_args("--predict-days", "3", "--box-lon-deg", "0.03"), check=False)
+    assert proc.returncode == 2 and "--box-lon-deg" in proc.stderr
+    # the footprint fits, but a residual of 1e-6 km/s^2 has a steady bound of ~0.05 deg in latitude
+    args = _box_args("--predict-days", "3")
+    args[args.index("--q-kmps2") + 1] = "1e-6"
+    proc = run_design(*args, check=False)
     assert proc.returncode == 1 and "OUTSIDE THE ALLOCATED BOX" in proc.stdout
 
 

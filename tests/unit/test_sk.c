@@ -245,6 +245,18 @@ static void test_flight_box_config(void)
     box_config(&cfg);
     cfg.sk.plan_fraction = 1.0;
     TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
+    /* a box smaller than the plan's footprint (0.0418 deg in longitude, 0.045 in latitude with
+     * the defaults) is refused, not flown as if it were the default box */
+    box_config(&cfg);
+    cfg.sk.box_lon_deg = 0.03;
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
+    box_config(&cfg);
+    cfg.sk.box_lat_deg = 0.04;
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
+    box_config(&cfg);
+    cfg.sk.box_lon_deg = 0.03;
+    cfg.sk.ecc_radius = 1.0e-4; /* 0.0115 + 0.006 + 0.006 = 0.0235 deg: fits */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_config_validate(&cfg));
     box_config(&cfg);
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&flight, &cfg, &work));
     TEST_ASSERT_TRUE(flight.ref_reach_km > 100.0);
@@ -284,7 +296,7 @@ static void test_flight_box_cycles(void)
     TEST_ASSERT_DOUBLE_WITHIN(1e-9, in.r_km.v[0] - flight.ctrl.model.r_station_km.v[0], out.center_z.v[0]);
     TEST_ASSERT_DOUBLE_WITHIN(1e-9, in.r_km.v[1] - flight.ctrl.model.r_station_km.v[1], out.center_z.v[1]);
     /* E = 0 and no arc during the first day: the command is zero */
-    TEST_ASSERT_EQUAL_DOUBLE(0.0, out.plan_kmps2.v[0]);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, flight.last_plan_kmps2.v[0]);
     TEST_ASSERT_DOUBLE_WITHIN(1e-20, 0.0, gss_vec3_norm(&out.accel_cmd_kmps2));
     /* a fix 100 m from where the reference is now: the command is K E (no plan yet) */
     in.step = 3;

@@ -119,7 +119,11 @@ int box_choose(const gss_flight_config_t *cfg, double days, gss_flight_t *f, gss
             box_prediction_t p;
             trial.sk.ecc_radius = radii[i];
             trial.sk.lon_window_deg = windows[j];
-            if ((gss_flight_init(f, &trial, work) != GSS_OK) || (gss_flight_box(f, box, box_tight) != GSS_OK)) {
+            const gss_status_t st = gss_flight_init(f, &trial, work);
+            if (st == GSS_ECFG_BOX) {
+                continue; /* the plan's footprint does not fit this box */
+            }
+            if ((st != GSS_OK) || (gss_flight_box(f, box, box_tight) != GSS_OK)) {
                 return 0;
             }
             box_predict(f, days, &p);

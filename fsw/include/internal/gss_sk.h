@@ -58,7 +58,9 @@ typedef struct {
  *  no inclination deadband, the field's longitude acceleration. */
 void gss_sk_config_default(gss_sk_config_t *cfg, double jd0_tt, double theta0_rad);
 
-/** Check a box-keeping configuration. @return GSS_OK, GSS_ECFG_BOX, GSS_EBADARG (NULL). */
+/** Check a box-keeping configuration: every field's range, and the plan's footprint inside the
+ *  box (2 ecc_radius in degrees + lon_window + 0.006 <= box_lon; incl_max <= box_lat: the
+ *  defaults need a box of at least 0.042 x 0.045 deg). @return GSS_OK, GSS_ECFG_BOX, GSS_EBADARG. */
 gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg);
 
 /**
