@@ -300,9 +300,9 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
                                  "whose telemetry says the bound is guaranteed (mode-aware)"},
     }
     if sc.control.law == "box" and n > 1:
-        eco = economy(sc, t, r, v, u, lon, lat, rec, valid)
+        eco = economy(sc, u, lon, lat, rec, valid, summary["delta_v_mps_per_year"])
         summary.update(eco)
-        plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, eco)
+        plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, summary)
     if sc.control.zero_thrust:
         summary["note"] = ("free drift: the thrusters were inhibited, so the flight software flew no law "
                            "and reported no guaranteed bound")
@@ -349,19 +349,18 @@ def synchronous_elements(t, r, v, theta0: float, lambda_deg: float, r_s: float):
     return ecc, inc
 
 
-def economy(sc, t, r, v, u, lon, lat, rec, valid) -> dict:
-    """Delta-V against the physical minimum over the same span, the box flown and guaranteed."""
+def economy(sc, u, lon, lat, rec, valid, dv_year: float) -> dict:
+    """Delta-V (the summary's, dv_year) against the physical minimum over the same span, per
+    axis, and the box flown and guaranteed."""
     from tools.sk_minimum import minimum
-    period = sc.control.period_s
-    days = float(len(t) * period / 86400.0)
+    days = float(len(u) * sc.control.period_s / 86400.0)
     mini = minimum(sc.control.lambda_deg, sc.epoch, max(days, 1.0), cr=sc.forces.cr,
                    area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg, ephemeris=sc.forces.ephemeris)
     lam = math.radians(sc.control.lambda_deg)
     radial, east = np.array([math.cos(lam), math.sin(lam), 0.0]), np.array([-math.sin(lam), math.cos(lam), 0.0])
-    per_year = 365.25 * 86400.0 / (len(t) * period) * period * 1e3  # km/s^2 -> m/s per year
+    per_year = 1e3 * 365.25 * 86400.0 / len(u)  # sum of |u| (km/s^2) over the steps -> m/s per year
     axes = {"radial": float(np.sum(np.abs(u @ radial)) * per_year), "east": float(np.sum(np.abs(u @ east)) * per_year),
             "north": float(np.sum(np.abs(u[:, 2])) * per_year)}
-    dv_year = float(np.sum(np.linalg.norm(u, axis=1)) * per_year)
     center, half = rec.trimmed("center"), rec.trimmed("half")
     g = {}
     for name, k in (("longitude", 6), ("latitude", 7)):
@@ -376,7 +375,6 @@ def economy(sc, t, r, v, u, lon, lat, rec, valid) -> dict:
         "guaranteed_box_parts": g,
         "inside_allocated_box": bool(np.max(np.abs(lon)) <= sc.control.box_lon_deg and
                                      np.max(np.abs(lat)) <= sc.control.box_lat_deg),
-        "delta_v_mps_per_year": dv_year,
         "delta_v_axes_mps_per_year": axes,
         "delta_v_min_mps_per_year": mini["delta_v_min_mps_per_year"],
         "delta_v_min": {k: mini[k] for k in ("days", "north_south_mps_per_year", "east_west_mps_per_year",

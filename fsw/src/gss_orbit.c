@@ -356,8 +356,10 @@ double gss_orbit_shadow(const double r_km[3], const double sun_km[3])
     return 0.5 + (x * (0.63661977236758134 + (x * x * (-0.023239544735162727 - (0.11338022763241865 * x * x)))));
 }
 
-void gss_orbit_accel(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y, const gss_vec3_t *u_kmps2,
-                     gss_vec3_t *accel_kmps2, gss_vec3_t *pert_kmps2)
+/* The acceleration of gss_orbit_accel with the Sun and the Moon (Greenwich, at the time) given. */
+static void accel_with_bodies(const gss_orbit_model_t *m, const double sun[3], const double moon[3],
+                              const gss_vec6_t *y, const gss_vec3_t *u_kmps2, gss_vec3_t *accel_kmps2,
+                              gss_vec3_t *pert_kmps2)
 {
     const double e = m->rate_radps;
     const double *r = &y->v[0];
@@ -370,10 +372,7 @@ void gss_orbit_accel(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y
     for (i = 0U; i < 3U; ++i) {
         p[i] = g[i] - (central * r[i]);
     }
-    if ((m->sun != 0) || (m->moon != 0) || (m->srp_k_km3ps2 > 0.0)) {
-        double sun[3];
-        double moon[3];
-        gss_orbit_bodies(m, t_s, sun, moon);
+    {
         if (m->sun != 0) {
             third_body(r, sun, GSS_GM_SUN_KM3PS2, p);
         }
@@ -407,13 +406,36 @@ void gss_orbit_accel(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y
     }
 }
 
-/* dy = (v, a(t, y)) */
-GSS_NOINLINE static void derivative(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y, const gss_vec3_t *u,
-                                    gss_vec6_t *dy)
+/* The Sun and the Moon at t when the model uses either (zeros otherwise: unused). */
+static void bodies_if_used(const gss_orbit_model_t *m, double t_s, double sun[3], double moon[3])
+{
+    if ((m->sun != 0) || (m->moon != 0) || (m->srp_k_km3ps2 > 0.0)) {
+        gss_orbit_bodies(m, t_s, sun, moon);
+    } else {
+        size_t i;
+        for (i = 0U; i < 3U; ++i) {
+            sun[i] = 0.0;
+            moon[i] = 0.0;
+        }
+    }
+}
+
+void gss_orbit_accel(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y, const gss_vec3_t *u_kmps2,
+                     gss_vec3_t *accel_kmps2, gss_vec3_t *pert_kmps2)
+{
+    double sun[3];
+    double moon[3];
+    bodies_if_used(m, t_s, sun, moon);
+    accel_with_bodies(m, sun, moon, y, u_kmps2, accel_kmps2, pert_kmps2);
+}
+
+/* dy = (v, a(y)) with the bodies of the stage's time */
+GSS_NOINLINE static void derivative(const gss_orbit_model_t *m, const double sun[3], const double moon[3],
+                                    const gss_vec6_t *y, const gss_vec3_t *u, gss_vec6_t *dy)
 {
     gss_vec3_t a;
     size_t i;
-    gss_orbit_accel(m, t_s, y, u, &a, NULL);
+    accel_with_bodies(m, sun, moon, y, u, &a, NULL);
     for (i = 0U; i < 3U; ++i) {
         dy->v[i] = y->v[i + 3U];
         dy->v[i + 3U] = a.v[i];
@@ -436,14 +458,19 @@ void gss_orbit_rk4(const gss_orbit_model_t *m, double t_s, double dt_s, gss_vec6
     gss_vec6_t k3;
     gss_vec6_t k4;
     gss_vec6_t tmp;
+    double sun[3]; /* the Sun and the Moon of the stage's time: t, t + dt/2 (two stages), t + dt */
+    double moon[3];
     size_t i;
-    derivative(m, t_s, y, u_kmps2, &k1);
+    bodies_if_used(m, t_s, sun, moon);
+    derivative(m, sun, moon, y, u_kmps2, &k1);
     axpy6(y, 0.5 * dt_s, &k1, &tmp);
-    derivative(m, t_s + (0.5 * dt_s), &tmp, u_kmps2, &k2);
+    bodies_if_used(m, t_s + (0.5 * dt_s), sun, moon);
+    derivative(m, sun, moon, &tmp, u_kmps2, &k2);
     axpy6(y, 0.5 * dt_s, &k2, &tmp);
-    derivative(m, t_s + (0.5 * dt_s), &tmp, u_kmps2, &k3);
+    derivative(m, sun, moon, &tmp, u_kmps2, &k3);
     axpy6(y, dt_s, &k3, &tmp);
-    derivative(m, t_s + dt_s, &tmp, u_kmps2, &k4);
+    bodies_if_used(m, t_s + dt_s, sun, moon);
+    derivative(m, sun, moon, &tmp, u_kmps2, &k4);
     for (i = 0U; i < 6U; ++i) {
         y->v[i] += (dt_s / 6.0) * (k1.v[i] + (2.0 * k2.v[i]) + (2.0 * k3.v[i]) + k4.v[i]);
     }

@@ -468,8 +468,8 @@ static void plan_east_west(gss_sk_t *sk, const gss_sk_elements_t *el, double per
     double c_a;
     int drift_due = 0;
     int drift_soon = 0;
-    gss_orbit_bodies(m, t, sun, moon);
-    alpha_sun = gss_atan2(sun[1], sun[0]) + m->theta0_rad + (eps * t);
+    gss_orbit_bodies_inertial(m, t, sun, moon); /* the Sun's right ascension: no rotation needed */
+    alpha_sun = gss_atan2(sun[1], sun[0]);
     sincos_rad(alpha_sun, &s_a, &c_a);
     e_err[0] = el->ecc[0] - (sk->cfg.ecc_radius * c_a);
     e_err[1] = el->ecc[1] - (sk->cfg.ecc_radius * s_a);

@@ -6,6 +6,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from conftest import ROOT
 from test_sil import run_sil
@@ -36,10 +37,11 @@ def test_box_law_stays_in_the_box(box_run):
     assert s["inside_allocated_box"]
     assert s["max_longitude_error_deg"] < s["box_allocated_deg"]["longitude"]
     assert s["max_latitude_error_deg"] < s["box_allocated_deg"]["latitude"]
-    g = s["guaranteed_box_parts"]["longitude"]
-    # the guaranteed box is the reference's excursion plus the residual's bound (not fitted)
-    assert g["guaranteed_deg"] <= g["reference_excursion_deg"] + g["residual_half_width_deg"] + 1e-12
-    assert g["residual_half_width_deg"] < 1e-3  # metres-scale residual bound at GEO (~0.8 km is 1e-3 deg)
+    # the guaranteed box covers the true geography it claims, and is inside the allocated box
+    for k in ("longitude", "latitude"):
+        assert s[f"max_{k}_error_deg"] <= s["guaranteed_box_deg"][k] <= s["box_allocated_deg"][k]
+    # the residual's part is metres-scale (~0.8 km is 1e-3 deg at GEO): the box is the reference's
+    assert s["guaranteed_box_parts"]["longitude"]["residual_half_width_deg"] < 1e-3
     assert (out / "economy.png").stat().st_size > 10000
 
 
@@ -47,8 +49,13 @@ def test_economy_figures_are_consistent(box_run):
     _, _, s = box_run
     assert s["delta_v_min_mps_per_year"] > 40.0  # the plant's minimum at 45 deg E: ~52 m/s per year
     assert s["delta_v_ratio"] == pytest.approx(s["delta_v_mps_per_year"] / s["delta_v_min_mps_per_year"], rel=1e-12)
-    axes = s["delta_v_axes_mps_per_year"]
-    assert sum(axes.values()) >= s["delta_v_mps_per_year"] * (1 - 1e-12)  # |u| <= |u_r| + |u_e| + |u_n|
+    # the rate from the trajectory's own commands (trajectory.csv, written independently)
+    traj = np.genfromtxt(ROOT / s["out"] / "trajectory.csv", delimiter=",", names=True)
+    u = np.column_stack([traj["ux_kmps2"], traj["uy_kmps2"], traj["uz_kmps2"]])
+    dv_year = np.sum(np.linalg.norm(u, axis=1)) * s["period_s"] * 1e3 * 365.25 * 86400.0 / s["simulated_s"]
+    assert s["delta_v_mps_per_year"] == pytest.approx(dv_year, rel=1e-9)  # the CSV's 12 digits
+    assert s["delta_v_axes_mps_per_year"]["north"] == pytest.approx(
+        np.sum(np.abs(u[:, 2])) * s["period_s"] * 1e3 * 365.25 * 86400.0 / s["simulated_s"], rel=1e-9)
     # the report says it
     report = (ROOT / s["out"] / "report.md").read_text()
     assert "Box law" in report and f"{s['delta_v_ratio']:.3f} x" in report

@@ -15,7 +15,7 @@ import pytest
 from conftest import ROOT
 
 from sil import forces
-from sil.onboard import OnboardModel, library
+from sil.onboard import OnboardModel, _dp, library
 from sil.plant import ForceConfig, Frame, Plant
 
 EPOCH = datetime(2026, 3, 20, tzinfo=UTC)
@@ -51,6 +51,7 @@ def test_accelerations_match_the_analytic_plant(model):
                               area_to_mass_m2pkg=0.02, ephemeris="analytic"), EPOCH, 45.0)
     rng = np.random.default_rng(7)
     zero = np.zeros(3)
+    checked = 0
     for _ in range(40):
         t = float(rng.uniform(0.0, 365 * 86400.0))
         r = plant.r_station + rng.uniform(-100.0, 100.0, 3)
@@ -59,6 +60,8 @@ def test_accelerations_match_the_analytic_plant(model):
         if plant_shadow(r, sun) not in (0.0, 1.0):
             continue
         assert np.max(np.abs(plant.accel(t, r, v, zero) - model.accel(t, r, v))) <= 1e-17
+        checked += 1
+    assert checked >= 35  # a penumbra lasts minutes a day: nearly every state is compared
 
 
 def plant_shadow(r, sun):
@@ -76,17 +79,11 @@ def test_shadow_against_the_exact_conical_function():
     for ang in np.linspace(math.radians(170.0), math.radians(190.0), 4001):
         r = r_geo * np.array([math.cos(ang), math.sin(ang), 0.0])
         exact = plant_shadow(r, sun)
-        ours = lib.gss_orbit_shadow(np.ascontiguousarray(r).ctypes.data_as(_dp()),
-                                    np.ascontiguousarray(sun).ctypes.data_as(_dp()))
+        ours = lib.gss_orbit_shadow(_dp(np.ascontiguousarray(r)), _dp(np.ascontiguousarray(sun)))
         if exact in (0.0, 1.0):
             assert ours == exact
         worst = max(worst, abs(ours - exact))
     assert 0.0 < worst <= 0.015
-
-
-def _dp():
-    import ctypes
-    return ctypes.POINTER(ctypes.c_double)
 
 
 def test_station_radius_of_the_full_field(model):

@@ -13,6 +13,7 @@
 #include "gss_flight.h"
 #include "gss_control.h"
 #include "gss_ellipsoid.h"
+#include "test_util.h"
 #include "unity.h"
 
 static gss_matfun_work_t work;
@@ -96,26 +97,19 @@ static void test_init_is_safe_and_validates_config(void)
                                   pow(fl.ctrl.model.r_s_km - fl.x_reach_km, 4.0),
                               fl.q_lin_kmps2);
     /* Each bad field has its own code, from validate and from init alike. */
-#define EXPECT_BAD(field_assignment, code)                                                                             \
-    do {                                                                                                               \
-        bad = cfg;                                                                                                     \
-        field_assignment;                                                                                              \
-        TEST_ASSERT_EQUAL_INT((code), gss_flight_config_validate(&bad));                                               \
-        TEST_ASSERT_EQUAL_INT((code), gss_flight_init(&fl, &bad, &work));                                              \
-    } while (0)
-    EXPECT_BAD(bad.max_fix_age_s = 1.5 * cfg.ctrl.period_s, GSS_ECFG_FIX_AGE); /* older than one period */
-    EXPECT_BAD(bad.max_fix_age_s = NAN, GSS_ECFG_FIX_AGE);
-    EXPECT_BAD(bad.max_fix_age_s = -1.0, GSS_ECFG_FIX_AGE);
-    EXPECT_BAD(bad.max_dev_pos_km = 0.0, GSS_ECFG_REGION);
-    EXPECT_BAD(bad.max_dev_vel_kmps = INFINITY, GSS_ECFG_REGION);
-    EXPECT_BAD(bad.max_propagated_cycles = 0U, GSS_ECFG_CYCLES);
-    EXPECT_BAD(bad.max_propagated_cycles = GSS_FLIGHT_MAX_PROPAGATED + 1U, GSS_ECFG_CYCLES);
-    EXPECT_BAD(bad.safe_exit_good_cycles = 0U, GSS_ECFG_CYCLES);
-    EXPECT_BAD(bad.nav_vel_err_kmps = -1.0, GSS_ECFG_NAV);
-    EXPECT_BAD(bad.nav_pos_err_km = NAN, GSS_ECFG_NAV);
-    EXPECT_BAD(bad.q_kmps2 = 0.0, GSS_ECFG_Q); /* a zero bound has no ellipsoid */
-    EXPECT_BAD(bad.q_kmps2 = NAN, GSS_ECFG_Q);
-    EXPECT_BAD(bad.ctrl.alpha = 2.0, GSS_ECFG_ALPHA);
+    EXPECT_BAD_FLIGHT(bad.max_fix_age_s = 1.5 * cfg.ctrl.period_s, GSS_ECFG_FIX_AGE); /* older than one period */
+    EXPECT_BAD_FLIGHT(bad.max_fix_age_s = NAN, GSS_ECFG_FIX_AGE);
+    EXPECT_BAD_FLIGHT(bad.max_fix_age_s = -1.0, GSS_ECFG_FIX_AGE);
+    EXPECT_BAD_FLIGHT(bad.max_dev_pos_km = 0.0, GSS_ECFG_REGION);
+    EXPECT_BAD_FLIGHT(bad.max_dev_vel_kmps = INFINITY, GSS_ECFG_REGION);
+    EXPECT_BAD_FLIGHT(bad.max_propagated_cycles = 0U, GSS_ECFG_CYCLES);
+    EXPECT_BAD_FLIGHT(bad.max_propagated_cycles = GSS_FLIGHT_MAX_PROPAGATED + 1U, GSS_ECFG_CYCLES);
+    EXPECT_BAD_FLIGHT(bad.safe_exit_good_cycles = 0U, GSS_ECFG_CYCLES);
+    EXPECT_BAD_FLIGHT(bad.nav_vel_err_kmps = -1.0, GSS_ECFG_NAV);
+    EXPECT_BAD_FLIGHT(bad.nav_pos_err_km = NAN, GSS_ECFG_NAV);
+    EXPECT_BAD_FLIGHT(bad.q_kmps2 = 0.0, GSS_ECFG_Q); /* a zero bound has no ellipsoid */
+    EXPECT_BAD_FLIGHT(bad.q_kmps2 = NAN, GSS_ECFG_Q);
+    EXPECT_BAD_FLIGHT(bad.ctrl.alpha = 2.0, GSS_ECFG_ALPHA);
 #undef EXPECT_BAD
     /* Ranges that need the design: a region beyond r_S / 2 passes validate, not init. */
     bad = cfg;

@@ -227,37 +227,28 @@ static void box_config(gss_flight_config_t *cfg)
 }
 
 static gss_flight_t flight;
+static gss_flight_t fl; /* EXPECT_BAD_FLIGHT's (test_util.h) */
 static gss_matfun_work_t work;
 
 static void test_flight_box_config(void)
 {
     gss_flight_config_t cfg;
+    gss_flight_config_t bad;
     box_config(&cfg);
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_config_validate(&cfg));
-    cfg.max_fix_age_s = 1.0; /* the box law takes current fixes only */
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_FIX_AGE, gss_flight_config_validate(&cfg));
-    box_config(&cfg);
-    cfg.sk.law = (gss_law_t)7;
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
-    box_config(&cfg);
-    cfg.sk.box_lon_deg = 0.0;
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
-    box_config(&cfg);
-    cfg.sk.plan_fraction = 1.0;
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
+    EXPECT_BAD_FLIGHT(bad.max_fix_age_s = 1.0, GSS_ECFG_FIX_AGE); /* the box law takes current fixes only */
+    EXPECT_BAD_FLIGHT(bad.sk.law = (gss_law_t)7, GSS_ECFG_BOX);
+    EXPECT_BAD_FLIGHT(bad.sk.box_lon_deg = 0.0, GSS_ECFG_BOX);
+    EXPECT_BAD_FLIGHT(bad.sk.plan_fraction = 1.0, GSS_ECFG_BOX);
     /* a box smaller than the plan's footprint (0.0418 deg in longitude, 0.045 in latitude with
      * the defaults) is refused, not flown as if it were the default box */
-    box_config(&cfg);
-    cfg.sk.box_lon_deg = 0.03;
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
-    box_config(&cfg);
-    cfg.sk.box_lat_deg = 0.04;
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_BOX, gss_flight_config_validate(&cfg));
-    box_config(&cfg);
-    cfg.sk.box_lon_deg = 0.03;
-    cfg.sk.ecc_radius = 1.0e-4; /* 0.0115 + 0.006 + 0.006 = 0.0235 deg: fits */
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_config_validate(&cfg));
-    box_config(&cfg);
+    EXPECT_BAD_FLIGHT(bad.sk.box_lon_deg = 0.03, GSS_ECFG_BOX);
+    EXPECT_BAD_FLIGHT(bad.sk.box_lat_deg = 0.04, GSS_ECFG_BOX);
+    EXPECT_BAD_FLIGHT((bad.sk.box_lon_deg = 0.03, bad.sk.ecc_radius = 1.0e-4, bad.sk.box_lat_deg = 0.04), GSS_ECFG_BOX);
+    bad = cfg;
+    bad.sk.box_lon_deg = 0.03;
+    bad.sk.ecc_radius = 1.0e-4; /* 0.0115 + 0.006 + 0.006 = 0.0235 deg: fits */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_config_validate(&bad));
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&flight, &cfg, &work));
     TEST_ASSERT_TRUE(flight.ref_reach_km > 100.0);
     /* the linearization term about a reference up to ref_reach from r_S: ~1e-10 km/s^2 for a

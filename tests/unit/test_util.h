@@ -56,4 +56,15 @@ static inline double eig_set_err(const double *re, const double *im, const doubl
 
 #define REPORT(name, value) printf("  %-40s %.3e\n", (name), (value))
 
+/* A flight configuration with one field changed must fail validation and init with `code`.
+ * Uses the caller's locals: cfg (a good gss_flight_config_t), bad (scratch), fl (a gss_flight_t)
+ * and work (a gss_matfun_work_t). */
+#define EXPECT_BAD_FLIGHT(field_assignment, code)                                                                      \
+    do {                                                                                                               \
+        bad = cfg;                                                                                                     \
+        field_assignment;                                                                                              \
+        TEST_ASSERT_EQUAL_INT((code), gss_flight_config_validate(&bad));                                               \
+        TEST_ASSERT_EQUAL_INT((code), gss_flight_init(&fl, &bad, &work));                                              \
+    } while (0)
+
 #endif /* TEST_UTIL_H */
