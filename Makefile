@@ -385,8 +385,11 @@ sil: all
 
 # The bounds report for the paper's scenario (or pass gss-design flags in REPORT_FLAGS).
 REPORT_FLAGS ?=
+# With REPORT_FLAGS the report goes to its own folder (named by a hash of the flags), so that a
+# custom design never overwrites the default report.
+REPORT_BOUNDS_OUT = $(BUILD)/report/bounds$(if $(strip $(REPORT_FLAGS)),-$(shell printf '%s' '$(REPORT_FLAGS)' | sha1sum | cut -c1-8))
 report-bounds: all
-	$(PY) -m tools.bounds_report --out $(BUILD)/report/bounds $(REPORT_FLAGS)
+	$(PY) -m tools.bounds_report --out $(REPORT_BOUNDS_OUT) $(REPORT_FLAGS)
 
 # Bound tightness over a grid of configurations (about a minute on 2 cores): the table in
 # docs/bounds-grid.md, every design's ratios in build/report/bounds-grid/grid.json

@@ -351,6 +351,13 @@ int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f
                 "%s: design rejected: closed loop not stable (status %s); "
                 "for a sampled loop shorten --period-s (rho(Phi) = %.6g)\n",
                 prog, gss_status_name(st), f->ctrl.spectral_radius);
+    } else if ((st == GSS_ENOCONV) && (f != NULL) && (f->ctrl.spectral_radius > 0.0)) {
+        /* the bound's limit iteration contracts per cycle by about rho(Phi) */
+        fprintf(stderr,
+                "%s: bound design did not converge (status %s): its limit iteration contracts by rho(Phi) = "
+                "%.12g per cycle, too slowly for its step limit; lengthen --period-s or speed up the law "
+                "(--s, --tau-s)\n",
+                prog, gss_status_name(st), f->ctrl.spectral_radius);
     } else if (st == GSS_EUNSTABLE) {
         fprintf(stderr, "%s: design rejected: continuous closed loop not stable (status %s)\n", prog,
                 gss_status_name(st));

@@ -209,17 +209,21 @@ def fault_summary(injected: dict, rec: Recorder) -> dict:
 
 
 def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, node_status,
-                  injected: dict | None = None) -> dict:
+                  injected: dict | None = None, final_out: Path | None = None) -> dict:
+    """The run's outputs into out (final_out: the folder's name once the run swaps it in)."""
     rec.finish()
     n = rec.n
     t, r, v, u, f, z = (rec.trimmed(x) for x in ("t", "r", "v", "u", "f", "z"))
     period = sc.control.period_s
     header = ("t_s,x_km,y_km,z_km,vx_kmps,vy_kmps,vz_kmps,ux_kmps2,uy_kmps2,uz_kmps2,"
-              "f_norm_kmps2,lon_err_deg,lat_err_deg,lon_bound_deg,lat_bound_deg,ellipsoid_level")
+              "f_norm_kmps2,lon_err_deg,lat_err_deg,lon_bound_deg,lat_bound_deg,ellipsoid_level,mode,guaranteed")
     lon, lat, rad = geographic_errors(r, sc.control.lambda_deg) if n else (np.zeros(0),) * 3
     fnorm = np.linalg.norm(f, axis=1)
     level = rec.trimmed("level")
-    data = np.column_stack([t, r, v, u, fnorm, lon, lat, rec.trimmed("half")[:, 6], rec.trimmed("half")[:, 7], level])
+    # mode: the flight mode of the step's reply (0 NOMINAL, 1 DEGRADED, 2 SAFE, -1 no reply);
+    # guaranteed: 1 on the steps whose telemetry reports a guaranteed bound
+    data = np.column_stack([t, r, v, u, fnorm, lon, lat, rec.trimmed("half")[:, 6], rec.trimmed("half")[:, 7], level,
+                            rec.trimmed("mode"), np.isfinite(level).astype(float)])
     np.savetxt(out / "trajectory.csv", data, delimiter=",", header=header, comments="", fmt="%.12g")
     q = sc.control.q_kmps2
     # The disturbance's assumption: |f| <= q_eff for the paper's law (f there includes the
@@ -254,8 +258,12 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "description": sc.description,
         "thrust_inhibited": bool(sc.control.zero_thrust),
         "alpha": alpha,
-        "out": str(out),
+        "out": str(final_out if final_out is not None else out),
+        "complete": n == (injected or {}).get("steps_planned", n) and not errors,
+        "interrupted": (injected or {}).get("interrupted"),
         "steps": n,
+        "steps_planned": (injected or {}).get("steps_planned", n),
+        "scenario_duration_days": sc.duration_days,
         "simulated_s": float(n * period),
         "wall_s": wall_s,
         "throughput_sim_s_per_wall_s": float(n * period / wall_s) if wall_s > 0 else None,
@@ -302,7 +310,7 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
     if sc.control.law == "box" and n > 1:
         eco = economy(sc, u, lon, lat, rec, valid, summary["delta_v_mps_per_year"])
         summary.update(eco)
-        plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, summary)
+        plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, summary)  # (summary: its "complete")
     if sc.control.zero_thrust:
         summary["note"] = ("free drift: the thrusters were inhibited, so the flight software flew no law "
                            "and reported no guaranteed bound")
@@ -318,9 +326,9 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
                            "error f (held over each period)",
         }
         plot_linear(out, t, z, z_lin, z_drv)
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
     if n > 1:
-        plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
+        summary["plots"] = plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
     write_report(out, summary)
     return summary
 
@@ -400,7 +408,8 @@ def plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, eco) -> None:
             label=f"physical minimum ({eco['delta_v_min_mps_per_year']:.2f} m/s per year)")
     ax.set_xlabel("time (days)")
     ax.set_ylabel("cumulative dV (m/s)")
-    ax.set_title(f"dV: {eco['delta_v_ratio']:.3f} x the minimum")
+    ax.set_title(f"dV: {eco['delta_v_ratio']:.3f} x the minimum"
+                 + ("" if eco.get("complete", True) else " (over the steps done only)"))
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
     ax = axes[0, 1]
@@ -414,7 +423,9 @@ def plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, eco) -> None:
                 label="guaranteed (reference + residual bound)")
     ax.set_xlabel("longitude - station (deg)")
     ax.set_ylabel("latitude (deg)")
-    ax.set_title("the year in the box")
+    span = days[-1] + (days[1] - days[0] if len(days) > 1 else 0.0)
+    flown = "the year" if span >= 365.0 else f"{span:.1f} days"
+    ax.set_title(f"{flown} in the box" + ("" if eco.get("complete", True) else " (INCOMPLETE run)"))
     ax.set_aspect("equal")
     ax.legend(fontsize=8, loc="upper right")
     ax.grid(True, alpha=0.3)
@@ -470,10 +481,16 @@ def plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level):
         axes[0, 1].plot(th, z[:, 3 + i] * 1000.0, label=lab)
     axes[0, 1].set_ylabel("m/s")
     axes[0, 1].set_title("Fig. 2 analogue: velocity deviations")
-    axes[1, 0].semilogy(th, np.maximum(np.sum(z * z, axis=1), 1e-30))
+    # log axes: zeros (the start at the station, no thrust) are left out rather than floored,
+    # so that they do not set the axis
+    zz, uu = np.sum(z * z, axis=1), np.sum(u * u, axis=1)
+    axes[1, 0].semilogy(th, np.where(zz > 0, zz, np.nan))
     axes[1, 0].set_ylabel("|Z|^2 (km^2 + (km/s)^2)")
     axes[1, 0].set_title("Fig. 3 analogue: ||Z||^2")
-    axes[1, 1].semilogy(th, np.maximum(np.sum(u * u, axis=1), 1e-40))
+    if np.any(uu > 0):
+        axes[1, 1].semilogy(th, np.where(uu > 0, uu, np.nan))
+    else:
+        axes[1, 1].text(0.5, 0.5, "no thrust in this run", ha="center", va="center", transform=axes[1, 1].transAxes)
     axes[1, 1].set_ylabel("|U|^2 (km/s^2)^2")
     axes[1, 1].set_title("Fig. 4 analogue: ||U||^2")
     for ax in axes.flat:
@@ -481,39 +498,19 @@ def plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level):
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     axes[0, 1].legend(fontsize=8)
-    fig.suptitle(f"{sc.name}: closed-loop transient")
+    title = f"{sc.name}: " + ("free drift (thrusters inhibited, no law flown)" if sc.control.zero_thrust else
+                              "deviation from the station under the box law" if sc.control.law == "box" else
+                              "closed-loop transient")
+    fig.suptitle(title)
+    transient = {"title": title, "z2_ylim": [float(x) for x in axes[1, 0].get_ylim()],
+                 "u2_ylim": [float(x) for x in axes[1, 1].get_ylim()] if np.any(uu > 0) else None}
     fig.tight_layout()
     fig.savefig(out / "transient.png", dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
-    half = rec.trimmed("half")
-    tight = rec.trimmed("tight")
-    center = rec.trimmed("center")
-    for ax, err, k, lab in ((axes[0], lon, 6, "longitude error (deg)"), (axes[1], lat, 7, "latitude error (deg)")):
-        ax.plot(th, err, color="black", lw=1.0, label="true (SIL)")
-        ax.plot(th, center[:, k] + half[:, k], color="tab:blue", lw=0.8, label="onboard bound")
-        ax.plot(th, center[:, k] - half[:, k], color="tab:blue", lw=0.8)
-        ax.plot(th, center[:, k] + tight[:, k], color="tab:green", lw=0.8, ls="--", label="onboard tight bound")
-        ax.plot(th, center[:, k] - tight[:, k], color="tab:green", lw=0.8, ls="--")
-        ax.axhline(rec.box[k], color="tab:red", lw=0.8, ls=":", label="steady-state guaranteed box")
-        ax.axhline(-rec.box[k], color="tab:red", lw=0.8, ls=":")
-        ax.set_ylabel(lab)
-        ax.grid(True, alpha=0.3)
-        lim = max(3.0 * rec.box[k], 1.2 * float(np.max(np.abs(err[len(err) // 4:]))) if len(err) > 4 else 1.0)
-        ax.set_ylim(-lim, lim)
-        ax.legend(fontsize=7, loc="upper right")
-    axes[2].semilogy(th, np.maximum(fnorm, 1e-16), color="tab:purple", label="|f| (unmodelled acceleration)")
-    axes[2].axhline(rec.q_eff, color="tab:red", ls=":", label="q (onboard bound)")
-    axes[2].set_ylabel("km/s^2")
-    axes[2].set_xlabel("time (h)")
-    axes[2].grid(True, alpha=0.3)
-    axes[2].legend(fontsize=7)
-    fig.suptitle(f"{sc.name}: longitude / latitude against the guaranteed bounds")
-    fig.tight_layout()
-    fig.savefig(out / "geographic_bounds.png", dpi=110)
-    plt.close(fig)
-
+    meta = geographic_plot_data(t, lon, lat, rec.trimmed("mode"), np.isfinite(level), rec.trimmed("center"),
+                                rec.trimmed("half"), rec.trimmed("tight"), rec.box, sorted(sc.faults.restart_node_at_steps))
+    plot_geographic(out, sc, t, lon, lat, rec, fnorm, level, meta)
     mode = rec.trimmed("mode")
     if np.any(mode != 0):  # a mode timeline whenever the run left NOMINAL
         fig, axes = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
@@ -541,6 +538,142 @@ def plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level):
     fig.tight_layout()
     fig.savefig(out / "delta_v.png", dpi=110)
     plt.close(fig)
+    return {"geographic_bounds": meta, "transient": transient}
+
+
+def intervals(mask: np.ndarray, t: np.ndarray, period: float) -> list[list[float]]:
+    """[start, end] times (h) of the runs of True in mask (each step covers [t_k, t_k + T])."""
+    out = []
+    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
+    edges = np.flatnonzero(m[1:] != m[:-1])
+    for i0, i1 in zip(edges[::2], edges[1::2], strict=True):
+        out.append([float(t[i0] / 3600.0), float((t[i1 - 1] + period) / 3600.0)])
+    return out
+
+
+def geographic_plot_data(t, lon, lat, mode, guaranteed, center, half, tight, box, restarts) -> dict:
+    """What geographic_bounds.png shows, as data (summary.json "plots"; the tests check it): the
+    y-limits (deg) contain every true error and the steady-state box; the bounds are drawn on
+    guaranteed steps only (NaN elsewhere: a reset shows as a gap and a fresh start, not as a
+    spike); shaded intervals are the steps without a guarantee, in SAFE, and without a reply."""
+    n = len(t)
+    period = float(t[1] - t[0]) if n > 1 else 1.0
+    out = {"restarts_h": [float(t[k] / 3600.0) for k in restarts if k < n]}
+    for name, err, k in (("longitude", lon, 6), ("latitude", lat, 7)):
+        g = np.asarray(guaranteed, dtype=bool) & np.isfinite(half[:, k])
+        extent = float(np.max(np.abs(center[g, k]) + half[g, k])) if np.any(g) else 0.0
+        top = max(float(np.max(np.abs(err))) if n else 0.0, float(box[k]), 1e-12)
+        top = max(top, min(extent, 3.0 * top))  # the bound too, unless a reset's growth would flatten the rest
+        out[name] = {"ylim_deg": [-1.08 * top, 1.08 * top],
+                     "max_abs_true_deg": float(np.max(np.abs(err))) if n else 0.0,
+                     "bound_steps": int(np.sum(g)),
+                     # the onboard interval's largest extent on guaranteed steps (beyond the limits: clipped)
+                     "max_bound_extent_deg": extent if np.any(g) else None,
+                     "outside_steps": int(np.sum(g & (np.abs(err - center[:, k]) > half[:, k] * (1 + 1e-9))))}
+    g_all = np.asarray(guaranteed, dtype=bool)
+    out["shaded_h"] = {"not_guaranteed": intervals(~g_all, t, period),
+                       "degraded_guaranteed": intervals(g_all & (np.asarray(mode) == 1), t, period),
+                       "safe": intervals(np.asarray(mode) == 2, t, period),
+                       "no_reply": intervals(np.asarray(mode) < 0, t, period)}
+    return out
+
+
+def matplotlib_ticker():
+    import matplotlib.ticker
+    return matplotlib.ticker
+
+
+def symlog_ticks(thresh: float, top: float) -> list[float]:
+    """0, +-the linear threshold (the box) and the decades beyond it up to top: no labels that
+    collide near 0 (symlog's default locator puts several there)."""
+    ticks = [0.0, thresh]
+    k = math.floor(math.log10(thresh)) + 1
+    while 10.0 ** k < top and len(ticks) < 12:
+        if 10.0 ** k > 2.0 * thresh:
+            ticks.append(10.0 ** k)
+        k += 1
+    return sorted([-x for x in ticks if x > 0] + ticks)
+
+
+def plot_geographic(out, sc, t, lon, lat, rec, fnorm, level, meta) -> None:
+    """geographic_bounds.png: the true longitude and latitude errors against the onboard bounds
+    (on guaranteed steps), the ellipsoid level (> 1: outside) and |f| against q."""
+    plt = _plt()
+    th = t / 3600.0
+    center, half, tight = rec.trimmed("center"), rec.trimmed("half"), rec.trimmed("tight")
+    guaranteed = np.isfinite(level)
+    fig, axes = plt.subplots(4, 1, figsize=(10, 11.5), sharex=True,
+                             gridspec_kw={"height_ratios": [3, 3, 1.6, 1.6]})
+
+    def shade(ax, first):
+        kinds = (("not_guaranteed", "0.8", 0.45, "no guarantee reported (outside the region, SAFE, no reply)"),
+                 ("degraded_guaranteed", "gold", 0.3, "DEGRADED, still guaranteed (bound propagated or inflated)"),
+                 ("safe", "tab:orange", 0.5, "SAFE (ticks)"), ("no_reply", "tab:red", 0.5, "no reply (ticks)"))
+        for kind, color, alpha, lab in kinds:
+            spans = meta["shaded_h"][kind]
+            for a, b in spans:
+                ax.axvspan(a, b, color=color, alpha=alpha, lw=0)
+            if kind in ("safe", "no_reply") and spans:  # a step is under a pixel wide: ticks show it
+                ax.plot([a for a, _ in spans], [0.03 if kind == "safe" else 0.08] * len(spans), "|", color=color,
+                        ms=9, mew=1.5, transform=ax.get_xaxis_transform())
+            if first and spans:
+                ax.axvspan(np.nan, np.nan, color=color, alpha=alpha, lw=0, label=lab)
+        for i, r in enumerate(meta["restarts_h"]):
+            ax.axvline(r, color="tab:red", lw=1.0, ls="-.", label="node restart" if first and i == 0 else None)
+
+    for row, (ax, name, err, k) in enumerate(((axes[0], "longitude", lon, 6), (axes[1], "latitude", lat, 7))):
+        shade(ax, row == 0)
+        g = guaranteed & np.isfinite(half[:, k])
+        lo = np.where(g, center[:, k] - half[:, k], np.nan)
+        hi = np.where(g, center[:, k] + half[:, k], np.nan)
+        ax.fill_between(th, lo, hi, color="tab:blue", alpha=0.25, lw=0, label="onboard bound (guaranteed steps)")
+        ax.plot(th, np.where(g, center[:, k] + tight[:, k], np.nan), color="tab:green", lw=0.7, ls="--",
+                label="onboard tight bound (per output)")
+        ax.plot(th, np.where(g, center[:, k] - tight[:, k], np.nan), color="tab:green", lw=0.7, ls="--")
+        ax.plot(th, err, color="black", lw=1.0, label="true (SIL)")
+        outside = g & (np.abs(err - center[:, k]) > half[:, k] * (1 + 1e-9))
+        ax.plot(th[outside], err[outside], "o", color="tab:red", ms=2.5,
+                label="true outside the onboard interval" if row == 0 else None)
+        ax.axhline(rec.box[k], color="tab:red", lw=0.8, ls=":",
+                   label="steady-state box (after the transient; a gap or restart re-grows the bound)")
+        ax.axhline(-rec.box[k], color="tab:red", lw=0.8, ls=":")
+        m = meta[name]
+        ax.set_ylim(*m["ylim_deg"])
+        # linear within the steady box's size, logarithmic beyond: the transient and the box both readable
+        thresh = max(float(rec.box[k]), 1e-9)
+        ax.set_yscale("symlog", linthresh=thresh, linscale=1.5)
+        ax.set_yticks(symlog_ticks(thresh, m["ylim_deg"][1]))
+        ax.yaxis.set_major_formatter(matplotlib_ticker().FormatStrFormatter("%.2g"))
+        ax.yaxis.set_minor_locator(matplotlib_ticker().NullLocator())
+        ax.set_ylabel(f"{name} error (deg)\nlinear within the box, log beyond", fontsize=8)
+        ax.set_title(f"{name}: {m['outside_steps']} guaranteed steps outside the onboard interval", fontsize=9)
+        ax.grid(True, alpha=0.3)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 0.965))
+    lev = np.where(guaranteed, level, np.nan)
+    axes[2].semilogy(th, lev, color="black", lw=0.8, label="ellipsoid level on guaranteed steps")
+    bad = guaranteed & (level > 1.0)
+    axes[2].plot(th[bad], level[bad], "o", color="tab:red", ms=2.5, label=f"outside ({int(bad.sum())} steps)")
+    axes[2].axhline(1.0, color="tab:red", ls=":", lw=0.8)
+    axes[2].set_ylabel("(Z-c)' H^-1 (Z-c)")
+    axes[2].legend(fontsize=7, loc="lower right")
+    axes[2].grid(True, alpha=0.3)
+    shade(axes[2], False)
+    qa = sc.control.q_kmps2 if sc.control.law == "box" else rec.q_eff
+    axes[3].semilogy(th, np.where(fnorm > 0, fnorm, np.nan), color="tab:purple", lw=0.8,
+                     label="|f| (the acceleration the bound's model does not know)")
+    axes[3].axhline(qa, color="tab:red", ls=":", label=f"{'q' if sc.control.law == 'box' else 'q_eff'} (the bound's assumption)")
+    above = fnorm > qa
+    if np.any(above):
+        axes[3].plot(th[above], fnorm[above], "o", color="tab:red", ms=2, label=f"above ({int(above.sum())} steps)")
+    axes[3].set_ylabel("km/s^2")
+    axes[3].set_xlabel("time (h)")
+    axes[3].grid(True, alpha=0.3)
+    axes[3].legend(fontsize=7, loc="lower right")
+    fig.suptitle(f"{sc.name}: true longitude / latitude errors against the onboard guaranteed bounds")
+    fig.tight_layout(rect=(0, 0, 1, 0.925))
+    fig.savefig(out / "geographic_bounds.png", dpi=110)
+    plt.close(fig)
 
 
 def plot_linear(out, t, z, z_lin, z_drv):
@@ -561,18 +694,59 @@ def plot_linear(out, t, z, z_lin, z_drv):
     plt.close(fig)
 
 
+def md_pairs(d: dict | None) -> str:
+    """{"a": 1, "b": 2} as "a 1, b 2" (Markdown, not a Python repr)."""
+    if not d:
+        return "none"
+    return ", ".join(f"{k.replace('_', ' ')} " + (f"({md_pairs(v)})" if isinstance(v, dict) else str(v))
+                     for k, v in d.items())
+
+
+def md_list(items: list) -> str:
+    return "none" if not items else "; ".join(str(x) for x in items)
+
+
+def md_num(x, fmt: str = ".3g") -> str:
+    return "n/a" if x is None else format(x, fmt)
+
+
+def incomplete_line(s: dict) -> list[str]:
+    if s.get("complete", True):
+        return []
+    why = f"stopped by {s['interrupted']}" if s.get("interrupted") else "ended by an error"
+    return [f"**INCOMPLETE**: {s['steps']} of {s.get('steps_planned', s['steps'])} steps ({why}); every "
+            f"figure below covers the steps done only.", ""]
+
+
 def write_report(out: Path, s: dict) -> None:
     if s["steps"] == 0:
-        (out / "report.md").write_text(f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})\n\n"
-                                       f"No step completed. Errors: {s['errors'] or 'none'}.\n")
+        (out / "report.md").write_text("\n".join([f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})", "",
+                                                  *incomplete_line(s),
+                                                  f"No step completed. Errors: {md_list(s['errors'])}."]) + "\n")
         return
     box = s["guaranteed_box"]
+    qname = "q" if s.get("law") == "box" else "q_eff"  # what the flight's bound assumes of |f|
+    sc_days = s.get("scenario_duration_days")
+    days = s["simulated_s"] / 86400
+    planned_days = s.get("steps_planned", s["steps"]) * s["period_s"] / 86400
+    scope = (f" (This run: {planned_days:.3g} of the scenario's {sc_days:g} days, --duration-days.)"
+             if sc_days is not None and abs(planned_days - sc_days) > 0.5 * s["period_s"] / 86400 else "")
+    starts = s.get("faults", {}).get("restart", {}).get("node_starts", 1) if s.get("faults") else 1
+    violated = []
+    if s["outside_onboard_ellipsoid"]:
+        violated = [f"**BOUND VIOLATED**: the true state left the onboard ellipsoid on "
+                    f"{s['outside_onboard_ellipsoid']} steps the flight software reported as guaranteed"
+                    + (f"; the bound's assumption |f| <= {qname} failed first at step {s['first_step_f_above_q']}, "
+                       f"so the 'guaranteed' figures below are the flight's claims, not guarantees"
+                       if s.get("first_step_f_above_q") is not None else
+                       " although its assumption held: a defect of the bound"), ""]
     lines = [
         f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})",
         "",
-        s["description"],
-        "",
-        f"* {s['steps']} steps of {s['period_s']:g} s ({s['simulated_s'] / 86400:.3g} days) in {s['wall_s']:.1f} s wall "
+        *incomplete_line(s),
+        *violated,
+        *([(s["description"] + scope).strip(), ""] if (s["description"] + scope).strip() else []),
+        f"* {s['steps']} steps of {s['period_s']:g} s ({days:.3g} days) in {s['wall_s']:.1f} s wall "
         f"({s['throughput_sim_s_per_wall_s'] or 0:.0f}x real time).",
         f"* Plant: {'compiled' if s['plant_mode'] == 'fast' else 'reference (scipy DOP853)'}, {forces_text(s['forces'])}, "
         f"every force at every integrator stage; lockstep over LCM {s['transport']}.",
@@ -581,19 +755,28 @@ def write_report(out: Path, s: dict) -> None:
         f"* dV used {s['delta_v_mps']:.4g} m/s ({s['delta_v_mps_per_year']:.4g} m/s per year at this rate); "
         f"{s['saturated_steps']} saturated steps.",
         ("* Steady-state box of the law (not flown here: thrusters inhibited, nothing guaranteed): "
-         if s.get("thrust_inhibited") else "* Guaranteed steady-state box (onboard): ") +
+         if s.get("thrust_inhibited") else
+         "* Guaranteed steady-state box of the error about the reference (onboard): " if s.get("law") == "box" else
+         "* Guaranteed steady-state box (onboard): ") +
         f"x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
         f"longitude {box['longitude']:.3g} deg, latitude {box['latitude']:.3g} deg, radius {box['radius']:.4g} km.",
-        f"* Unmodelled acceleration: max |f| = {s['max_f_kmps2']:.3g} km/s^2 against q = {s['q_assumed_kmps2']:.3g} "
-        f"({s['steps_with_f_above_q']} steps above q).",
-        f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} steps "
-        f"({s['outside_onboard_ellipsoid_while_f_le_q']} while |f| <= q had held), max level {s['max_ellipsoid_level']}.",
+        f"* Unmodelled acceleration: max |f| = {md_num(s['max_f_kmps2'])} km/s^2 against {qname} = "
+        f"{s['q_assumed_kmps2']:.3g} ({s['steps_with_f_above_q']} steps above {qname}; the scenario's q = "
+        f"{s['q_kmps2']:.3g}" + (f", q_eff = {s['q_effective_kmps2']:.3g} with the navigation and "
+                                 f"linearization terms)." if qname == "q_eff" else ")."),
+        f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} of "
+        f"{s['guaranteed_steps']} guaranteed steps; {s['outside_onboard_ellipsoid_while_f_le_q']} of them while "
+        f"|f| <= {qname} had held on every step so far (" + (
+            "the assumption held up to step " + str(s['first_step_f_above_q'])
+            if s.get('first_step_f_above_q') is not None else "it held throughout") +
+        f"); max level {md_num(s['max_ellipsoid_level'], '.4g')}.",
         f"* True state outside a guaranteed interval (true longitude, latitude, radius; single ellipsoid / "
         f"tight family): {s['bound']['true_state_outside_guaranteed_intervals']['single']} / "
         f"{s['bound']['true_state_outside_guaranteed_intervals']['tight']} steps.",
-        f"* Modes (steps): {s['modes']}; degraded flags: {s['degraded_flags']}; bound guaranteed on "
-        f"{s['guaranteed_steps']} steps.",
-        f"* Node counters: {s['node_counters']}. Errors: {s['errors'] or 'none'}; crashes {s['crashes']}, "
+        f"* Modes (steps): {md_pairs(s['modes'])}; degraded flags: {md_pairs(s['degraded_flags'])}; bound "
+        f"guaranteed on {s['guaranteed_steps']} steps.",
+        f"* Node counters{f' (the last of {starts} node instances: each restart resets them)' if starts > 1 else ''}: "
+        f"{md_pairs(s['node_counters'])}. Errors: {md_list(s['errors'])}; crashes {s['crashes']}, "
         f"non-finite commands {s['nonfinite_commands']}.",
     ]
     if s.get("law") == "box":
@@ -626,23 +809,49 @@ def write_report(out: Path, s: dict) -> None:
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 
-def write_sweep(out: Path, sc, summaries) -> None:
-    lines = [f"# SIL sweep: {sc.name}", "", "| alpha | max |X| km | final |X| km | dV m/s | errors |", "|---|---|---|---|---|"]
+def write_sweep(out: Path, sc, summaries, final_out: Path | None = None, interrupted: str | None = None) -> None:
+    # (a cell's pipe is escaped: "|X|" would split the row)
+    days = summaries[0]["steps_planned"] * sc.control.period_s / 86400.0 if summaries else 0.0
+    scope = f" ({days:.3g} of the scenario's {sc.duration_days:g} days each, --duration-days)" \
+        if summaries and abs(days - sc.duration_days) > 0.5 * sc.control.period_s / 86400.0 else ""
+    lines = [f"# SIL sweep: {sc.name}", "", f"One run per alpha{scope}; \"final\" is at the end of each run.", "",
+             "| alpha | max \\|X\\| km | final \\|X\\| km | dV m/s | errors |", "|---|---|---|---|---|"]
     for s in summaries:
-        lines.append(f"| {s['alpha']:g} | {s['max_position_error_km']:.4g} | {s['final_position_error_km']:.4g} | "
+        lines.append(f"| {s['alpha']:g} | {md_num(s['max_position_error_km'], '.4g')} | {md_num(s['final_position_error_km'], '.4g')} | "
                      f"{s['delta_v_mps']:.4g} | {len(s['errors'])} |")
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    (out / "summary.json").write_text(json.dumps({"scenario": sc.name, "runs": summaries}, indent=1))
+    complete = len(summaries) == len(sc.control.alphas) and all(s["complete"] for s in summaries)
+    if not complete:
+        why = f", stopped by {interrupted}" if interrupted else ""
+        lines[1:1] = ["", f"**INCOMPLETE**: {len(summaries)} of {len(sc.control.alphas)} runs{why}; "
+                      f"{sum(not s['complete'] for s in summaries)} of those cut short."]
+        (out / "report.md").write_text("\n".join(lines) + "\n")
+    (out / "summary.json").write_text(json.dumps({"scenario": sc.name, "complete": complete,
+                                                  "interrupted": None if complete else interrupted,
+                                                  "runs_planned": len(sc.control.alphas), "runs": summaries},
+                                                 indent=1))
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    runs = []
     for s in summaries:
-        data = np.loadtxt(Path(s["out"]) / "trajectory.csv", delimiter=",", skiprows=1, ndmin=2)
-        ax.plot(data[:, 0] / 3600.0, np.linalg.norm(data[:, 1:4] - _station(sc), axis=1), label=f"alpha = {s['alpha']:g}")
-    ax.set_xlabel("time (h)")
-    ax.set_ylabel("|X| (km)")
-    ax.set_title(f"{sc.name}: position deviation for each alpha")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
+        if s["steps"] < 1:
+            continue
+        data = np.loadtxt(out / f"alpha_{s['alpha']:g}" / "trajectory.csv", delimiter=",", skiprows=1, ndmin=2)
+        runs.append((s["alpha"], data[:, 0] / 3600.0, np.linalg.norm(data[:, 1:4] - _station(sc), axis=1)))
+    # the curves nearly coincide: the lower panel shows each minus the one nearest alpha = 1
+    ref = min(runs, key=lambda r: abs(r[0] - 1.0)) if runs else None
+    for alpha, th, x in runs:
+        axes[0].plot(th, x, label=f"alpha = {alpha:g}")
+        m = min(len(x), len(ref[2]))
+        axes[1].plot(th[:m], (x[:m] - ref[2][:m]) * 1000.0, label=f"alpha = {alpha:g}")
+    axes[0].set_ylabel("|X| (km)")
+    axes[0].set_title(f"{sc.name}: position deviation for each alpha")
+    if ref is not None:
+        axes[1].set_ylabel(f"|X| - |X|(alpha = {ref[0]:g}) (m)")
+    axes[1].set_xlabel("time (h)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "alpha_sweep.png", dpi=110)
     plt.close(fig)

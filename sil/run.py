@@ -22,13 +22,20 @@ command arrives for a step the actuator holds the last one, as the flight softwa
 """
 from __future__ import annotations
 
+import os
+import signal
+
+if __name__ == "__main__":  # a signal during the imports below ends the command quietly (128 + n)
+    for _sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(_sig, lambda signum, _frame: os._exit(128 + signum))
+
 import argparse
 import functools
+import json
 import math
-import os
+import re
 import select
 import shutil
-import signal
 import socket
 import struct
 import subprocess
@@ -39,6 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gsscommon.cli import EXIT_OK, EXIT_REJECTED, EXIT_USAGE, guarded
 from gsscommon.progress import progress
 from sil import lcm_layout, report
 from sil.onboard import LIB_PATH as FSW_SO
@@ -55,9 +63,6 @@ NODE = Path(os.environ.get("GSS_NODE_BIN", ROOT / "build" / "bin" / "gss-node"))
 NODE_PREFIX = os.environ.get("GSS_NODE_PREFIX", "").split()
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_ENV = "GSS_SIL_NETNS"
-# Every file a run writes into its folder (report.py writes the last six when they apply).
-OUTPUT_FILES = ("node.log", "sil.lcmlog", "trajectory.csv", "summary.json", "report.md", "transient.png",
-                "geographic_bounds.png", "delta_v.png", "modes.png", "linear_residual.png", "economy.png")
 MIN_NAV_POS_KM = 1e-6  # the node needs a nonzero initial-knowledge bound: 1 mm
 MIN_NAV_VEL_KMPS = 1e-9  # and 1 micrometre/s
 # Polling before sleeping (tcpq): the other side's next message usually comes within ~100 us
@@ -86,8 +91,14 @@ def enter_netns(argv: list[str]) -> int:
         return 2
     cmd = ["unshare", "-n"] if os.geteuid() == 0 else ["unshare", "-r", "-n"]
     env = dict(os.environ, **{NETNS_ENV: "1"})
-    proc = subprocess.run(cmd + [sys.executable, "-m", "sil.run", *argv], env=env, cwd=ROOT)
-    return proc.returncode
+    # Ctrl-C reaches the run itself (same terminal process group); SIGTERM sent to this process
+    # is passed on. Either way the run ends its step, writes its outputs and exits 130 / 143.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # (the same working folder: relative --scenario and --out paths mean what they meant here)
+    proc = subprocess.Popen(cmd + [sys.executable, "-m", "sil.run", *argv], env=env)
+    signal.signal(signal.SIGTERM, lambda signum, _frame: proc.send_signal(signum))
+    status = proc.wait()
+    return 128 - status if status < 0 else status  # killed by signal n (before its handler): 128 + n
 
 
 def setup_loopback() -> None:
@@ -154,7 +165,8 @@ class NodeProcess:
     def start(self, link, timeout_s=120.0):
         """Start the node and wait until it is ready and subscribed (link.await_subscriber)."""
         before = self.log_path.read_text().count("ready") if self.log_path.exists() else 0
-        self.proc = subprocess.Popen(self.cmd, stdout=self.log, stderr=self.log)
+        # its own session: a Ctrl-C at the terminal stops the runner, which then stops the node
+        self.proc = subprocess.Popen(self.cmd, stdout=self.log, stderr=self.log, start_new_session=True)
         self.starts += 1
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
@@ -202,14 +214,18 @@ class Link:
     def _on_reply(self, channel, data):
         # Decoded later (command: when the plant needs it; telemetry: while the node computes the
         # next step); here only the step field, the first after the 8-byte type fingerprint.
-        self.pending_log.append((time.time_ns() // 1000, channel, data))
+        self.pending_log.append((self.clock_us(), channel, data))
         key = self._types[channel]
         self.replies[key] = data
         self.steps[key] = STEP_FIELD.unpack_from(data, 8)[0] if len(data) >= 16 else -1
 
+    @staticmethod
+    def clock_us() -> int:  # the event log's time stamp; run_one sets the simulated clock
+        return time.time_ns() // 1000
+
     def publish(self, channel: str, data: bytes) -> None:
         self.lc.publish(channel, data)
-        self.pending_log.append((time.time_ns() // 1000, channel, data))
+        self.pending_log.append((self.clock_us(), channel, data))
 
     def flush_log(self) -> None:
         """Write the event log's pending events (deferred off the lockstep's critical path)."""
@@ -239,16 +255,28 @@ class Link:
         time.sleep(min(0.2, timeout_s))  # multicast: no way to see the subscription; let it settle
         return True
 
+    lcm_errors = 0  # handle_timeout's -1 returns in a row
+
     def _handle(self, timeout_s: float) -> None:
-        self.lc.handle_timeout(max(1, int(timeout_s * 1000)))
+        try:
+            self.lc.handle_timeout(max(1, int(timeout_s * 1000)))
+            self.lcm_errors = 0
+        except OSError:
+            # LCM's wait returns -1 when a signal interrupts it; the Python handler that records
+            # the signal may run only after that, so a few are waited out before it is an error
+            self.lcm_errors += 1
+            time.sleep(0.001)
+            if STOP.signum is None and self.lcm_errors > 50:
+                raise Fault("LCM: lcm_handle_timeout() failed 50 times in a row") from None
 
     def wait_reply(self, k: int, timeout_s: float) -> bool:
-        """True when the command and the telemetry of step k arrived within timeout_s."""
+        """True when the command and the telemetry of step k arrived within timeout_s (False
+        at once when a stop was requested: the caller ends the run there)."""
         deadline = time.monotonic() + timeout_s
         steps = self.steps
         while not (steps["command"] == k and steps["telemetry"] == k):
             remaining = deadline - time.monotonic()
-            if remaining <= 0:
+            if remaining <= 0 or STOP.signum is not None:
                 return False
             self._handle(remaining)
         return True
@@ -364,7 +392,7 @@ class TcpqLink(Link):
         return True
 
     def publish(self, channel: str, data: bytes) -> None:
-        self.pending_log.append((time.time_ns() // 1000, channel, data))
+        self.pending_log.append((self.clock_us(), channel, data))
         if self.conn is None or channel not in self.subs:
             return  # no subscriber: lost, as a multicast message would be
         ch = channel.encode()
@@ -473,18 +501,41 @@ def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 
             "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
 
 
+class StopRequest:
+    """SIGINT / SIGTERM during a run: the handler only records the signal; the lockstep loop
+    checks it once per step and ends the run there, so the outputs are those of whole steps."""
+
+    def __init__(self):
+        self.signum = None
+
+    def __call__(self, signum, _frame):
+        self.signum = signum
+
+    def install(self) -> None:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self)
+
+
+STOP = StopRequest()
+
+
+def step_count(duration_days: float, period_s: float) -> int:
+    """Steps of the run (MAX_STEPS + 1 for any count beyond it, inf and overflow included)."""
+    n = duration_days * 86400.0 / period_s
+    return int(round(n)) if math.isfinite(n) and n <= MAX_STEPS else MAX_STEPS + 1
+
+
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
             kill_node_at: int | None, inject_malformed: int, quiet: bool, transport: str = "tcpq",
-            spin_us: int = 0) -> dict:
-    """One lockstep run for one alpha; writes its outputs to out and returns the summary."""
+            spin_us: int = 0, final_out: Path | None = None) -> dict:
+    """One lockstep run for one alpha; writes its outputs to out (a fresh folder) and returns the
+    summary. final_out: where the folder will be once complete (what the summary names)."""
     import lcm
     from gss import command_t, state_t, telemetry_t
 
     out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUT_FILES:  # an earlier run's outputs must not stay beside this run's
-        (out / name).unlink(missing_ok=True)
     period = sc.control.period_s
-    n_steps = int(round(duration_days * 86400.0 / period))
+    n_steps = step_count(duration_days, period)
     plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
     # The disturbance the bound assumes: f of the linear model (the paper's law), or the residual
     # of the onboard model the box law's reference flies in (sil/onboard.py; what the node is told)
@@ -496,6 +547,10 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     link.spin_s = spin_us * 1e-6
     link.command_fingerprint = command_t._get_packed_fingerprint()
     node = NodeProcess(node_command(sc, alpha, link.url, spin_us), out / "node.log")
+    # The event log's timestamps are simulated time (the epoch plus t, in microseconds), so that
+    # lcm-logplayer replays a run at simulated speed (docs/sil.md).
+    link.clock_us = lambda: epoch_us + int(round(t * 1e6))
+    epoch_us = int(round(sc.epoch.timestamp() * 1e6))
     injector = FaultInjector(sc.faults, link)
     r = plant.r_station + np.array(sc.deviation_km)
     v = np.array(sc.velocity_kmps)
@@ -524,6 +579,9 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
         for _ in range(inject_malformed):
             link.publish("GSS_STATE", bytes(rng.integers(0, 256, size=int(rng.integers(1, 40)), dtype=np.uint8)))
         for k in range(n_steps):
+            if STOP.signum is not None:
+                errors.append(f"interrupted by {signal.Signals(STOP.signum).name} before step {k}")
+                break
             if k in restarts:
                 node.kill()
                 node.start(link)
@@ -552,6 +610,9 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             got = False
             if expect:
                 got = link.wait_reply(k, reply_timeout_s)
+                if not got and STOP.signum is not None:
+                    errors.append(f"interrupted by {signal.Signals(STOP.signum).name} at step {k}")
+                    break
                 if not got:
                     status = node.proc.poll()
                     if status is not None:
@@ -600,13 +661,218 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     injected = {"faults": injector.log, "crashes": crashes, "nonfinite_commands": nonfinite,
                 "node_starts": node.starts, "transport": transport,
                 "wall_split_s": split}
-    summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected)
+    injected["steps_planned"] = n_steps
+    injected["interrupted"] = None if STOP.signum is None or rec.n == n_steps else signal.Signals(STOP.signum).name
+    summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected,
+                                   final_out=final_out)
     return summary
+
+
+# The node's flags and the scenario fields they come from: a preflight refusal names the field.
+FLAG_FIELDS = {
+    "--lambda-deg": "control.lambda_deg", "--s": "control.s_per_s", "--tau-s": "control.tau_s",
+    "--alpha": "control.alpha", "--period-s": "control.period_s (or --period-s)",
+    "--q-kmps2": "control.q_kmps2", "--umax-kmps2": "control.umax_kmps2", "--method": "control.method",
+    "--box-lon-deg": "control.box_lon_deg", "--box-lat-deg": "control.box_lat_deg",
+    "--lon-window-deg": "control.lon_window_deg", "--ecc-radius": "control.ecc_radius",
+    "--epoch-jd-tt": "epoch", "--theta0-rad": "epoch",
+    "--srp-k-km3ps2": "forces.cr / forces.area_to_mass_m2pkg",
+    "--nav-pos-err-km": "navigation.pos_err_km", "--nav-vel-err-kmps": "navigation.vel_err_kmps",
+    "--max-dev-pos-km": "flight.max_dev_pos_km", "--max-dev-vel-kmps": "flight.max_dev_vel_kmps",
+    "--max-fix-age-s": "flight.max_fix_age_s", "--max-propagated-cycles": "flight.max_propagated_cycles",
+    "--safe-exit-cycles": "flight.safe_exit_cycles",
+}
+# Steps a run may have: a run holds ~1.7 kB per step in memory (a year at T = 10 s, 3.2e6
+# steps, took 5.3 GB; docs/sil.md); 5e6 steps is a year at T = 6.3 s, ~8.5 GB.
+MAX_STEPS = 5_000_000
+RUN_MARKER = ".gss-sil-run"  # in every folder this runner wrote: only such a folder is replaced
+
+
+class UsageError(Exception):
+    """Bad input: exit 2 with this message (it names the field or flag)."""
+
+
+def node_field_message(text: str) -> str:
+    """The node's refusal with each of its flags followed by the scenario field it comes from."""
+    for flag in sorted(FLAG_FIELDS, key=len, reverse=True):
+        text = re.sub(rf"(?<![\w-]){re.escape(flag)}(?![\w-])", f"{FLAG_FIELDS[flag]} [{flag}]", text)
+    return text.replace("gss-node: ", "").strip()
+
+
+def preflight(sc: Scenario) -> None:
+    """Ask the flight software whether it accepts the scenario's design, before any run: the node
+    initializes with the run's flags and exits (--pipe, no input). UsageError names the field."""
+    for alpha in sc.control.alphas:
+        cmd = [str(NODE), *node_command(sc, alpha)[len(NODE_PREFIX) + 1:], "--pipe"]
+        try:
+            res = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
+        except subprocess.TimeoutExpired:
+            raise UsageError("the flight software's design did not finish within 120 s") from None
+        if res.returncode != 0:
+            lines = [ln for ln in res.stderr.splitlines() if ln.strip()] or [f"exit status {res.returncode}"]
+            where = f" (alpha = {alpha:g})" if len(sc.control.alphas) > 1 else ""
+            raise UsageError(f"the flight software refuses the scenario{where}: "
+                             + "; ".join(node_field_message(ln) for ln in lines))
+
+
+NAME_MAX = 255 - len(".partial.") - 8  # the staging folder's name: .<name>.partial.<pid>
+
+
+def check_out(out_arg: str | None, sc: Scenario) -> Path:
+    """The output folder, checked before the run, creating nothing: a folder (or none yet) in a
+    writable place, either new, empty, or one a run wrote (it is replaced whole at the end), not
+    a symbolic link, not inside another run's folder, not holding the scenario file."""
+    if out_arg is not None and not out_arg.strip():
+        raise UsageError("--out: an empty path (give a folder, or leave --out out for out/<scenario>)")
+    out = Path(out_arg).expanduser() if out_arg is not None else ROOT / "out" / sc.name
+    try:
+        return _check_out(Path(os.path.abspath(out)), sc)
+    except OSError as exc:  # a name too long, a loop of links, ...
+        raise UsageError(f"--out {out}: {exc.strerror or exc}") from None
+
+
+def _check_out(out: Path, sc: Scenario) -> Path:
+    if out == Path(out.anchor):
+        raise UsageError(f"--out {out}: the root folder cannot be a run folder")
+    if len(out.name.encode()) > NAME_MAX:
+        raise UsageError(f"--out {out}: a folder name of at most {NAME_MAX} bytes")
+    if out.is_symlink():
+        raise UsageError(f"--out {out}: is a symbolic link; give the folder itself (a run replaces it whole)")
+    out = out.parent.resolve() / out.name  # the links above it resolved: one real place
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: is a file, not a folder")
+    existing = None
+    for parent in out.parents:
+        if existing is None and (parent.exists() or parent.is_symlink()):
+            if not parent.is_dir():
+                raise UsageError(f"--out {out}: below {parent}, which is a file")
+            existing = parent
+        if (parent / RUN_MARKER).exists():
+            raise UsageError(f"--out {out}: inside the run folder {parent}, which a run replaces whole")
+    if out.is_dir() and any(out.iterdir()) and not is_run_folder(out):
+        raise UsageError(f"--out {out}: a folder with other files in it (no {RUN_MARKER}): choose a new or "
+                         f"empty folder; a run replaces its whole output folder")
+    if sc.path is not None and Path(os.path.abspath(sc.path)).resolve().is_relative_to(out):
+        raise UsageError(f"--out {out}: holds the scenario file {sc.path}; a run replaces its whole folder")
+    probe = existing / f".gss-probe.{os.getpid()}"
+    try:
+        probe.mkdir()
+        probe.rmdir()
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot write in {existing} ({exc.strerror or exc})") from None
+    return out
+
+
+# What runs wrote before they marked their folders (a folder of these only is a run's)
+LEGACY_OUTPUTS = {"node.log", "sil.lcmlog", "trajectory.csv", "summary.json", "report.md", "transient.png",
+                  "geographic_bounds.png", "delta_v.png", "modes.png", "linear_residual.png", "economy.png",
+                  "alpha_sweep.png"}
+
+
+def is_run_folder(path: Path) -> bool:
+    """A folder a run wrote: it has the marker, or (written before the marker existed) a
+    summary.json and nothing but a run's outputs and alpha_* folders of them."""
+    if (path / RUN_MARKER).exists():
+        return True
+    if not (path / "summary.json").exists():
+        return False
+
+    def only_outputs(folder: Path, depth: int) -> bool:
+        for entry in folder.iterdir():
+            if entry.is_dir() and not entry.is_symlink() and depth == 0 and entry.name.startswith("alpha_"):
+                if not only_outputs(entry, 1):
+                    return False
+            elif not (entry.is_file() and entry.name in LEGACY_OUTPUTS):
+                return False
+        return True
+    return only_outputs(path, 0)
+
+
+def clear_stale_staging(out: Path) -> None:
+    """Staging folders of runs that were killed (SIGKILL, a crash): their process is gone."""
+    for stale in out.parent.glob(f".{glob_escape(out.name)}.partial.*"):
+        pid = stale.name.rsplit(".", 1)[-1]
+        if pid.isdigit() and not Path(f"/proc/{pid}").exists():
+            shutil.rmtree(stale, ignore_errors=True)
+
+
+def glob_escape(name: str) -> str:
+    return re.sub(r"([*?\[])", r"[\1]", name)
+
+
+def lock_out(out: Path):
+    """An exclusive lock on the output folder for the whole run (a file beside it): a second run
+    into the same folder at the same time is refused instead of interleaving its files."""
+    import fcntl
+    fd = os.open(out.parent / f".{out.name}.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise UsageError(f"--out {out}: another run is writing into it") from None
+    return fd
+
+
+def swap_in(staging: Path, out: Path) -> None:
+    """Replace out by the finished staging folder: renames in one file system, so the folder
+    never holds two runs' files, and a reader sees the old run or the new, not a mixture."""
+    old = None
+    if out.exists():
+        old = out.parent / f".{out.name}.old.{os.getpid()}"
+        out.rename(old)
+    staging.rename(out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def validate(args, sc: Scenario) -> float:
+    """Every run input checked before anything starts; UsageError names the field or flag."""
+    if args.duration_days is not None and not 0 < args.duration_days < math.inf:
+        raise UsageError(f"--duration-days: a finite number > 0, got {args.duration_days!r}")
+    if not 0.01 <= args.reply_timeout_s <= 3600:
+        raise UsageError(f"--reply-timeout-s: in [0.01, 3600] s, got {args.reply_timeout_s!r}")
+    if args.period_s is not None:
+        if not 0 < args.period_s < math.inf:
+            raise UsageError(f"--period-s: a finite number > 0, got {args.period_s!r}")
+        sc.control.period_s = args.period_s
+        if not sc.nav_latency_s < sc.control.period_s:
+            raise UsageError(f"--period-s: more than the scenario's navigation.latency_s ({sc.nav_latency_s:g} s), "
+                             f"got {args.period_s!r}")
+    if args.kill_node_at_step is not None and args.kill_node_at_step < 0:
+        raise UsageError(f"--kill-node-at-step: a step >= 0, got {args.kill_node_at_step}")
+    if not 0 <= args.inject_malformed <= 100_000:
+        raise UsageError(f"--inject-malformed: a count in 0..100000, got {args.inject_malformed}")
+    days = args.duration_days or sc.duration_days
+    field = "--duration-days" if args.duration_days else "duration_days"
+    pfield = "--period-s" if args.period_s is not None else "control.period_s"
+    n = step_count(days, sc.control.period_s)
+    if days * 86400.0 < sc.control.period_s:
+        raise UsageError(f"{field}: {days:g} days is less than one control period ({pfield} = "
+                         f"{sc.control.period_s:g} s): no step to run")
+    if n > MAX_STEPS:
+        raise UsageError(f"{field} / {pfield}: {days * 86400.0 / sc.control.period_s:.3g} steps ({days:g} days "
+                         f"at {sc.control.period_s:g} s), at most {MAX_STEPS:.0e}")
+    return days
+
+
+def check_plant(sc: Scenario, days: float) -> None:
+    """The plant accepts the scenario's forces and its ephemeris covers the whole run."""
+    try:
+        plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
+    except PlantError as exc:
+        raise UsageError(f"forces: {exc}") from None
+    zero = np.zeros(3)
+    for t in (0.0, days * 86400.0):
+        try:
+            plant.accel(t, plant.r_station, zero, zero)
+        except PlantError as exc:
+            raise UsageError(f"epoch / duration_days: {exc} (the run spans {sc.epoch:%Y-%m-%d} + {days:g} days)") \
+                from None
 
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="python -m sil.run", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m sil.run", description=__doc__ + EXIT_HELP,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", required=True, help="scenario TOML file (sil/scenarios/*.toml)")
     parser.add_argument("--duration-days", type=float, help="override the scenario's duration, days")
@@ -614,7 +880,7 @@ def main(argv=None) -> int:
     parser.add_argument("--plant", choices=("fast", "reference"),
                         help="override the scenario's integrator.mode: the compiled plant, or the reference "
                              "(scipy DOP853 on the Python forces; slow)")
-    parser.add_argument("--out", help="output directory [out/<scenario>]")
+    parser.add_argument("--out", help="output folder, replaced whole by the run's [out/<scenario>]")
     parser.add_argument("--reply-timeout-s", type=float, default=5.0, help="lockstep reply timeout, s [5]")
     parser.add_argument("--kill-node-at-step", type=int, help="fault test: kill the node at this step")
     parser.add_argument("--inject-malformed", type=int, default=0, help="fault test: malformed packets to send first")
@@ -627,52 +893,70 @@ def main(argv=None) -> int:
                              "CPUs to run on, else 0]")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
-    try:
-        sc = load(args.scenario)
-    except ScenarioError as exc:
-        print(f"sil.run: scenario: {exc}", file=sys.stderr)
-        return 2
-    if args.duration_days is not None and not 0 < args.duration_days < math.inf:
-        print(f"sil.run: --duration-days: a finite number > 0, got {args.duration_days!r}", file=sys.stderr)
-        return 2
-    if not 0 < args.reply_timeout_s <= 3600:
-        print(f"sil.run: --reply-timeout-s: in (0, 3600] s, got {args.reply_timeout_s!r}", file=sys.stderr)
-        return 2
-    if args.period_s is not None:
-        if not 0 < args.period_s < math.inf:
-            print(f"sil.run: --period-s: a finite number > 0, got {args.period_s!r}", file=sys.stderr)
-            return 2
-        sc.control.period_s = args.period_s
-    spin_us = args.spin_us
-    if spin_us is None:
-        spin_us = DEFAULT_SPIN_US if args.transport == "tcpq" and len(os.sched_getaffinity(0)) >= 2 else 0
-    if not 0 <= spin_us <= 1_000_000:
-        print(f"sil.run: --spin-us: in 0..1000000, got {spin_us}", file=sys.stderr)
-        return 2
-    if spin_us and args.transport != "tcpq":
-        print("sil.run: --spin-us: only with --transport tcpq", file=sys.stderr)
-        return 2
-    if args.plant is not None:
-        sc.plant_mode = args.plant
     for path in (NODE, PLANT_LIB, FSW_SO):
         if not path.exists():
             print(f"sil.run: {path} is missing: run `make` first", file=sys.stderr)
-            return 2
+            return EXIT_USAGE
+    try:
+        sc = load(args.scenario)
+        days = validate(args, sc)
+        spin_us = args.spin_us
+        if spin_us is None:
+            spin_us = DEFAULT_SPIN_US if args.transport == "tcpq" and len(os.sched_getaffinity(0)) >= 2 else 0
+        if not 0 <= spin_us <= 1_000_000:
+            raise UsageError(f"--spin-us: in 0..1000000, got {spin_us}")
+        if spin_us and args.transport != "tcpq":
+            raise UsageError("--spin-us: only with --transport tcpq")
+        if args.plant is not None:
+            sc.plant_mode = args.plant
+        out = check_out(args.out, sc)
+        if os.environ.get(NETNS_ENV) != "1":
+            check_plant(sc, days)  # once, outside; the run inside the namespace trusts these
+            preflight(sc)
+    except ScenarioError as exc:
+        print(f"sil.run: scenario {args.scenario}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except UsageError as exc:
+        print(f"sil.run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     if os.environ.get(NETNS_ENV) != "1":
         return enter_netns(argv)
     if not in_private_netns():
         print("sil.run: not in a private network namespace; refusing to send multicast", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     setup_loopback()
-    out = Path(args.out or ROOT / "out" / sc.name)
-    days = args.duration_days or sc.duration_days
-    summaries = []
-    for alpha in sc.control.alphas:
-        sub = out if len(sc.control.alphas) == 1 else out / f"alpha_{alpha:g}"
-        summaries.append(run_one(sc, alpha, sub, days, args.reply_timeout_s, args.kill_node_at_step,
-                                 args.inject_malformed, args.quiet, args.transport, spin_us))
-    if len(summaries) > 1:
-        report.write_sweep(out, sc, summaries)
+    STOP.install()
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        lock = lock_out(out)
+    except OSError as exc:
+        print(f"sil.run: --out {out}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except UsageError as exc:
+        print(f"sil.run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    staging = out.parent / f".{out.name}.partial.{os.getpid()}"
+    try:
+        clear_stale_staging(out)
+        staging.mkdir()
+        (staging / RUN_MARKER).write_text(json.dumps({"scenario": sc.name, "started_utc":
+                                                      time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}) + "\n")
+        summaries = []
+        for alpha in sc.control.alphas:
+            sub = "" if len(sc.control.alphas) == 1 else f"alpha_{alpha:g}"
+            summaries.append(run_one(sc, alpha, staging / sub, days, args.reply_timeout_s, args.kill_node_at_step,
+                                     args.inject_malformed, args.quiet, args.transport, spin_us,
+                                     final_out=out / sub))
+            if STOP.signum is not None:
+                break
+        if len(summaries) > 1 or len(sc.control.alphas) > 1:
+            report.write_sweep(staging, sc, summaries, final_out=out,
+                               interrupted=None if STOP.signum is None else signal.Signals(STOP.signum).name)
+        swap_in(staging, out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+        os.close(lock)
+
     def num(x):
         return "n/a" if x is None else f"{x:.4g}"
 
@@ -680,9 +964,20 @@ def main(argv=None) -> int:
         print(f"sil.run: {s['scenario']} alpha={s['alpha']:g}: {s['steps']} steps, "
               f"max |X| {num(s['max_position_error_km'])} km, dV {num(s['delta_v_mps'])} m/s, "
               f"outside onboard ellipsoid {s['outside_onboard_ellipsoid']}, errors {len(s['errors'])}"
-              f" -> {s['out']}")
-    return 0 if all(not s["errors"] for s in summaries) else 1
+              f"{'' if s['complete'] else ' INCOMPLETE'} -> {s['out']}")
+    cut_short = len(summaries) < len(sc.control.alphas) or not all(s["complete"] for s in summaries)
+    if STOP.signum is not None and cut_short:
+        return 128 + STOP.signum  # (a signal after the last step of the last run changes nothing)
+    return EXIT_OK if all(not s["errors"] for s in summaries) else EXIT_REJECTED
+
+
+EXIT_HELP = """
+Exit status: 0 the run completed without an error; 1 it ended with a recorded error (a fault,
+a timeout, the plant); 2 bad input (the message names the field or flag; nothing was run);
+3 an internal error; 130 / 143 stopped by SIGINT / SIGTERM (the outputs of the steps done are
+written, summary.json says "complete": false, the report is marked INCOMPLETE).
+"""
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(guarded("sil.run", main))

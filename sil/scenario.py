@@ -1,11 +1,14 @@
 """Scenario files (TOML) of the SIL: loading and validation with messages that name the field."""
 from __future__ import annotations
 
-import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from gsscommon import names
 from gsscommon.utc import parse_utc
@@ -118,183 +121,246 @@ class Scenario:
     path: Path | None = None
 
 
-def _number(table: dict, key: str, where: str, default=None, positive=False, nonneg=False):
-    if key not in table:
-        if default is None:
-            raise ScenarioError(f"{where}.{key}: missing")
-        return default
-    val = table[key]
-    if isinstance(val, bool) or not isinstance(val, (int, float)):
-        raise ScenarioError(f"{where}.{key}: expected a number, got {val!r}")
-    if not math.isfinite(val):  # TOML has inf and nan; no field means either
-        raise ScenarioError(f"{where}.{key}: must be finite, got {val!r}")
-    if positive and not val > 0:
-        raise ScenarioError(f"{where}.{key}: must be > 0, got {val!r}")
-    if nonneg and not val >= 0:
-        raise ScenarioError(f"{where}.{key}: must be >= 0, got {val!r}")
-    return float(val)
+# ---------------------------------------------------------------------------------------------
+# The scenario file's schema: one declared model per table (pydantic, strict types, unknown keys
+# forbidden, no inf or nan anywhere). Defaults of the control law are the flight software's
+# (gss-design --names), filled in after validation; what only the flight software can judge (its
+# design: alpha's range, stability at the period, the box's limits) the runner asks the node
+# before the run (sil/run.py, preflight).
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Vector3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+Rate = Annotated[float, Field(ge=0, le=0.5, allow_inf_nan=False)]
+# A scenario's name names its output folder (out/<name>): no path separators, no leading dot.
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
 
 
-def _vector(table: dict, key: str, where: str, default):
-    val = table.get(key, default)
-    if (not isinstance(val, list) or len(val) != 3 or
-            not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in val)):
-        raise ScenarioError(f"{where}.{key}: expected three finite numbers, got {val!r}")
-    return [float(x) for x in val]
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
-def _choice(table: dict, key: str, where: str, choices, default: str) -> str:
-    val = table.get(key, default)
-    if not isinstance(val, str) or val not in choices:
-        raise ScenarioError(f"{where}.{key}: expected one of {', '.join(choices)}, got {val!r}")
-    return val
+class ControlTable(_Table):
+    lambda_deg: Finite | None = None
+    s_per_s: Vector3 | None = None
+    tau_s: Positive | None = None
+    alpha: Finite | None = None
+    alphas: Annotated[list[Finite], Field(min_length=1, max_length=32)] | None = None
+    period_s: Positive | None = None
+    # upper limits far above any GEO case, below where the flight's region arithmetic breaks
+    q_kmps2: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False)] | None = None
+    umax_kmps2: Annotated[float, Field(gt=0, le=1e-2, allow_inf_nan=False)] | None = None
+    method: str | None = None
+    zero_thrust: bool = False
+    law: Literal["paper", "box"] = "paper"
+    box_lon_deg: Positive = 0.05
+    box_lat_deg: Positive = 0.05
+    lon_window_deg: Positive | None = None
+    ecc_radius: NonNeg | None = None
+
+    @model_validator(mode="after")
+    def _one_alpha_field(self):
+        if self.alpha is not None and self.alphas is not None:
+            raise ValueError("give alpha or alphas, not both")
+        return self
 
 
-def _bool(table: dict, key: str, where: str, default: bool) -> bool:
-    val = table.get(key, default)
-    if not isinstance(val, bool):
-        raise ScenarioError(f"{where}.{key}: expected true or false, got {val!r}")
-    return val
+class ForcesTable(_Table):
+    gravity_degree: Annotated[int, Field(ge=0, le=4)] = 0
+    gravity_order: Annotated[int, Field(ge=0, le=4)] | None = None
+    sun: bool = False
+    moon: bool = False
+    srp: bool = False
+    cr: Annotated[float, Field(gt=0, le=2.0, allow_inf_nan=False)] = 1.3  # 1 absorbing .. 2 mirror
+    area_to_mass_m2pkg: Annotated[float, Field(ge=0, le=100.0, allow_inf_nan=False)] = 0.02  # sails: tens
+    ephemeris: Literal[EPHEMERIDES] = "de421"
+
+    @model_validator(mode="after")
+    def _order_within_degree(self):
+        if self.gravity_order is not None and self.gravity_order > self.gravity_degree:
+            raise ValueError(f"gravity_order {self.gravity_order} above gravity_degree {self.gravity_degree}")
+        return self
+
+
+Offset = Annotated[float, Field(ge=-10000.0, le=10000.0, allow_inf_nan=False)]  # km, well inside r_S / 2
+Speed = Annotated[float, Field(ge=-3.0, le=3.0, allow_inf_nan=False)]  # km/s: the orbital speed
+
+
+class InitialTable(_Table):
+    deviation_km: Annotated[list[Offset], Field(min_length=3, max_length=3)] = [0.0, 0.0, 0.0]
+    velocity_kmps: Annotated[list[Speed], Field(min_length=3, max_length=3)] = [0.0, 0.0, 0.0]
+
+
+class NavigationTable(_Table):
+    pos_err_km: Annotated[float, Field(ge=0, le=100.0, allow_inf_nan=False)] = 0.0
+    vel_err_kmps: Annotated[float, Field(ge=0, le=0.1, allow_inf_nan=False)] = 0.0
+    latency_s: NonNeg = 0.0  # age of each fix when it reaches the flight software, s
+
+
+class IntegratorTable(_Table):
+    rtol: Annotated[float, Field(ge=1e-14, le=1e-6, allow_inf_nan=False)] = 1e-11  # the fast plant's
+    mode: Literal[MODES] = "fast"
+
+
+class FlightTable(_Table):
+    max_dev_pos_km: Positive | None = None
+    max_dev_vel_kmps: Positive | None = None
+    max_fix_age_s: NonNeg | None = None
+    max_propagated_cycles: Annotated[int, Field(ge=1)] | None = None  # upper limit: the C side's
+    safe_exit_cycles: Annotated[int, Field(ge=1, le=1000000)] | None = None
+
+
+class FaultsTable(_Table):
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 1
+    drop: Rate = 0.0
+    duplicate: Rate = 0.0
+    corrupt: Rate = 0.0
+    delay: Rate = 0.0
+    reorder: Rate = 0.0
+    invalid: Rate = 0.0
+    delay_s: Annotated[float, Field(gt=0, le=1.0, allow_inf_nan=False)] = 0.05  # below the reply timeout
+    restart_node_at_steps: list[Annotated[int, Field(gt=0)]] = []
+
+
+class ScenarioFile(_Table):
+    name: Annotated[str, Field(pattern=NAME_PATTERN)] | None = None
+    description: str = ""
+    epoch: str | datetime = "2026-03-20T00:00:00+00:00"
+    duration_days: Annotated[float, Field(gt=0, le=36525.0, allow_inf_nan=False)] = 1.0  # at most a century
+    control: ControlTable = ControlTable()
+    initial: InitialTable = InitialTable()
+    forces: ForcesTable = ForcesTable()
+    navigation: NavigationTable = NavigationTable()
+    integrator: IntegratorTable = IntegratorTable()
+    flight: FlightTable = FlightTable()
+    faults: FaultsTable = FaultsTable()
+
+
+def _model_at(loc: tuple) -> type[BaseModel] | None:
+    """The table model that holds the field at loc (for the list of known keys)."""
+    model = ScenarioFile
+    for part in loc[:-1]:
+        field_info = model.model_fields.get(str(part))
+        ann = getattr(field_info, "annotation", None)
+        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
+            return None
+        model = ann
+    return model
+
+
+def _describe(err: dict) -> str:
+    """One validation error as "table.field: what is wrong, got value"."""
+    loc = tuple(err["loc"])
+    where = ".".join(str(x) for x in loc if not isinstance(x, int)) or "scenario"
+    tables = {"control", "initial", "forces", "navigation", "integrator", "flight", "faults"}
+    if len(loc) == 1 and loc[0] not in tables:
+        where = f"scenario.{where}"  # a top-level field, as "scenario.duration_days"
+    if err["type"] == "extra_forbidden":
+        model = _model_at(loc)
+        known = ", ".join(sorted(model.model_fields)) if model is not None else ""
+        return f"{where}: unknown field (known: {known})"
+    msg = err["msg"].replace("Value error, ", "")
+    if err["type"] == "finite_number":
+        msg = "must be finite"
+    elif err["type"] == "string_pattern_mismatch":
+        msg = "letters, digits, '_', '.' and '-' only, at most 64, not starting with '.' (it names the output folder)"
+    got = err.get("input")
+    if isinstance(got, dict) and err["type"] != "model_type":
+        return f"{where}: {msg}"
+    return f"{where}: {msg}, got {got!r}"
+
+
+def parse(data: dict, where: str = "") -> ScenarioFile:
+    """The scenario's tables validated against the schema; ScenarioError lists every bad field."""
+    try:
+        return ScenarioFile.model_validate(data)
+    except ValidationError as exc:
+        lines = [_describe(e) for e in exc.errors()]
+        raise ScenarioError(("\n".join(lines)) if not where else f"{where}: " + "\n".join(lines)) from None
 
 
 def load(path: str | Path) -> Scenario:
     path = Path(path)
     try:
+        if path.exists() and not path.is_file():
+            raise ScenarioError(f"{path}: not a regular file")
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise ScenarioError(f"{path}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read it ({getattr(exc, 'strerror', None) or exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: {exc}") from None
-    known = {"name", "description", "epoch", "duration_days", "control", "initial", "forces", "navigation",
-             "integrator", "flight", "faults"}
-    for key in data:
-        if key not in known:
-            raise ScenarioError(f"{key}: unknown field (known: {', '.join(sorted(known))})")
-    for key in ("control", "initial", "forces", "navigation", "integrator", "flight", "faults"):
-        if key in data and not isinstance(data[key], dict):
-            raise ScenarioError(f"{key}: expected a table ([{key}]), got {data[key]!r}")
-    name = data.get("name", path.stem)
+    return from_dict(data, path)
+
+
+def from_dict(data: dict, path: Path | None = None) -> Scenario:
+    """A Scenario from a scenario file's tables (validated; the flight software's defaults filled)."""
+    sf = parse(data)
+    name = sf.name if sf.name is not None else (path.stem if path is not None else "scenario")
+    if not re.fullmatch(NAME_PATTERN, name):
+        raise ScenarioError(f"name: the file name {name!r} is no valid scenario name; set name = \"...\" "
+                            f"(letters, digits, _ . -)")
     try:
-        epoch = parse_utc(str(data.get("epoch", "2026-03-20T00:00:00+00:00")))
+        epoch = parse_utc(str(sf.epoch))
     except ValueError:
-        raise ScenarioError(f"epoch: not an ISO 8601 time: {data.get('epoch')!r}") from None
-    c = data.get("control", {})
-    _known(c, "control", {"lambda_deg", "s_per_s", "tau_s", "alpha", "alphas", "period_s", "q_kmps2", "umax_kmps2",
-                          "method", "zero_thrust", "law", "box_lon_deg", "box_lat_deg", "lon_window_deg", "ecc_radius"})
-    alphas = c.get("alphas", [c.get("alpha", names.names()["defaults"]["alpha"])])
-    if not isinstance(alphas, list) or not alphas or not all(isinstance(a, (int, float)) for a in alphas):
-        raise ScenarioError(f"control.alphas: expected a list of numbers, got {alphas!r}")
+        raise ScenarioError(f"scenario.epoch: not an ISO 8601 time, got {sf.epoch!r}") from None
     d = names.names()["defaults"]
     rules = names.names()["bound_rules"]
-    method = _choice(c, "method", "control", rules, d["method"])
+    c = sf.control
+    if c.method is not None and c.method not in rules:
+        raise ScenarioError(f"control.method: expected one of {', '.join(rules)}, got {c.method!r}")
+    alphas = c.alphas if c.alphas is not None else [c.alpha if c.alpha is not None else d["alpha"]]
+    folders = [f"alpha_{a:g}" for a in alphas]  # each alpha of a sweep has its own folder
+    if len(set(folders)) < len(folders):
+        raise ScenarioError(f"control.alphas: two values share a folder ({', '.join(folders)}), got {alphas!r}")
     control = Control(
-        lambda_deg=_number(c, "lambda_deg", "control", d["lambda-deg"]),
-        s_per_s=_vector(c, "s_per_s", "control", d["s"]),
-        tau_s=_number(c, "tau_s", "control", d["tau-s"], positive=True),
+        lambda_deg=_default(c.lambda_deg, d["lambda-deg"]),
+        s_per_s=[float(x) for x in _default(c.s_per_s, d["s"])],
+        tau_s=_default(c.tau_s, d["tau-s"]),
         alphas=[float(a) for a in alphas],
-        period_s=_number(c, "period_s", "control", d["period-s"], positive=True),
-        q_kmps2=_number(c, "q_kmps2", "control", d["q-kmps2"], positive=True),
-        umax_kmps2=_number(c, "umax_kmps2", "control", d["umax-kmps2"], positive=True),
-        method=method,
-        zero_thrust=_bool(c, "zero_thrust", "control", False),
-        law=_choice(c, "law", "control", ("paper", "box"), "paper"),
-        box_lon_deg=_number(c, "box_lon_deg", "control", 0.05, positive=True),
-        box_lat_deg=_number(c, "box_lat_deg", "control", 0.05, positive=True),
-        lon_window_deg=_number(c, "lon_window_deg", "control", positive=True) if "lon_window_deg" in c else None,
-        ecc_radius=_number(c, "ecc_radius", "control", nonneg=True) if "ecc_radius" in c else None,
+        period_s=_default(c.period_s, d["period-s"]),
+        q_kmps2=_default(c.q_kmps2, d["q-kmps2"]),
+        umax_kmps2=_default(c.umax_kmps2, d["umax-kmps2"]),
+        method=c.method if c.method is not None else d["method"],
+        zero_thrust=c.zero_thrust, law=c.law,
+        box_lon_deg=float(c.box_lon_deg), box_lat_deg=float(c.box_lat_deg),
+        lon_window_deg=None if c.lon_window_deg is None else float(c.lon_window_deg),
+        ecc_radius=None if c.ecc_radius is None else float(c.ecc_radius),
     )
-    f = data.get("forces", {})
-    _known(f, "forces", {"gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg",
-                         "ephemeris"})
-    ephemeris = _choice(f, "ephemeris", "forces", EPHEMERIDES, "de421")
-    deg = _count(f, "gravity_degree", "forces", 0, 4)
-    deg = 0 if deg is None else deg
-    order = _count(f, "gravity_order", "forces", 0, 4)
-    order = deg if order is None else order
-    if deg > 4 or order > deg:
-        raise ScenarioError(f"forces.gravity_degree/order: need order <= degree <= 4, got {deg}/{order}")
-    forces_cfg = ForceConfig(gravity_degree=deg, gravity_order=order, sun=_bool(f, "sun", "forces", False),
-                             moon=_bool(f, "moon", "forces", False), srp=_bool(f, "srp", "forces", False),
-                             cr=_number(f, "cr", "forces", 1.3, positive=True),
-                             area_to_mass_m2pkg=_number(f, "area_to_mass_m2pkg", "forces", 0.02, nonneg=True),
-                             ephemeris=ephemeris)
-    ini = data.get("initial", {})
-    _known(ini, "initial", {"deviation_km", "velocity_kmps"})
-    nav = data.get("navigation", {})
-    _known(nav, "navigation", {"pos_err_km", "vel_err_kmps", "latency_s"})
-    latency = _number(nav, "latency_s", "navigation", 0.0, nonneg=True)
-    if not latency < control.period_s:
+    f = sf.forces
+    forces_cfg = ForceConfig(gravity_degree=f.gravity_degree,
+                             gravity_order=f.gravity_degree if f.gravity_order is None else f.gravity_order,
+                             sun=f.sun, moon=f.moon, srp=f.srp, cr=float(f.cr),
+                             area_to_mass_m2pkg=float(f.area_to_mass_m2pkg), ephemeris=f.ephemeris)
+    nav = sf.navigation
+    if not nav.latency_s < control.period_s:
         raise ScenarioError(f"navigation.latency_s: less than one control period ({control.period_s:g} s), "
-                            f"got {latency!r}")
-    integ = data.get("integrator", {})
-    _known(integ, "integrator", {"rtol", "mode"})
-    plant_mode = _choice(integ, "mode", "integrator", MODES, "fast")
-    flight = _flight(data.get("flight", {}))
-    faults = _faults(data.get("faults", {}))
+                            f"got {nav.latency_s!r}")
+    fl = sf.flight
+    limit = names.names()["max_propagated_cycles_limit"]
+    if fl.max_propagated_cycles is not None and fl.max_propagated_cycles > limit:
+        raise ScenarioError(f"flight.max_propagated_cycles: an integer in 1..{limit}, got {fl.max_propagated_cycles!r}")
+    flight = Flight(max_dev_pos_km=_opt(fl.max_dev_pos_km), max_dev_vel_kmps=_opt(fl.max_dev_vel_kmps),
+                    max_fix_age_s=_opt(fl.max_fix_age_s), max_propagated_cycles=fl.max_propagated_cycles,
+                    safe_exit_cycles=fl.safe_exit_cycles)
+    ft = sf.faults
+    faults = Faults(seed=ft.seed, delay_s=float(ft.delay_s), restart_node_at_steps=sorted(ft.restart_node_at_steps),
+                    **{k: float(getattr(ft, k)) for k in Faults.KINDS})
     return Scenario(
-        name=name, description=str(data.get("description", "")), epoch=epoch,
-        duration_days=_number(data, "duration_days", "scenario", 1.0, positive=True),
+        name=name, description=sf.description, epoch=epoch, duration_days=float(sf.duration_days),
         control=control, forces=forces_cfg,
-        deviation_km=_vector(ini, "deviation_km", "initial", [0.0, 0.0, 0.0]),
-        velocity_kmps=_vector(ini, "velocity_kmps", "initial", [0.0, 0.0, 0.0]),
-        nav_pos_err_km=_number(nav, "pos_err_km", "navigation", 0.0, nonneg=True),
-        nav_vel_err_kmps=_number(nav, "vel_err_kmps", "navigation", 0.0, nonneg=True),
-        nav_latency_s=latency,
-        rtol=_rtol(integ), plant_mode=plant_mode,
-        flight=flight, faults=faults,
-        path=path)
+        deviation_km=[float(x) for x in sf.initial.deviation_km],
+        velocity_kmps=[float(x) for x in sf.initial.velocity_kmps],
+        nav_pos_err_km=float(nav.pos_err_km), nav_vel_err_kmps=float(nav.vel_err_kmps),
+        nav_latency_s=float(nav.latency_s), rtol=float(sf.integrator.rtol), plant_mode=sf.integrator.mode,
+        flight=flight, faults=faults, path=path)
 
 
-def _rtol(integ: dict) -> float:
-    rtol = _number(integ, "rtol", "integrator", 1e-11, positive=True)
-    if not 1e-14 <= rtol <= 1e-6:
-        raise ScenarioError(f"integrator.rtol: in [1e-14, 1e-6] (the fast plant's relative tolerance), got {rtol!r}")
-    return rtol
+def _default(val, default) -> float | list:
+    return float(val) if isinstance(val, (int, float)) else (default if val is None else val)
 
 
-def _known(table: dict, where: str, keys) -> None:
-    for key in table:
-        if key not in keys:
-            raise ScenarioError(f"{where}.{key}: unknown field (known: {', '.join(sorted(keys))})")
-
-
-def _count(table: dict, key: str, where: str, lo: int, hi: int):
-    if key not in table:
-        return None
-    val = table[key]
-    if isinstance(val, bool) or not isinstance(val, int) or not lo <= val <= hi:
-        raise ScenarioError(f"{where}.{key}: expected an integer in {lo}..{hi}, got {val!r}")
-    return val
-
-
-def _flight(t: dict) -> Flight:
-    _known(t, "flight", {"max_dev_pos_km", "max_dev_vel_kmps", "max_fix_age_s", "max_propagated_cycles",
-                         "safe_exit_cycles"})
-    opt = {k: _number(t, k, "flight", positive=(k != "max_fix_age_s"), nonneg=True) if k in t else None
-           for k in ("max_dev_pos_km", "max_dev_vel_kmps", "max_fix_age_s")}
-    return Flight(max_dev_pos_km=opt["max_dev_pos_km"], max_dev_vel_kmps=opt["max_dev_vel_kmps"],
-                  max_fix_age_s=opt["max_fix_age_s"],
-                  max_propagated_cycles=_count(t, "max_propagated_cycles", "flight", 1,
-                                               names.names()["max_propagated_cycles_limit"]),
-                  safe_exit_cycles=_count(t, "safe_exit_cycles", "flight", 1, 1000000))
-
-
-def _faults(t: dict) -> Faults:
-    rates = Faults.KINDS
-    _known(t, "faults", set(rates) | {"seed", "delay_s", "restart_node_at_steps"})
-    vals = {}
-    for k in rates:
-        vals[k] = _number(t, k, "faults", 0.0, nonneg=True)
-        if vals[k] > 0.5:
-            raise ScenarioError(f"faults.{k}: a rate per message in [0, 0.5], got {vals[k]!r}")
-    delay_s = _number(t, "delay_s", "faults", 0.05, positive=True)
-    if delay_s > 1.0:
-        raise ScenarioError(f"faults.delay_s: at most 1 s (it must stay below the reply timeout), got {delay_s!r}")
-    restarts = t.get("restart_node_at_steps", [])
-    if (not isinstance(restarts, list) or
-            not all(isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in restarts)):
-        raise ScenarioError(f"faults.restart_node_at_steps: expected a list of steps > 0, got {restarts!r}")
-    seed = t.get("seed", 1)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise ScenarioError(f"faults.seed: expected an integer, got {seed!r}")
-    return Faults(seed=seed, delay_s=delay_s, restart_node_at_steps=sorted(restarts), **vals)
+def _opt(val) -> float | None:
+    return None if val is None else float(val)

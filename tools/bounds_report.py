@@ -118,22 +118,45 @@ def exact_projection(a, phi, period, q, p, n_dirs):
     return np.array(pts)
 
 
+def plot_limits(exact_poly: np.ndarray) -> float:
+    """Half-width of the (square) plot: the exact set's largest extent on either axis, + 35 %."""
+    return float(1.35 * np.max(np.abs(exact_poly)))
+
+
+def tight_box(design: dict, outputs: list[str]) -> tuple[float, float]:
+    """The direction-tight family's half-widths along the plane's two outputs."""
+    tight = design["bounds"]["methods"]["discrete_tight"]
+    keys = {"x": ("position_km", 0), "y": ("position_km", 1), "z": ("position_km", 2),
+            "longitude": ("longitude_deg", None), "latitude": ("latitude_deg", None)}
+
+    def half(name):
+        key, i = keys[name]
+        return float(tight[key] if i is None else tight[key][i])
+    return half(outputs[0]), half(outputs[1])
+
+
 def plot_projection(path, title, labels, p, design, cloud, exact_poly):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.0, 6.2))
+    fig, ax = plt.subplots(figsize=(7.0, 8.0))
     methods = design["bounds"]["methods"]
+    lim = plot_limits(exact_poly)
     for name, (colour, label) in PLOTTED.items():
         e = ellipse(np.array(methods[name]["shape"]), p)
+        if name == "discrete_default":
+            label = f"onboard (rule {design['bounds']['onboard_method']})"
+        extent = float(np.max(np.abs(e)))
+        if extent > lim:  # say so rather than leave a curve the frame cuts off unexplained
+            label += f" (reaches {extent:.3g}: off the frame)"
         ax.plot(e[:, 0], e[:, 1], color=colour, lw=1.6, label=label)
-    tight = methods["discrete_tight"]["shapes"]
-    for k, out in enumerate(labels["tight"]):
-        e = ellipse(np.array(tight[out]), p)
-        ax.plot(e[:, 0], e[:, 1], color="tab:green", lw=1.0, ls="--",
-                label="direction-tight (per output)" if k == 0 else None)
+    # The direction-tight family bounds each output separately: along this plane's two outputs it
+    # gives two intervals, i.e. a box (drawn as one); its per-output ellipses are not a 2-D bound.
+    hx, hy = tight_box(design, labels["tight"])
+    ax.plot([-hx, hx, hx, -hx, -hx], [-hy, -hy, hy, hy, -hy], color="tab:green", lw=1.0, ls="--",
+            label="direction-tight intervals (one per output: a box)")
     ax.plot(exact_poly[:, 0], exact_poly[:, 1], color="black", lw=1.2, label="exact limit set")
     styles = {"worst case": ("tab:red", "x", 30), "constant direction": ("tab:gray", ".", 12),
               "random": ("tab:olive", ".", 6)}
@@ -142,15 +165,16 @@ def plot_projection(path, title, labels, p, design, cloud, exact_poly):
             xy = pts @ p.T
             colour, marker, size = styles[fam]
             ax.scatter(xy[:, 0], xy[:, 1], s=size, c=colour, marker=marker, label=f"simulated: {fam}", zorder=3)
-    # Frame the exact set (the Lyapunov ellipse may be clipped: its size is in the table).
-    span = 1.35 * np.max(np.abs(exact_poly), axis=0)
-    ax.set_xlim(-span[0], span[0])
-    ax.set_ylim(-span[1], span[1])
+    # Frame the exact set (the Lyapunov ellipse may be clipped: its size is in the table), with
+    # equal scales on both axes (both in km, or both in deg): an ellipse looks as long as it is.
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel(labels["x"])
     ax.set_ylabel(labels["y"])
-    ax.set_title(title)
+    ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, framealpha=0.9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -256,4 +280,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from gsscommon.cli import guarded
+
+    sys.exit(guarded("python -m tools.bounds_report", main))

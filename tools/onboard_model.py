@@ -114,4 +114,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from gsscommon.cli import guarded
+
+    sys.exit(guarded("python -m tools.onboard_model", main))

@@ -419,4 +419,6 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from gsscommon.cli import guarded
+
+    sys.exit(guarded("python -m tools.peer_basilisk", main))

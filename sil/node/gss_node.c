@@ -261,7 +261,7 @@ int main(int argc, char **argv)
     const gss_cli_option_t extra[] = {
         { "--lcm-url", 0, &url, NULL },      { "--verbose", 1, NULL, &verbose },
         { "--spin-us", 0, &spin_arg, NULL }, { "--zero-thrust", 1, NULL, &zero_thrust },
-        { "--pipe", 1, NULL, &pipe_mode },
+        { "--pipe", 1, NULL, &pipe_mode },   { "--allow-host-multicast", 1, NULL, &allow_host_multicast },
     };
     gss_flight_config_default(&cfg);
     rc = gss_cli_parse("gss-node", argc, argv, &cfg, extra, sizeof extra / sizeof extra[0], &help);

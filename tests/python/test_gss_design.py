@@ -156,7 +156,7 @@ def test_text_output_lists_poles():
 
 
 @pytest.mark.parametrize("flags", [[], ["--period-s", "10", "--max-fix-age-s", "0", "--nav-pos-err-km", "0.01"],
-                                   ["--method", "paper", "--alpha", "0.8", "--max-dev-pos-km", "20"]])
+                                   ["--method", "paper", "--alpha", "0.8", "--max-dev-pos-km", "30"]])
 def test_onboard_numbers_are_the_flights(flags):
     """gss-design's onboard box and q_eff are what the flight software itself computes at init:
     gss-node --pipe (gss_flight_init in the node) prints its q_eff and gss_flight_box first."""
@@ -228,3 +228,75 @@ def test_box_design_choose_picks_a_fitting_grid_point():
 def test_box_design_bad_prediction_span(value):
     proc = run_design(*_box_args("--predict-days", value), check=False)
     assert proc.returncode == 2 and "--predict-days" in proc.stderr
+
+
+def _u_needed_numpy(d: dict) -> float:
+    """max |K x| over the onboard ellipsoid {x: x' P^-1 x <= 1}: sqrt(lambda_max(K P K')),
+    by numpy's symmetric eigensolver (independent of the tool's power iteration)."""
+    k = np.array(d["gains"]["K"])
+    rule = d["bounds"]["onboard_method"]
+    p = np.array(d["bounds"]["methods"][f"discrete_{rule}"]["shape"])
+    return float(np.sqrt(np.linalg.eigvalsh(k @ p @ k.T).max()))
+
+
+def test_thrust_check_against_numpy_and_its_threshold():
+    """A thrust limit below the command the law flies on its own bound is a meaningless design:
+    status thrust_below_bound, exit 1; just above it the design is ok."""
+    d = design_json()
+    need = _u_needed_numpy(d)
+    # power iteration vs eigvalsh on a 3x3 SPD matrix: 1e-9 relative is far above both's rounding
+    assert d["checks"]["u_needed_kmps2"] == pytest.approx(need, rel=1e-9)
+    assert d["checks"]["thrust_covers_bound"] is True and d["status"] == "ok"
+    for factor, status, code in ((1.01, "ok", 0), (0.99, "thrust_below_bound", 1), (1e-5, "thrust_below_bound", 1)):
+        proc = run_design("--json", "--umax-kmps2", repr(need * factor), check=False)
+        got = json.loads(proc.stdout)
+        assert (proc.returncode, got["status"]) == (code, status), factor
+        assert got["checks"]["thrust_covers_bound"] is (code == 0)
+    assert "NOT MEANINGFUL: the thrust limit" in run_design("--umax-kmps2", "1e-12", check=False).stdout
+
+
+@pytest.mark.parametrize("q", ["1e-4", "2e-4", "1e-3"])
+def test_a_bound_outside_the_validity_region_is_rejected(q):
+    """--q-kmps2 1e-4 gave exit 0 and a 'guaranteed' box of ~3700 km (the region is 50 km);
+    2e-4 failed as non_finite with nothing on stdout under --json."""
+    proc = run_design("--json", "--q-kmps2", q, check=False)
+    assert proc.returncode == 1
+    got = json.loads(proc.stdout)
+    assert got["status"] == "outside_validity_region"
+    if "checks" in got:
+        assert got["checks"]["bound_pos_km"] > got["checks"]["region_pos_km"] == 50
+
+
+def test_region_check_agrees_with_the_reported_box():
+    """Across validity regions around the bound (the region also shapes the design: its
+    linearization term), the status is ok exactly when the reported position box fits the
+    region; both outcomes occur."""
+    seen = set()
+    for region in (0.5, 0.75, 0.8, 0.83, 0.9, 1.0, 2.0):
+        proc = run_design("--json", "--max-dev-pos-km", repr(region), check=False)
+        got = json.loads(proc.stdout)
+        if "onboard" in got:
+            fits = max(got["onboard"]["box"]["position_km"]) <= region
+            assert got["checks"]["bound_inside_region"] is fits
+            assert (got["status"], proc.returncode) == (("ok", 0) if fits else ("outside_validity_region", 1))
+        else:  # the flight's own init refused it (its bound cannot fit at all)
+            assert (got["status"], proc.returncode) == ("outside_validity_region", 1)
+        seen.add(got["status"])
+    assert seen == {"ok", "outside_validity_region"}
+
+
+@pytest.mark.parametrize("args, status, code", [
+    (["--period-s", "1e-9"], "no_convergence", 1),
+    (["--alpha", "3"], "bad_alpha", 2),
+    (["--bogus"], "bad_command_line", 2),
+    (["--period-s", "6000"], "unstable", 1),
+])
+def test_every_failure_prints_json(args, status, code):
+    proc = run_design(*args, "--json", check=False)
+    assert proc.returncode == code and json.loads(proc.stdout)["status"] == status, proc.stderr
+
+
+def test_no_convergence_says_why():
+    proc = run_design("--s", "1e-9,1e-9,1e-9", check=False)
+    assert proc.returncode == 1 and "contracts by rho(Phi) = 0.99999994" in proc.stderr  # 1 - 6e-8 at T 10 s
+    assert "lengthen --period-s" in proc.stderr

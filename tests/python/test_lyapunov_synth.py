@@ -246,3 +246,42 @@ def test_form_matrix_and_coefficients_round_trip():
         x = rng.normal(size=6)
         direct = sum(c * x[i] * x[j] for c, (i, j) in zip(a, pairs, strict=True))
         assert x @ b @ x == pytest.approx(direct, rel=1e-12)
+
+
+def _out(j_final=0.0, fresh_violations=0, pd=True, require_pd=False):
+    return {"J_final": j_final, "require_pd": require_pd, "positive_definite": pd,
+            "form_eigenvalues": [1.0, 2.0] if pd else [-0.5, 2.0],
+            "fit": {"violations": int(j_final), "points": 100},
+            "out_of_sample": {"violations": fresh_violations, "points": 100}}
+
+
+def test_verdict_words_match_what_was_shown():
+    from tools.lyapunov_synth.cli import verdict
+    ok = verdict(_out())
+    assert ok["certified"] and ok["text"].startswith("CERTIFIED ON THE SAMPLES") and "NOT positive" not in ok["text"]
+    not_pd = verdict(_out(pd=False))  # certified on the samples, but the words say what is missing
+    assert not_pd["certified"] and "NOT positive definite" in not_pd["text"] and "sampled region only" in not_pd["text"]
+    fresh = verdict(_out(fresh_violations=3))
+    assert not fresh["certified"] and "3 of 100 points of fresh trajectories" in fresh["text"]
+    assert fresh["text"].startswith("NOT CERTIFIED")
+    samples = verdict(_out(j_final=4.0))
+    assert not samples["certified"] and "4 of 100 synthesis points" in samples["text"]
+    asked = verdict(_out(pd=False, require_pd=True))
+    assert not asked["certified"] and "--require-pd asked for one" in asked["text"]
+
+
+def test_cli_exit_status_follows_the_verdict_and_quiet_keeps_it(tmp_path):
+    out = tmp_path / "c.json"
+    proc = run_cli("condor", "--method", "lp", "--trajectories", "10", "--json", str(out), "--quiet")
+    d = json.loads(out.read_text())
+    assert proc.returncode == (0 if d["verdict"]["certified"] else 1)
+    assert proc.stdout.strip() == d["verdict"]["text"]  # --quiet hides the progress, not the result
+    assert "%" not in proc.stderr  # and no progress lines
+
+
+@pytest.mark.parametrize("where, needle", [("dir", "is a folder"), ("below_file", "which is a file")])
+def test_cli_json_path_errors_exit_2(tmp_path, where, needle):
+    (tmp_path / "f").write_text("x")
+    target = tmp_path if where == "dir" else tmp_path / "f" / "x.json"
+    proc = run_cli("condor", "--trajectories", "2", "--json", str(target), "--quiet")
+    assert proc.returncode == 2 and needle in proc.stderr and "Traceback" not in proc.stderr

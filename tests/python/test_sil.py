@@ -143,11 +143,11 @@ def test_paper_modes(paper_run):
 
 
 @pytest.mark.parametrize("text,needle", [
-    ("[faults]\ndrop = 0.7\n", "faults.drop: a rate per message in [0, 0.5]"),
+    ("[faults]\ndrop = 0.7\n", "faults.drop: Input should be less than or equal to 0.5"),
     ("[faults]\nrestart_node_at_steps = [-3]\n", "faults.restart_node_at_steps"),
     ("[faults]\nbogus = 1\n", "faults.bogus: unknown field"),
-    ("[flight]\nsafe_exit_cycles = 0\n", "flight.safe_exit_cycles: expected an integer in 1..1000000"),
-    ("[flight]\nmax_dev_pos_km = -1\n", "flight.max_dev_pos_km: must be > 0"),
+    ("[flight]\nsafe_exit_cycles = 0\n", "flight.safe_exit_cycles: Input should be greater than or equal to 1"),
+    ("[flight]\nmax_dev_pos_km = -1\n", "flight.max_dev_pos_km: Input should be greater than 0"),
     ('[forces]\nephemeris = "de440"\n', "forces.ephemeris"),
     ("[forces]\nsrpp = true\n", "forces.srpp: unknown field"),
     ('[integrator]\nmode = "rk4"\n', "integrator.mode"),
@@ -155,13 +155,25 @@ def test_paper_modes(paper_run):
     ("[integrator]\nrtoll = 1e-9\n", "integrator.rtoll: unknown field"),
     ("duration_days = inf\n", "scenario.duration_days: must be finite"),  # every number is checked
     ("[control]\nlambda_deg = nan\n", "control.lambda_deg: must be finite"),
-    ("[initial]\ndeviation_km = [nan, 0.0, 0.0]\n", "initial.deviation_km: expected three finite numbers"),
-    ("[control]\nmethod = [1]\n", "control.method: expected one of"),
-    ("[forces]\ngravity_degree = 2.7\n", "forces.gravity_degree: expected an integer in 0..4"),
+    ("[initial]\ndeviation_km = [nan, 0.0, 0.0]\n", "initial.deviation_km: must be finite"),
+    ("[control]\nmethod = [1]\n", "control.method: Input should be a valid string"),
+    ("[forces]\ngravity_degree = 2.7\n", "forces.gravity_degree: Input should be a valid integer"),
+    ('[control]\nmethod = "nope"\n', "control.method: expected one of"),
+    ("[control]\nperod_s = 60\n", "control.perod_s: unknown field"),   # the issue's typos
+    ("[initial]\ndeviaton_km = [1.0, 0.0, 0.0]\n", "initial.deviaton_km: unknown field"),
+    ("[navigation]\npos_err = 0.1\n", "navigation.pos_err: unknown field"),
+    ("[initial]\ndeviation_km = [1.0, 0.0]\n", "initial.deviation_km: List should have at least 3 items"),
+    ("[control]\nzero_thrust = 1\n", "control.zero_thrust: Input should be a valid boolean"),
+    ("[control]\ntau_s = true\n", "control.tau_s: Input should be a valid number"),
+    ("[control]\nalpha = 1.0\nalphas = [1.0]\n", "control: give alpha or alphas, not both"),
+    ("[forces]\ngravity_degree = 2\ngravity_order = 3\n", "forces: gravity_order 3 above gravity_degree 2"),
+    ("control = 3\n", "control: Input should be a valid dictionary"),
+    ('epoch = "yesterday"\n', "scenario.epoch: not an ISO 8601 time"),
+    ('name = "../../escape"\n', "scenario.name: letters, digits"),  # it names the output folder
 ])
 def test_bad_fault_and_flight_sections(tmp_path, text, needle):
     path = tmp_path / "bad.toml"
-    path.write_text('name = "bad"\n' + text)
+    path.write_text(text if text.startswith("name") else 'name = "bad"\n' + text)
     proc = subprocess.run([sys.executable, "-m", "sil.run", "--scenario", str(path), "--quiet"], cwd=ROOT,
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
@@ -332,15 +344,16 @@ def test_polling_before_sleeping_flies_the_same_trajectory(tmp_path):
     assert proc.returncode == 2 and "--spin-us" in proc.stderr
 
 
-def test_a_run_past_the_ephemeris_ends_with_an_error_not_a_traceback(tmp_path):
-    """DE421 ends on 2053-10-09: the period that crosses it is a recorded plant error."""
+def test_a_run_past_the_ephemeris_is_refused_before_it_starts(tmp_path):
+    """DE421 ends on 2053-10-09: a run that would cross it is refused up front (exit 2, the
+    fields named), where it used to run until the period that crossed it."""
     sc = tmp_path / "late.toml"
     sc.write_text('name = "late"\nepoch = "2053-10-08T23:00:00Z"\nduration_days = 0.2\n'
                   '[control]\nzero_thrust = true\nperiod_s = 600.0\n[forces]\nsun = true\n')
-    proc, _, s = run_sil(tmp_path, "late", "--scenario", str(sc))
-    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
-    assert len(s["errors"]) == 1 and "outside the ephemeris" in s["errors"][0]
-    assert 0 < s["steps"] < 29
+    proc, out, s = run_sil(tmp_path, "late", "--scenario", str(sc))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert "epoch / duration_days: the time is outside the ephemeris" in proc.stderr
+    assert s is None and not out.exists()
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -255,4 +255,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from gsscommon.cli import guarded
+
+    sys.exit(guarded("python -m tests.ref.gen_vectors", main))

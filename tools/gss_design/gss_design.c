@@ -4,8 +4,9 @@
  * (gss_flight_init: same functions, same numbers, the same q_eff), and prints the design, the
  * onboard guaranteed box and the other bound methods at the same q_eff, as text or JSON.
  *
- * Exit status: 0 design ok; 1 design rejected (e.g. unstable for this period);
- *              2 bad command line (message on stderr names the flag).
+ * Exit status: 0 design ok; 1 design rejected (unstable for this period, the bound outside the
+ *              validity region, the thrust limit below the command on the bound, the box law's
+ *              box outside the allocated one); 2 bad command line (message names the flag).
  */
 #include <math.h>
 #include <stdio.h>
@@ -51,8 +52,14 @@ static void print_help(FILE *out)
                  "margins to the allocated box (--box-lon-deg, --box-lat-deg). The epoch: --epoch-jd-tt,\n"
                  "--theta0-rad (Julian date TT and Greenwich angle at t = 0).\n"
                  "\n"
-                 "Exit status: 0 ok, 1 design rejected (not stable, or the box law's guaranteed box\n"
-                 "outside the allocated one), 2 bad command line.\n");
+                 "Checks (JSON \"checks\"): the guaranteed position bound inside the validity region\n"
+                 "(--max-dev-pos-km: beyond it the flight software reports no guarantee), and the thrust\n"
+                 "limit above the largest command the law flies on its bound (max |K x| over the\n"
+                 "ellipsoid, plus the plan's for the box law): a saturated law holds no bound.\n"
+                 "\n"
+                 "Exit status: 0 ok; 1 design rejected (JSON \"status\": unstable, no_convergence,\n"
+                 "outside_validity_region, thrust_below_bound, box_outside_allocated, ...); 2 bad command\n"
+                 "line. Under --json every outcome prints a JSON object with its status.\n");
 }
 
 static void json_row(const double *row, size_t n)
@@ -304,6 +311,118 @@ static void print_text(const gss_flight_t *f, const bound_set_t *sets, const dou
     text_bounds(&f->design, sets);
 }
 
+/* What makes a design meaningful beyond its stability: its guaranteed bound inside the region
+ * where the flight software calls a bound guaranteed (the linear model's validity region,
+ * --max-dev-pos-km), and the thrust limit above the largest command the law flies on that bound
+ * (the bound assumes the command is not saturated). */
+typedef struct {
+    double bound_pos_km;   /* the onboard box's largest position half-width */
+    double region_pos_km;  /* --max-dev-pos-km */
+    double u_needed_kmps2; /* max |u| over the guaranteed ellipsoid: |K x| (+ the plan's, box law) */
+    double umax_kmps2;
+    int inside_region;
+    int thrust_covers;
+    const char *status; /* "ok" or the first check that failed */
+} design_checks_t;
+
+/* Largest eigenvalue of a symmetric positive semidefinite 3x3 matrix (power iteration; the
+ * ground tool's accuracy need is a few digits: a margin test against umax). */
+static double sym3_max_eig(const double m[3][3])
+{
+    double v[3] = { 1.0, 0.7, 0.4 };
+    double lam = 0.0;
+    int it;
+    for (it = 0; it < 500; ++it) {
+        double w[3];
+        double n;
+        size_t i;
+        for (i = 0U; i < 3U; ++i) {
+            w[i] = m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2];
+        }
+        n = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        if (!(n > 0.0)) {
+            return 0.0;
+        }
+        for (i = 0U; i < 3U; ++i) {
+            v[i] = w[i] / n;
+        }
+        lam = n;
+    }
+    return lam;
+}
+
+static void design_check(const gss_flight_t *f, const double box[GSS_BOUND_OUTPUTS], int box_ok, design_checks_t *c)
+{
+    const gss_mat6_t *p = &f->design.limit[f->design.cfg.rule];
+    const gss_mat36_t *k = &f->ctrl.k;
+    double kp[3][6];
+    double kpk[3][3];
+    size_t i;
+    size_t j;
+    size_t l;
+    for (i = 0U; i < 3U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            kp[i][j] = 0.0;
+            for (l = 0U; l < 6U; ++l) {
+                kp[i][j] += k->m[i][l] * p->m[l][j];
+            }
+        }
+    }
+    for (i = 0U; i < 3U; ++i) {
+        for (j = 0U; j < 3U; ++j) {
+            kpk[i][j] = 0.0;
+            for (l = 0U; l < 6U; ++l) {
+                kpk[i][j] += kp[i][l] * k->m[j][l];
+            }
+        }
+    }
+    c->bound_pos_km = fmax(box[GSS_OUT_X], fmax(box[GSS_OUT_Y], box[GSS_OUT_Z]));
+    c->region_pos_km = f->cfg.max_dev_pos_km;
+    c->u_needed_kmps2 =
+        sqrt(sym3_max_eig((const double(*)[3])kpk)) + ((f->cfg.sk.law == GSS_LAW_BOX) ? f->sk.plan_umax_kmps2 : 0.0);
+    c->umax_kmps2 = f->cfg.ctrl.umax_kmps2;
+    c->inside_region = (c->bound_pos_km <= c->region_pos_km) ? 1 : 0;
+    c->thrust_covers = (c->u_needed_kmps2 <= c->umax_kmps2) ? 1 : 0;
+    c->status = !c->inside_region   ? "outside_validity_region"
+                : !c->thrust_covers ? "thrust_below_bound"
+                : !box_ok           ? "box_outside_allocated"
+                                    : "ok";
+}
+
+static void text_checks(const design_checks_t *c)
+{
+    if (!c->inside_region) {
+        printf("  NOT MEANINGFUL: the guaranteed bound (%.4g km) leaves the validity region (--max-dev-pos-km %g):\n"
+               "    the flight software reports no guarantee out there; lower --q-kmps2 or change the law\n",
+               c->bound_pos_km, c->region_pos_km);
+    }
+    if (!c->thrust_covers) {
+        printf("  NOT MEANINGFUL: the thrust limit %.3g km/s^2 is below the command the law flies on its bound\n"
+               "    (%.3g km/s^2): it saturates, and a saturated law holds no bound; raise --umax-kmps2 or\n"
+               "    lower --q-kmps2\n",
+               c->umax_kmps2, c->u_needed_kmps2);
+    }
+}
+
+static void json_checks(const design_checks_t *c)
+{
+    printf("\"checks\": {\"bound_pos_km\": %.17g, \"region_pos_km\": %.17g, \"bound_inside_region\": %s, "
+           "\"u_needed_kmps2\": %.17g, \"umax_kmps2\": %.17g, \"thrust_covers_bound\": %s}",
+           c->bound_pos_km, c->region_pos_km, c->inside_region ? "true" : "false", c->u_needed_kmps2, c->umax_kmps2,
+           c->thrust_covers ? "true" : "false");
+}
+
+/* A failure under --json: the status and the configuration on stdout too (the message is on stderr). */
+static int json_failure(int json, const char *status, const gss_flight_config_t *cfg, int rc)
+{
+    if (json) {
+        printf("{\"status\": \"%s\", \"exit_status\": %d, ", status, rc);
+        json_config(cfg);
+        printf("}\n");
+    }
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     static gss_matfun_work_t work;
@@ -324,6 +443,7 @@ int main(int argc, char **argv)
     int choose = 0;
     int version = 0;
     gss_status_t st;
+    design_checks_t checks;
 
     gss_flight_config_default(&cfg);
     {
@@ -335,7 +455,11 @@ int main(int argc, char **argv)
         int help = 0;
         const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 5U, &help);
         if (rc != 0) {
-            return rc;
+            int k;
+            for (k = 1; k < argc; ++k) { /* --json may not have been reached: look for it */
+                json = (strcmp(argv[k], "--json") == 0) ? 1 : json;
+            }
+            return json_failure(json, "bad_command_line", &cfg, rc);
         }
         if (predict_text != NULL) {
             if (!gss_cli_number("gss-design", "--predict-days", predict_text, &predict_days)) {
@@ -364,49 +488,47 @@ int main(int argc, char **argv)
         st = gss_flight_box(&flight, box, box_tight);
     }
     if (st != GSS_OK) {
-        const int rc = gss_cli_report_init("gss-design", st, &flight);
-        if (json) {
-            printf("{\"status\": \"%s\", ", gss_status_name(st));
-            json_config(&cfg);
-            printf("}\n");
-        }
-        return rc;
+        return json_failure(json, gss_status_name(st), &cfg, gss_cli_report_init("gss-design", st, &flight));
     }
     if (!eigenvalues6(&flight.ctrl.a_c, re_c, im_c, &work) || !eigenvalues6(&flight.ctrl.phi, re_d, im_d, &work)) {
         fprintf(stderr, "gss-design: eigenvalue computation failed\n");
-        return GSS_EXIT_REJECTED;
+        return json_failure(json, "eigenvalues_failed", &cfg, GSS_EXIT_REJECTED);
     }
     st = compute_bounds(&flight.ctrl, &flight.design, &sets, &work);
     if (st != GSS_OK) {
-        fprintf(stderr, "gss-design: reference bound failed (status %s)\n", gss_status_name(st));
-        return GSS_EXIT_REJECTED;
+        design_check(&flight, box, 1, &checks);
+        fprintf(stderr, "gss-design: the comparison bounds failed (status %s)%s\n", gss_status_name(st),
+                checks.inside_region ? ""
+                                     : ": the design's bound is far outside the validity region "
+                                       "(--max-dev-pos-km); lower --q-kmps2");
+        return json_failure(json, checks.inside_region ? gss_status_name(st) : "outside_validity_region", &cfg,
+                            GSS_EXIT_REJECTED);
     }
     if ((cfg.sk.law == GSS_LAW_BOX) && (choose != 0)) {
         if (box_choose(&cfg, predict_days, &flight, &work, &pred, box) == 0) {
             fprintf(stderr, "gss-design: --choose: no eccentricity circle and window of the grid fits the box\n");
-            if (json) {
-                printf("{\"status\": \"no_box_design\", ");
-                json_config(&cfg);
-                printf("}\n");
-            }
-            return GSS_EXIT_REJECTED;
+            return json_failure(json, "no_box_design", &cfg, GSS_EXIT_REJECTED);
         }
         cfg = flight.cfg;
     } else if (cfg.sk.law == GSS_LAW_BOX) {
         box_predict(&flight, predict_days, &pred);
     }
+    design_check(&flight, box, box_inside(&flight, &pred, box), &checks);
     if (!json) {
         print_text(&flight, &sets, box, box_tight, re_c, im_c);
         if (cfg.sk.law == GSS_LAW_BOX) {
             box_print_text(&flight, &pred, box);
         }
-        return box_inside(&flight, &pred, box) ? 0 : GSS_EXIT_REJECTED;
+        text_checks(&checks);
+        return (strcmp(checks.status, "ok") == 0) ? 0 : GSS_EXIT_REJECTED;
     }
     {
         const gss_ctrl_t *ctrl = &flight.ctrl;
         size_t r;
-        printf("{\"status\": \"ok\", \"version\": \"%s\", ", gss_version());
+        printf("{\"status\": \"%s\", \"version\": \"%s\", ", checks.status, gss_version());
         json_config(&cfg);
+        printf(", ");
+        json_checks(&checks);
         printf(", \"model\": {\"mu_km3ps2\": %.17g, \"rate_radps\": %.17g, \"r_s_km\": %.17g, "
                "\"r_station_km\": ",
                ctrl->model.mu_km3ps2, ctrl->model.rate_radps, ctrl->model.r_s_km);
@@ -443,5 +565,5 @@ int main(int argc, char **argv)
         }
         printf("}\n");
     }
-    return box_inside(&flight, &pred, box) ? 0 : GSS_EXIT_REJECTED;
+    return (strcmp(checks.status, "ok") == 0) ? 0 : GSS_EXIT_REJECTED;
 }

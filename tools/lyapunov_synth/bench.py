@@ -5,6 +5,7 @@ Prints one JSON object: seconds for sampling, for each method's solver, and the 
 from __future__ import annotations
 
 import json
+import sys
 import time
 
 from tools.lyapunov_synth import condor
@@ -33,4 +34,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from gsscommon.cli import guarded
+
+    sys.exit(guarded("python -m tools.lyapunov_synth.bench", main))

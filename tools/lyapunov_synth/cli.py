@@ -1,14 +1,18 @@
 """Command line: python -m tools.lyapunov_synth {condor,geo} --method {statistical,lp} --json FILE.
 
-Exit status: 0 when the synthesized form has J_st = 0 on the synthesis samples, 1 when it does
-not (the JSON is still written), 2 for a bad command line or problem definition.
+Exit status: 0 certified on the samples (v > 0 and dv/dt <= 0 at every synthesis point and at
+every point of the fresh validation trajectories, and a positive definite form when
+--require-pd asks for one); 1 not certified (the JSON is still written and says why); 2 a bad
+command line or problem definition; 3 an internal error.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -64,7 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "simulated trajectories: the paper's search (statistical) or the exact "
                     "linear program (lp).",
         epilog="A sampled certificate is evidence, not proof. Exit status: 0 certified on the "
-               "samples (J_st = 0), 1 not certified, 2 bad input.")
+               "samples (J_st = 0 on the synthesis and the fresh trajectories; positive definite if "
+               "--require-pd), 1 not certified, 2 bad input, 3 internal error.")
     sub = ap.add_subparsers(dest="problem", required=True, metavar="{condor,geo}")
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--method", choices=["statistical", "lp"], default="lp",
@@ -89,7 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--dt-s", type=_finite("--dt-s", 0.0, strict=True), help="sample step, s")
     common.add_argument("--duration-s", type=_finite("--duration-s", 0.0, strict=True),
                         help="simulated time per trajectory, s")
-    common.add_argument("--quiet", action="store_true", help="no progress output")
+    common.add_argument("--quiet", action="store_true", help="no progress output (the result is still printed)")
 
     c = sub.add_parser("condor", parents=[common], help="Condor-E, eq. (8) of seed 002",
                        description="Condor-E (seed 002, eq. 8; see tools/lyapunov_synth/condor.py).")
@@ -186,10 +191,35 @@ def run(args) -> tuple[dict, int]:
     else:
         out["flight_P"] = geo_comparison(design, val_design, coeffs)
     out["wall_time_s"] = time.perf_counter() - t_start
+    out["verdict"] = verdict(out)
+    code = EXIT_OK if out["verdict"]["certified"] else EXIT_NOT_CERTIFIED
     if args.png:
-        plot(args, prob, samples, coeffs, out)
-    code = EXIT_OK if fit["J_st"] == 0.0 else EXIT_NOT_CERTIFIED
+        plot(args, prob, samples, val_samples, coeffs, out)
     return out, code
+
+
+def verdict(out: dict) -> dict:
+    """What was shown, in words that match it: certified only when the conditions held at every
+    synthesis point and every fresh point (and the form is definite when that was asked for)."""
+    reasons = []
+    fit, val = out["fit"], out["out_of_sample"]
+    if out["J_final"] > 0.0:
+        reasons.append(f"v > 0, dv/dt <= 0 fail at {fit['violations']} of {fit['points']} synthesis points")
+    if val["violations"] > 0:
+        reasons.append(f"they fail at {val['violations']} of {val['points']} points of fresh trajectories")
+    if out["require_pd"] and not out["positive_definite"]:
+        reasons.append(f"the form is not positive definite (smallest eigenvalue {min(out['form_eigenvalues']):.3g}) "
+                       "although --require-pd asked for one")
+    certified = not reasons
+    if certified:
+        text = (f"CERTIFIED ON THE SAMPLES: v > 0 and dv/dt <= 0 at all {fit['points']} synthesis and "
+                f"{val['points']} fresh points")
+        if not out["positive_definite"]:
+            text += ("; the form is NOT positive definite, so v > 0 is shown on the sampled region only, "
+                     "not for every state")
+    else:
+        text = "NOT CERTIFIED: " + "; ".join(reasons)
+    return {"certified": certified, "text": text, "reasons": reasons}
 
 
 def condor_comparison(prob, design) -> dict:
@@ -254,14 +284,17 @@ def geo_comparison(design, val_design, coeffs) -> dict:
             "synthesized_form_eigenvalues": np.linalg.eigvalsh(b).tolist()}
 
 
-def plot(args, prob, samples: Samples, coeffs, out) -> None:
+def plot(args, prob, samples: Samples, fresh: Samples, coeffs, out) -> None:
+    """Trajectories (synthesis grey, fresh blue-grey), v and dv/dt on linear-symmetric axes (so
+    that v <= 0 and dv/dt > 0 appear), violating points in red."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     design = design_matrices(prob, samples)
-    v = design.phi @ coeffs
-    vdot = design.psi @ coeffs
+    fdesign = design_matrices(prob, fresh)
+    v, vdot = design.phi @ coeffs, design.psi @ coeffs
+    fv, fvdot = fdesign.phi @ coeffs, fdesign.psi @ coeffs
     k = prob.k
     ncols = 2
     nrows = (k + 2 + 1) // 2
@@ -277,34 +310,47 @@ def plot(args, prob, samples: Samples, coeffs, out) -> None:
     for i in range(k):
         ax = axes[i]
         ax.plot(t, samples.x[:, :, i].T, color="0.75", lw=0.6)
+        ax.plot(fresh.t, fresh.x[:, :, i].T, color="tab:cyan", lw=0.6, alpha=0.6)
         if highlight is not None:
             ax.plot(t, highlight[0][:, i], color="tab:blue", lw=1.5, label="from Table 3 row 1")
             ax.plot([r[0] - condor.PAPER_TABLE3[0][0] for r in condor.PAPER_TABLE3],
                     [r[1 + i] for r in condor.PAPER_TABLE3], "o", color="tab:red", ms=4, label="Table 3")
         ax.set_ylabel(f"{prob.state_names[i]} ({prob.state_units[i]})")
-    if highlight is not None:
-        axes[0].legend(fontsize=8)
-    if prob.name == "geo":  # decaying: v and -dv/dt on log axes (non-positive values not drawn)
-        axes[k].semilogy(t, np.where(v > 0.0, v, np.nan).T, color="0.75", lw=0.6)
-        axes[k + 1].semilogy(t, np.where(vdot < 0.0, -vdot, np.nan).T, color="0.75", lw=0.6)
-        axes[k].set_ylabel("v")
-        axes[k + 1].set_ylabel("-dv/dt (1/s)")
-    else:
-        axes[k].plot(t, v.T, color="0.75", lw=0.6)
-        axes[k].set_ylabel("v")
-        axes[k + 1].plot(t, vdot.T, color="0.75", lw=0.6)
-        axes[k + 1].axhline(0.0, color="k", lw=0.5)
-        axes[k + 1].set_ylabel("dv/dt (1/s)")
-    if highlight is not None:
-        axes[k].plot(t, highlight[1], color="tab:blue", lw=1.5)
-        axes[k + 1].plot(t, highlight[2], color="tab:blue", lw=1.5)
+    axes[0].plot([], [], color="0.75", label="synthesis trajectories")
+    axes[0].plot([], [], color="tab:cyan", label="fresh trajectories")
+    axes[0].legend(fontsize=8)
+    for ax, vals, fvals, bad, fbad, name in (
+            (axes[k], v, fv, v <= 0.0, fv <= 0.0, "v"),
+            (axes[k + 1], vdot, fvdot, vdot > 0.0, fvdot > 0.0, "dv/dt (1/s)")):
+        ax.plot(t, vals.T, color="0.75", lw=0.6)
+        ax.plot(fresh.t, fvals.T, color="tab:cyan", lw=0.6, alpha=0.6)
+        tt = np.broadcast_to(t, vals.shape)
+        ft = np.broadcast_to(fresh.t, fvals.shape)
+        ax.plot(np.concatenate([tt[bad], ft[fbad]]), np.concatenate([vals[bad], fvals[fbad]]), "o", color="tab:red",
+                ms=3, label=f"violations ({int(bad.sum())} synthesis, {int(fbad.sum())} fresh)")
+        ax.axhline(0.0, color="k", lw=0.5)
+        scale = np.nanmax(np.abs(np.concatenate([vals.ravel(), fvals.ravel()]))) if vals.size else 1.0
+        if scale > 0:  # decaying values span decades: linear near 0 (signs visible), log beyond
+            ax.set_yscale("symlog", linthresh=max(scale * 1e-6, 1e-300))
+        ax.set_ylabel(name)
+        ax.legend(fontsize=8, loc="best")
+        if highlight is not None:
+            hv = highlight[1] if name == "v" else highlight[2]
+            hbad = hv <= 0.0 if name == "v" else hv > 0.0
+            ax.plot(t, hv, color="tab:blue", lw=1.5)
+            if np.any(hbad):  # the reference trajectory is in neither set: its violations on their own
+                ax.plot(t[hbad], hv[hbad], "s", color="tab:red", mfc="none", ms=4,
+                        label=f"violations on the Table 3 trajectory ({int(hbad.sum())})")
+                ax.legend(fontsize=8, loc="best")
     for ax in axes[k + 2:]:
         ax.set_visible(False)
     for ax in axes[max(0, k):k + 2]:
         ax.set_xlabel("t (s)")
-    fig.suptitle(f"{prob.name}: {out['method']}{' (positive definite)' if out['require_pd'] else ''}, "
-                 f"J_st = {out['J_final']:g} on {prob.trajectories} trajectories, out of sample "
-                 f"{100 * out['out_of_sample']['violation_rate']:.3g} % of points violate", fontsize=10)
+    pd = "positive definite" if out["positive_definite"] else "NOT positive definite"
+    asked = " (PD required)" if out["require_pd"] else ""
+    fig.suptitle(f"{prob.name}: {out['method']}{asked}, form {pd}; J_st = {out['J_final']:g} on "
+                 f"{prob.trajectories} trajectories, fresh: {100 * out['out_of_sample']['violation_rate']:.3g} % "
+                 f"of points violate\n" + textwrap.fill(out["verdict"]["text"], 130), fontsize=9)
     fig.tight_layout()
     args.png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.png, dpi=110)
@@ -322,20 +368,46 @@ def summary_lines(out: dict) -> list[str]:
              f"({'positive definite' if out['positive_definite'] else 'not positive definite'})",
              "  coefficients: " + ", ".join(f"a{i + 1} = {a:.6g}" for i, a in enumerate(out["coefficients"])),
              f"  wall time {out['wall_time_s']:.2f} s (solver {out['solver_wall_s']:.2f} s)",
-             "  " + out["caveat"]]
+             "  " + out["caveat"],
+             out["verdict"]["text"]]
     return lines
+
+
+def check_output_file(flag: str, path: Path | None) -> str | None:
+    """A message when path cannot be written as a file (checked before the work starts)."""
+    if path is None:
+        return None
+    if path.is_dir():
+        return f"{flag} {path}: is a folder, give a file name"
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                return f"{flag} {path}: below {parent}, which is a file"
+            if not os.access(parent, os.W_OK | os.X_OK):
+                return f"{flag} {path}: {parent} is not writable"
+            return None
+    return None
 
 
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    for flag, path in (("--json", args.json), ("--png", args.png)):
+        msg = check_output_file(flag, path)
+        if msg:
+            print(f"lyapunov_synth: {msg}", file=sys.stderr)
+            return EXIT_USAGE
     try:
         out, code = run(args)
     except ProblemError as exc:
         print(f"lyapunov_synth: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(out, indent=2) + "\n")
-    if not args.quiet:
-        print("\n".join(summary_lines(out)))
+    try:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+    except OSError as exc:
+        print(f"lyapunov_synth: --json {args.json}: cannot write it ({exc.strerror or exc})", file=sys.stderr)
+        return EXIT_USAGE
+    # --quiet hides the progress, never the result
+    print("\n".join(summary_lines(out) if not args.quiet else [out["verdict"]["text"]]))
     return code

@@ -103,7 +103,7 @@ def markdown(r: dict) -> str:
            "`make lyapunov` (python -m tools.lyapunov_synth.report). Each run's JSON and plot sit next "
            "to this file.", "", "> " + r["condor_lp"]["caveat"], ""]
     head = ("| run | J_st start → end | margin δ | out of sample: violating points | positive definite | "
-            "solver | wall s |\n|---|---|---|---|---|---|---|")
+            "verdict | solver | wall s |\n|---|---|---|---|---|---|---|---|")
     for prob in ("condor", "geo"):
         out += [f"## {'Condor-E (eq. 8)' if prob == 'condor' else 'GEO station keeping (seed 000 loop)'}", "", head]
         for name, res in r.items():
@@ -112,12 +112,14 @@ def markdown(r: dict) -> str:
             oos = res["out_of_sample"]
             out.append(f"| {name} | {fmt(res['J_initial'])} → {fmt(res['J_final'])} | {fmt(res['margin_delta'])} | "
                        f"{oos['violations']} of {oos['points']} ({fmt(100 * oos['violation_rate'])} %) | "
-                       f"{'yes' if res['positive_definite'] else 'no'} | {res['solver']['name']} | "
+                       f"{'yes' if res['positive_definite'] else 'no'} | "
+                       f"{'certified on the samples' if res['verdict']['certified'] else 'not certified'} | "
+                       f"{res['solver']['name']} | "
                        f"{res['wall_time_s']:.1f} |")
         if prob == "geo":
             fp = r["geo_lp"]["flight_P"]
             out.append(f"| flight P(C = I) | – → {fmt(fp['J_st'])} | {fmt(fp['margin_delta'])} | "
-                       f"{fmt(100 * fp['out_of_sample_violation_rate'])} % | yes | gss-design (gss_lyap6) | – |")
+                       f"{fmt(100 * fp['out_of_sample_violation_rate'])} % | yes | – | gss-design (gss_lyap6) | – |")
         out.append("")
         if prob == "condor":
             out += condor_section(r)
@@ -216,4 +218,6 @@ def geo_section(r):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from gsscommon.cli import guarded
+
+    sys.exit(guarded("python -m tools.lyapunov_synth.report", main))
