@@ -180,6 +180,14 @@ def plot_projection(path, title, labels, p, design, cloud, exact_poly):
     plt.close(fig)
 
 
+def ratio_text(r: float) -> str:
+    """A bound's ratio to the exact worst case: 3 digits, but never a rounded "1x" for a ratio
+    below 1 (an unsound bound) or just above it (shown to 6 digits)."""
+    if r < 1.0:
+        return f"{r:.6f}x, BELOW THE EXACT WORST CASE"
+    return f"{r:.6f}x" if r < 1.001 else f"{r:.3g}x"
+
+
 def write_tables(out: Path, design: dict) -> list[dict]:
     b = design["bounds"]
     exact = values(b["exact"])
@@ -200,7 +208,8 @@ def write_tables(out: Path, design: dict) -> list[dict]:
         f"Configuration: lambda = {cfg['lambda_deg']} deg, S = {cfg['s_per_s']} 1/s, tau = {cfg['tau_s']} s, "
         f"alpha = {cfg['alpha']}, T = {cfg['period_s']} s, q = {cfg['q_kmps2']} km/s^2 (the bounds cover "
         f"q_eff = {b['q_kmps2']:.4g} km/s^2: gss-design's flight init); "
-        f"onboard rule: `{b['onboard_method']}`.",
+        f"onboard rule: `{b['onboard_method']}`. A SIL run's onboard box is the flight's for that run's period, "
+        "navigation errors and fix age (its report.md gives it), so it differs from these figures.",
         "",
         "Half-widths of the guaranteed steady-state set along each output, and their ratio to the",
         "exact worst case of the sampled loop (support function of its limit set, by quadrature,",
@@ -214,7 +223,8 @@ def write_tables(out: Path, design: dict) -> list[dict]:
     ]
     for name in METHODS:
         v = values(b["methods"][name])
-        lines.append(f"| {name} | " + " | ".join(f"{x:.4g} ({x / e:.3g}x)" for x, e in zip(v, exact, strict=True)) + " |")
+        lines.append(f"| {name} | " + " | ".join(f"{x:.4g} ({ratio_text(x / e)})" for x, e in zip(v, exact, strict=True))
+                     + " |")
     (out / "bounds.md").write_text("\n".join(lines) + "\n")
     (out / "bounds.json").write_text(json.dumps({"config": cfg, "q_kmps2": b["q_kmps2"],
                                                  "onboard_method": b["onboard_method"], "rows": rows}, indent=1))

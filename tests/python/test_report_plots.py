@@ -148,3 +148,10 @@ def test_bounds_projection_limits_and_tight_box():
     tight = d["bounds"]["methods"]["discrete_tight"]
     assert (hx, hy) == (tight["position_km"][0], tight["position_km"][1])
     assert bounds_report.tight_box(d, ["longitude", "latitude"]) == (tight["longitude_deg"], tight["latitude_deg"])
+
+
+def test_bounds_ratio_is_never_rounded_to_a_sound_looking_1x():
+    from tools import bounds_report
+    assert bounds_report.ratio_text(0.99995).endswith("BELOW THE EXACT WORST CASE")  # ".3g" printed "1x"
+    assert bounds_report.ratio_text(1.00003) == "1.000030x"
+    assert bounds_report.ratio_text(1.079) == "1.08x"
