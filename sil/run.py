@@ -804,7 +804,11 @@ def lock_out(out: Path):
     """An exclusive lock on the output folder for the whole run (a file beside it): a second run
     into the same folder at the same time is refused instead of interleaving its files."""
     import fcntl
-    fd = os.open(out.parent / f".{out.name}.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(out.parent / f".{out.name}.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: {exc.strerror or exc}") from None
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
@@ -927,11 +931,7 @@ def main(argv=None) -> int:
     setup_loopback()
     STOP.install()
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
         lock = lock_out(out)
-    except OSError as exc:
-        print(f"sil.run: --out {out}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_USAGE
     except UsageError as exc:
         print(f"sil.run: {exc}", file=sys.stderr)
         return EXIT_USAGE
