@@ -13,6 +13,7 @@
 #   make coverage   line/branch coverage of fsw/ (gcovr, Unity suites) and of the Python (pytest-cov)
 #   make example    build and run examples/flight_loop (the flight step in a bare loop)
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
+#   make campaign   a Monte Carlo campaign of SIL runs on Dask (CAMPAIGN=, OUT=, WORKERS=, SCHEDULER=)
 #   make plant-accuracy  the SIL plant against its reference mode over 30 days of free drift
 #                   (DAYS=, PEER=csv of an external propagator), report in build/report/plant/
 #   make plant-peer the same against Basilisk (PyPI, in build/peer-venv), DAYS= (not in make test)
@@ -90,7 +91,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -365,6 +366,12 @@ $(BUILD)/bench/bench_step: scripts/bench/bench_step.c $(FSW_LIB) $(FSW_HDR)
 
 bench: all cross $(BUILD)/bench/bench_step
 	$(PY) scripts/bench.py
+
+# Monte Carlo campaigns on Dask: make campaign CAMPAIGN=name [OUT=dir] [WORKERS=n] [SCHEDULER=tcp://host:port]
+CAMPAIGN ?= smoke
+campaign: all
+	$(PY) -m sil.campaign --campaign sil/campaigns/$(CAMPAIGN).toml --out $(if $(filter command line environment,$(origin OUT)),$(OUT),out/campaign/$(CAMPAIGN)) \
+		$(if $(WORKERS),--workers $(WORKERS)) $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
 # The box law's table (docs/economy.md, README): make economy [DAYS=365]  (~15 min for a year)
 economy: all

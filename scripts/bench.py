@@ -193,6 +193,12 @@ def report_md(r: dict) -> str:
               f"| statistical (differential evolution, {d['statistical_evaluations']} evaluations) | "
               f"{d['statistical_s']:.3f} | {d['statistical_J_st']:g} |", "",
               f"Ratio statistical / lp: {d['ratio_statistical_over_lp']:.0f}.", "",
+              "## Campaigns (sil.campaign on a local Dask cluster)", "",
+              f"{r['campaign']['runs']} runs of perturbed_30d, {r['campaign']['days']:g} day each: "
+              + "; ".join(f"{w} worker{'s' if w > 1 else ''}: {r['campaign'][f'workers_{w}']['runs_per_hour']:.0f} runs "
+                          f"per hour, engine overhead "
+                          f"{100 * r['campaign'][f'workers_{w}']['engine_overhead_fraction']:.1f} %" for w in (1, 2))
+              + f"; scaling 2/1 = {r['campaign']['scaling_2_over_1']:.2f}.", "",
               "## Tightness (bound / exact worst case, paper's gains, alpha = 1)", "",
               "| T (s) | method | x | y | z | longitude | latitude | radius |", "|---|---|---|---|---|---|---|---|"]
     for t in r["tightness"]:
@@ -227,6 +233,11 @@ def main() -> int:
     for key, val in r["plant_accuracy"]["fast_vs_reference_km"].items():
         print(f"bench: plant T = {key} s: {val['final']:.2e} km from the reference after "
               f"{r['plant_accuracy']['days']:g} days")
+    from tools import campaign_bench
+    r["campaign"] = c = campaign_bench.measure()
+    print(f"bench: campaign of {c['runs']} x {c['days']:g} day: {c['workers_1']['runs_per_hour']:.0f} runs per hour on "
+          f"1 worker, {c['workers_2']['runs_per_hour']:.0f} on 2 ({c['scaling_2_over_1']:.2f}x); engine overhead "
+          f"{100 * c['workers_2']['engine_overhead_fraction']:.1f} % of a run's sil.run time")
     r["lyapunov_condor"] = lyapunov_bench.measure()
     d = r["lyapunov_condor"]
     print(f"bench: Lyapunov synthesis on Condor-E: lp {d['lp_s']:.3f} s, statistical {d['statistical_s']:.3f} s "

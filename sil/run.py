@@ -541,7 +541,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     # of the onboard model the box law's reference flies in (sil/onboard.py; what the node is told)
     onboard = OnboardModel(sc.epoch, cr=sc.forces.cr, area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg,
                            srp=sc.forces.srp) if sc.control.law == "box" else None
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(sc.nav_seed)
     (out / "node.log").write_text("")
     link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
     link.spin_s = spin_us * 1e-6

@@ -114,6 +114,7 @@ class Scenario:
     nav_pos_err_km: float = 0.0
     nav_vel_err_kmps: float = 0.0
     nav_latency_s: float = 0.0       # age of each fix when it reaches the flight software, s
+    nav_seed: int = 7                # the navigation errors' random stream
     rtol: float = 1e-11
     plant_mode: str = "fast"          # "fast" (compiled) or "reference" (scipy DOP853, Python forces)
     flight: Flight = field(default_factory=Flight)
@@ -196,6 +197,7 @@ class NavigationTable(_Table):
     pos_err_km: Annotated[float, Field(ge=0, le=100.0, allow_inf_nan=False)] = 0.0
     vel_err_kmps: Annotated[float, Field(ge=0, le=0.1, allow_inf_nan=False)] = 0.0
     latency_s: NonNeg = 0.0  # age of each fix when it reaches the flight software, s
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 7  # the navigation errors' random stream
 
 
 class IntegratorTable(_Table):
@@ -338,6 +340,8 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
     if not nav.latency_s < control.period_s:
         raise ScenarioError(f"navigation.latency_s: less than one control period ({control.period_s:g} s), "
                             f"got {nav.latency_s!r}")
+    if control.law == "box" and nav.latency_s != 0.0:
+        raise ScenarioError(f"navigation.latency_s: the box law takes current fixes only (0), got {nav.latency_s!r}")
     fl = sf.flight
     limit = names.names()["max_propagated_cycles_limit"]
     if fl.max_propagated_cycles is not None and fl.max_propagated_cycles > limit:
@@ -354,7 +358,7 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
         deviation_km=[float(x) for x in sf.initial.deviation_km],
         velocity_kmps=[float(x) for x in sf.initial.velocity_kmps],
         nav_pos_err_km=float(nav.pos_err_km), nav_vel_err_kmps=float(nav.vel_err_kmps),
-        nav_latency_s=float(nav.latency_s), rtol=float(sf.integrator.rtol), plant_mode=sf.integrator.mode,
+        nav_latency_s=float(nav.latency_s), nav_seed=int(nav.seed), rtol=float(sf.integrator.rtol), plant_mode=sf.integrator.mode,
         flight=flight, faults=faults, path=path)
 
 

@@ -50,6 +50,7 @@ def scenario(tmp_path, text, name="inputs"):
     ("[forces]\ncr = 1e308\n", "forces.cr: Input should be less than or equal to 2"),
     ("[faults]\nseed = -1\n", "faults.seed: Input should be greater than or equal to 0"),
     ("[control]\nalphas = [1.0, 1.0000001]\n", "control.alphas: two values share a folder"),
+    ('[control]\nlaw = "box"\n[navigation]\nlatency_s = 2.0\n', "navigation.latency_s: the box law takes current fixes only"),
     ("[navigation]\npos_err_km = 1e308\n", "navigation.pos_err_km: Input should be less than or equal to 100"),
     ("[initial]\ndeviation_km = [-42164.0, 0.0, 0.0]\n", "initial.deviation_km: Input should be greater than"),
     ('epoch = "2100-01-01T00:00:00Z"\n[forces]\nsun = true\n', "outside the ephemeris (DE421"),
@@ -265,3 +266,16 @@ def test_a_signal_during_start_up_exits_quietly(tmp_path, after_s):
     rc, err = _interrupt(["--scenario", "sil/scenarios/paper.toml", "--out", str(tmp_path / "E")], signal.SIGTERM,
                          after_s=after_s)
     assert rc == 143 and "Traceback" not in err, err
+
+
+def test_the_navigation_noise_follows_its_seed(tmp_path):
+    """navigation.seed picks the navigation errors' random stream (a campaign sets it per run):
+    the same seed gives the same trajectory, another seed another one."""
+    def traj(seed, name):
+        path = scenario(tmp_path, f"duration_days = 0.01\n[navigation]\npos_err_km = 0.01\nseed = {seed}\n", name)
+        proc = sil("--scenario", path, "--out", str(tmp_path / name))
+        assert proc.returncode == 0, proc.stderr
+        return np.genfromtxt(tmp_path / name / "trajectory.csv", delimiter=",", names=True)
+    a, b, c = traj(3, "a"), traj(3, "b"), traj(4, "c")
+    assert np.array_equal(a["x_km"], b["x_km"])
+    assert not np.array_equal(a["x_km"], c["x_km"])
