@@ -13,6 +13,7 @@
 #   make coverage   line/branch coverage of fsw/ (gcovr, Unity suites) and of the Python (pytest-cov)
 #   make example    build and run examples/flight_loop (the flight step in a bare loop)
 #   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
+#   make pil        the same run with the flight node on an emulated Cortex-M7 (SCENARIO=, DAYS=, OUT=)
 #   make campaign   a Monte Carlo campaign of SIL runs on Dask (CAMPAIGN=, OUT=, WORKERS=, SCHEDULER=)
 #   make plant-accuracy  the SIL plant against its reference mode over 30 days of free drift
 #                   (DAYS=, PEER=csv of an external propagator), report in build/report/plant/
@@ -91,7 +92,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: all bootstrap lib tests tools sil-build sil pil pil-build campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -131,7 +132,7 @@ $(NAMES_JSON): $(GSS_DESIGN)
 
 # examples/: the flight step in a bare loop, with the public headers only (-Ifsw/include).
 EXAMPLE := $(BUILD)/examples/flight_loop
-$(EXAMPLE): examples/flight_loop.c $(FSW_LIB) $(FSW_HDR)
+$(EXAMPLE): examples/flight_loop.c examples/toy_plant.h $(FSW_LIB) $(FSW_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(WARN) -O2 -g -Ifsw/include $< $(FSW_LIB) -o $@
 example-build: $(EXAMPLE)
@@ -165,11 +166,58 @@ $(LCMGEN_OBJ): $(LCMGEN_STAMP)
 	cat $(LCMGEN_DIR)/c/gss/*.c > $(BUILD)/obj/lcmgen/all_types.c
 	$(CC) -std=c99 -O2 -g -w $(LCM_CFLAGS) -c $(BUILD)/obj/lcmgen/all_types.c -o $@
 
-NODE_SRC := sil/node/gss_node.c sil/node/node_core.c
+NODE_SRC := sil/node/gss_node.c sil/node/node_core.c sil/node/node_lcm.c
 NODE_FLAGS = -D_POSIX_C_SOURCE=200809L -Icli $(LCM_CFLAGS)
-$(GSS_NODE): $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
+$(GSS_NODE): $(NODE_SRC) sil/node/node_core.h sil/node/node_lcm.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) $(LCM_LIBS) -lm -o $@
+
+# Processor in the loop: the host bridge (LCM <-> the board's UART) and the board's image, the
+# flight node on QEMU's mps2-an500 (Cortex-M7): the cross-built library, the node core and the
+# command-line parser of gss-node, newlib (nano) for the parser's stdio and strtod only.
+GSS_PIL_BRIDGE := $(BUILD)/bin/gss-pil-bridge
+PIL_BRIDGE_SRC := sil/node/gss_pil_bridge.c sil/node/node_lcm.c sil/node/pil_frame.c sil/node/node_core.c
+$(GSS_PIL_BRIDGE): $(PIL_BRIDGE_SRC) sil/node/node_lcm.h sil/node/pil_frame.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(LCMGEN_OBJ)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_FLAGS) $(NODE_FLAGS) $(PIL_BRIDGE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) $(LCM_LIBS) -lm -o $@
+
+BOARD_DIR := targets/mps2-an500
+PIL_IMAGE := $(BUILD)/pil/gss-pil.elf
+PIL_CC = arm-none-eabi-gcc $(CROSS_FLAGS_cortex-m7)
+BOARD_FLAGS := $(WARN) -O2 -ffreestanding -fno-tree-loop-distribute-patterns -ffunction-sections -fdata-sections $(FSW_INC) -I$(BOARD_DIR)
+BOARD_LINK := --specs=nano.specs -nostartfiles -T $(BOARD_DIR)/link.ld -Wl,--gc-sections
+PIL_SRC := $(BOARD_DIR)/pil_node.c $(BOARD_DIR)/syscalls.c $(BOARD_DIR)/board.c sil/node/node_core.c sil/node/pil_frame.c $(CLI_SRC)
+$(PIL_IMAGE): $(PIL_SRC) $(BOARD_DIR)/startup.S $(BOARD_DIR)/link.ld $(BOARD_DIR)/board.h sil/node/pil_frame.h sil/node/node_core.h $(CLI_HDR) $(BUILD)/cross/cortex-m7/libgssfsw.a $(LCMGEN_STAMP)
+	@mkdir -p $(@D)
+	cat $(LCMGEN_DIR)/c/gss/*.c > $(@D)/lcm_types.c
+	$(PIL_CC) -std=c99 -O2 -w -ffunction-sections -fdata-sections $(LCM_CFLAGS) -c $(@D)/lcm_types.c -o $(@D)/lcm_types.o
+	$(PIL_CC) $(BOARD_FLAGS) -Icli -Isil/node $(LCM_CFLAGS) $(BOARD_LINK) -Wl,-Map=$(@D)/gss-pil.map \
+	    $(PIL_SRC) $(BOARD_DIR)/startup.S $(@D)/lcm_types.o $(BUILD)/cross/cortex-m7/libgssfsw.a -lm -o $@
+# The bare-metal example (docs/integration.md) and the board's instruction-count check: the
+# cross-built library, the start-up code and board support, memcpy / memset from newlib's libc,
+# nothing else (-nostdlib: no libgcc, no libm, no system calls). The example's host build prints
+# the same outputs' CRC (make test compares them).
+BAREMETAL_LINK := -nostdlib -nostartfiles -T $(BOARD_DIR)/link.ld -Wl,--gc-sections
+EXAMPLE_M7 := $(BUILD)/pil/flight_loop_m7.elf
+EXAMPLE_M7_HOST := $(BUILD)/examples/flight_loop_m7_host
+ICOUNT_CHECK := $(BUILD)/pil/icount_check.elf
+BOARD_DEPS := $(BOARD_DIR)/board.c $(BOARD_DIR)/board.h $(BOARD_DIR)/startup.S $(BOARD_DIR)/link.ld
+$(EXAMPLE_M7): examples/baremetal/flight_loop_m7.c examples/toy_plant.h $(BOARD_DEPS) $(BUILD)/cross/cortex-m7/libgssfsw.a
+	@mkdir -p $(@D)
+	$(PIL_CC) $(BOARD_FLAGS) $(BAREMETAL_LINK) -Wl,-Map=$(@D)/flight_loop_m7.map $< $(BOARD_DIR)/board.c \
+	    $(BOARD_DIR)/startup.S $(BUILD)/cross/cortex-m7/libgssfsw.a -lc_nano -o $@
+$(ICOUNT_CHECK): $(BOARD_DIR)/icount_check.c $(BOARD_DEPS)
+	@mkdir -p $(@D)
+	$(PIL_CC) $(BOARD_FLAGS) $(BAREMETAL_LINK) $< $(BOARD_DIR)/board.c $(BOARD_DIR)/startup.S -o $@
+WCET_IMAGE := $(BUILD)/pil/wcet.elf
+$(WCET_IMAGE): $(BOARD_DIR)/wcet.c $(BOARD_DEPS) $(BUILD)/cross/cortex-m7/libgssfsw.a
+	@mkdir -p $(@D)
+	$(PIL_CC) $(BOARD_FLAGS) $(BAREMETAL_LINK) $< $(BOARD_DIR)/board.c $(BOARD_DIR)/startup.S \
+	    $(BUILD)/cross/cortex-m7/libgssfsw.a -lc_nano -o $@
+$(EXAMPLE_M7_HOST): examples/baremetal/flight_loop_m7.c examples/toy_plant.h $(FSW_LIB) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_FLAGS) -DGSS_EXAMPLE_HOST -Ifsw/include $< $(FSW_LIB) -lm -o $@
+pil-build: $(GSS_PIL_BRIDGE) $(PIL_IMAGE) $(EXAMPLE_M7) $(ICOUNT_CHECK) $(EXAMPLE_M7_HOST) $(WCET_IMAGE)
 
 # The plant's compiled core (sil/plant.py loads it with ctypes): the forces and SUNDIALS' ARKODE.
 PLANT_LIB := $(BUILD)/lib/libgssplant.so
@@ -211,7 +259,7 @@ $(foreach t,$(CROSS_TARGETS),$(eval $(call CROSS_RULES,$(t))))
 
 CROSS_LIBS := $(foreach t,$(CROSS_TARGETS),$(BUILD)/cross/$(t)/libgssfsw.a)
 CROSS_REPORT = $(PY) scripts/cross_report.py --build $(BUILD)/cross $(foreach t,$(CROSS_TARGETS),--target $(t)=$(CROSS_PREFIX_$(t)))
-cross: $(BOOTSTRAP_STAMP) $(CROSS_LIBS)
+cross: $(BOOTSTRAP_STAMP) $(CROSS_LIBS) pil-build
 	$(CROSS_REPORT)
 
 # Unit tests on Linux-hosted 32-bit targets under qemu-user (static binaries).
@@ -249,10 +297,11 @@ cross-test: $(XTEST_BINS)
 
 # ---- static analysis and formatting (scripts/lint.sh runs them) ----
 LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) scripts/bench/bench_step.c \
-          examples/flight_loop.c sil/plant/gss_plant.c
+          examples/flight_loop.c sil/plant/gss_plant.c sil/node/gss_pil_bridge.c sil/node/pil_frame.c
 # Every C file of ours that clang-format checks (not third-party, not generated).
 FORMAT_C := $(wildcard fsw/src/*.c fsw/include/*.h fsw/include/internal/*.h cli/*.[ch] tools/gss_design/*.[ch] \
-              sil/node/*.[ch] sil/plant/*.[ch] scripts/bench/*.c examples/*.c tests/unit/*.c tests/unit/test_util.h tests/fuzz/*.c)
+              sil/node/*.[ch] sil/plant/*.[ch] scripts/bench/*.c examples/*.[ch] examples/baremetal/*.c \
+              targets/mps2-an500/*.[ch] tests/unit/*.c tests/unit/test_util.h tests/fuzz/*.c)
 # tests/unit/ref_vectors.h is generated (tests/ref/gen_vectors.py): not formatted.
 export LINT_C FORMAT_C LCMGEN_DIR
 lint: $(LCMGEN_STAMP)
@@ -332,10 +381,11 @@ check-symbols: $(FSW_OBJ)
 # so CI always has them); libFuzzer needs clang and its runtime (libclang-rt-14-dev).
 HAVE_CROSS := $(shell command -v arm-none-eabi-gcc >/dev/null && command -v riscv64-unknown-elf-gcc >/dev/null && \
                 command -v powerpc-linux-gnu-gcc >/dev/null && command -v arm-linux-gnueabihf-gcc >/dev/null && \
-                command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && echo yes)
+                command -v qemu-arm >/dev/null && command -v qemu-ppc >/dev/null && \
+                command -v qemu-system-arm >/dev/null && echo yes)
 HAVE_FUZZ = $(shell test -n "$(CLANG)" && printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n) { (void)d; (void)n; return 0; }\n' | \
               $(CLANG) -x c -fsanitize=fuzzer - -o /dev/null 2>/dev/null && echo yes)
-TEST_BUILD = all $(FSW_OBJ) $(SAN_TESTS) $(SAN_DIR)/gss-node $(if $(HAVE_CROSS),$(XTEST_BINS) $(CROSS_LIBS)) \
+TEST_BUILD = all $(FSW_OBJ) $(SAN_TESTS) $(SAN_DIR)/gss-node $(if $(HAVE_CROSS),$(XTEST_BINS) $(CROSS_LIBS) pil-build) \
              $(if $(HAVE_FUZZ),$(FUZZ_BINS))
 TEST_CHECKS = --check "check-symbols=$(CHECK_SYMBOLS)" \
     --check "example program=$(EXAMPLE)" \
@@ -389,6 +439,11 @@ DAYS ?=
 OUT ?= out/$(SCENARIO)
 sil: all
 	$(PY) -m sil.run --scenario sil/scenarios/$(SCENARIO).toml --out $(OUT) $(if $(DAYS),--duration-days $(DAYS))
+
+# Processor in the loop: the same run with the flight node on the emulated Cortex-M7 (docs/pil.md).
+PIL_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),out/pil/$(SCENARIO))
+pil: all pil-build
+	$(PY) -m sil.run --pil --scenario sil/scenarios/$(SCENARIO).toml --out $(PIL_OUT) $(if $(DAYS),--duration-days $(DAYS))
 
 # The bounds report for the paper's scenario (or pass gss-design flags in REPORT_FLAGS).
 REPORT_FLAGS ?=

@@ -72,7 +72,7 @@ static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
 
 const char *gss_cli_rule_name(gss_bound_rule_t rule)
 {
-    return ((int)rule >= 0 && rule < GSS_BOUND_RULES) ? RULE_NAMES[rule] : "unknown";
+    return ((unsigned int)rule < (unsigned int)GSS_BOUND_RULES) ? RULE_NAMES[rule] : "unknown";
 }
 
 /* The current value of a flag, as text (for the help and for --names). */

@@ -13,32 +13,9 @@
 #include <string.h>
 
 #include "gss_flight.h"
+#include "toy_plant.h"
 
-#define CYCLES 2880L      /* two days at the default T = 60 s */
-#define SUBSTEPS_PER_S 1L /* toy plant: one Euler step per second */
-
-/* Toy plant: Z' = A Z + B u with the model the flight software designed (eq. 7). */
-static void plant_period(const gss_geo_model_t *m, double period_s, const gss_vec3_t *u, gss_vec6_t *z)
-{
-    const long n = (long)(period_s * (double)SUBSTEPS_PER_S);
-    const double h = period_s / (double)n;
-    long s;
-    size_t i;
-    size_t j;
-    for (s = 0; s < n; ++s) {
-        double acc[3];
-        for (i = 0U; i < 3U; ++i) {
-            acc[i] = u->v[i];
-            for (j = 0U; j < 6U; ++j) {
-                acc[i] += m->a.m[3U + i][j] * z->v[j];
-            }
-        }
-        for (i = 0U; i < 3U; ++i) {
-            z->v[3U + i] += h * acc[i];
-            z->v[i] += h * z->v[3U + i];
-        }
-    }
-}
+#define CYCLES 2880L /* two days at the default T = 60 s */
 
 int main(void)
 {
@@ -88,7 +65,7 @@ int main(void)
                    (int)out.mode, out.bounds.center[GSS_OUT_LON], out.bounds.half_width[GSS_OUT_LON],
                    out.bound_valid ? "" : " (not guaranteed)");
         }
-        plant_period(&flight.ctrl.model, cfg.ctrl.period_s, &out.accel_cmd_kmps2, &z);
+        toy_plant_period(&flight.ctrl.model, cfg.ctrl.period_s, &out.accel_cmd_kmps2, &z);
     }
     printf("flight_loop: q_eff %.4g km/s^2; steady-state box: longitude +- %.3e deg, latitude +- %.3e deg, "
            "radius +- %.3e km\n",

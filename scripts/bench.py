@@ -134,6 +134,21 @@ def economy() -> dict:
         "budget": cross["budget"]}
 
 
+def pil_throughput() -> dict:
+    """The paper's scenario with the flight node on the emulated Cortex-M7 (sil.run --pil): the
+    lockstep's speed and the board's instructions (exact under -icount, whatever the load)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run([sys.executable, "-m", "sil.run", "--pil", "--scenario", "sil/scenarios/paper.toml",
+                               "--out", tmp, "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=3600)
+        if proc.returncode != 0:
+            raise RuntimeError(f"bench: the PIL run failed: {proc.stderr[-2000:]}")
+        s = json.loads((Path(tmp) / "summary.json").read_text())
+    return {"scenario": "paper", "steps": s["steps"], "wall_s": s["wall_s"],
+            "throughput": s["throughput_sim_s_per_wall_s"], "ms_per_step": 1e3 * s["wall_s"] / max(s["steps"], 1),
+            "init_instructions": s["pil"]["init_instructions"], "per_message": s["pil"]["instructions_per_message"],
+            "by_mode": s["pil"]["instructions_per_step_by_mode"], "stack_bytes_max": s["pil"]["stack_bytes_max"]}
+
+
 def report_md(r: dict) -> str:
     lines = ["# Benchmarks", "",
              "Host x86-64, gcc -O2, instructions counted by valgrind callgrind as the difference",
@@ -199,6 +214,12 @@ def report_md(r: dict) -> str:
                           f"per hour, engine overhead "
                           f"{100 * r['campaign'][f'workers_{w}']['engine_overhead_fraction']:.1f} %" for w in (1, 2))
               + f"; scaling 2/1 = {r['campaign']['scaling_2_over_1']:.2f}.", "",
+              "## Processor in the loop (sil.run --pil: the flight node on QEMU's Cortex-M7)", "",
+              f"paper ({r['pil']['steps']} steps): {r['pil']['throughput']:,.0f} simulated s per wall s "
+              f"({r['pil']['ms_per_step']:.1f} ms per step, {r['pil']['wall_s']:.1f} s of lockstep); board init "
+              f"{r['pil']['init_instructions'][0]:,} instructions; per state message median "
+              f"{r['pil']['per_message']['median']:,.0f}, max {r['pil']['per_message']['max']:,} instructions; "
+              f"stack {r['pil']['stack_bytes_max']:,} B.", "",
               "## Tightness (bound / exact worst case, paper's gains, alpha = 1)", "",
               "| T (s) | method | x | y | z | longitude | latitude | radius |", "|---|---|---|---|---|---|---|---|"]
     for t in r["tightness"]:
@@ -238,6 +259,9 @@ def main() -> int:
     print(f"bench: campaign of {c['runs']} x {c['days']:g} day: {c['workers_1']['runs_per_hour']:.0f} runs per hour on "
           f"1 worker, {c['workers_2']['runs_per_hour']:.0f} on 2 ({c['scaling_2_over_1']:.2f}x); engine overhead "
           f"{100 * c['workers_2']['engine_overhead_fraction']:.1f} % of a run's sil.run time")
+    r["pil"] = p = pil_throughput()
+    print(f"bench: PIL paper: {p['throughput']:,.0f} simulated s per wall s ({p['ms_per_step']:.1f} ms per step); "
+          f"{p['per_message']['median']:,.0f} instructions per state message (max {p['per_message']['max']:,})")
     r["lyapunov_condor"] = lyapunov_bench.measure()
     d = r["lyapunov_condor"]
     print(f"bench: Lyapunov synthesis on Condor-E: lp {d['lp_s']:.3f} s, statistical {d['statistical_s']:.3f} s "

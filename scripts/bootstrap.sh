@@ -45,11 +45,11 @@ if [ ${#missing[@]} -gt 0 ]; then
         die "missing Debian packages; run: sudo apt-get install -y ${missing[*]}"
     fi
 fi
-# Onboard targets and bug hunting (make cross, cross-test, lint, fuzz): optional for a user,
+# Onboard targets and bug hunting (make cross, cross-test, pil, lint, fuzz): optional for a user,
 # always in CI.
 cross_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-riscv64-unknown-elf gcc-powerpc-linux-gnu
-            libc6-dev-powerpc-cross gcc-arm-linux-gnueabihf libc6-dev-armhf-cross qemu-user cppcheck clang-tidy
-            clang-14 libclang-rt-14-dev)
+            libc6-dev-powerpc-cross gcc-arm-linux-gnueabihf libc6-dev-armhf-cross qemu-user qemu-system-arm
+            cppcheck clang-tidy clang-14 libclang-rt-14-dev)
 cross_missing=()
 for p in "${cross_pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || cross_missing+=("$p")

@@ -13,10 +13,13 @@ clang-tidy --quiet $LINT_C -- -std=c99 -D_POSIX_C_SOURCE=200809L "${inc[@]}" \
 # "unused function" over the whole project, tests included, so that it means unused anywhere.
 # Third-party (LCM, Unity) and generated code is not ours to lint.
 cppcheck --enable=warning,style,performance,portability --std=c99 --quiet --inline-suppr \
-    --error-exitcode=1 "${inc[@]}" fsw/src sil/node sil/plant cli tools/gss_design scripts/bench examples
-# (sil/plant is not in the unused-function pass: its API is called from Python through ctypes.)
+    --error-exitcode=1 "${inc[@]}" -Isil/node -Itargets/mps2-an500 fsw/src sil/node sil/plant cli tools/gss_design \
+    scripts/bench examples targets
+# (sil/plant is not in the unused-function pass: its API is called from Python through ctypes;
+# nor is targets/: newlib and the start-up code call its system calls and handlers.)
 cppcheck --enable=unusedFunction --std=c99 --quiet --inline-suppr --error-exitcode=1 \
-    "${inc[@]}" -Itests/unit fsw/src sil/node cli tools/gss_design scripts/bench examples tests/unit
+    "${inc[@]}" -Itests/unit -Isil/node -Itargets/mps2-an500 fsw/src sil/node cli tools/gss_design scripts/bench \
+    examples tests/unit
 cppcheck --std=c99 --quiet --addon=misra --inline-suppr --error-exitcode=1 \
     --suppressions-list=fsw/misra-suppressions.txt \
     --suppress=missingIncludeSystem -Ifsw/include -Ifsw/include/internal fsw/src

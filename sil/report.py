@@ -291,6 +291,7 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "plant_rhs_evaluations": plant.evaluations,
         "plant_mode": plant.mode,
         "transport": (injected or {}).get("transport"),
+        "flight_node": (injected or {}).get("flight_node", "host"),  # "pil": on the emulated board
         "forces": dataclasses.asdict(sc.forces),
         "wall_split_s": (injected or {}).get("wall_split_s"),
         "errors": errors,
@@ -328,6 +329,13 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         plot_linear(out, t, z, z_lin, z_drv)
     if n > 1:
         summary["plots"] = plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
+    if injected and injected.get("pil"):
+        from sil import pil
+        summary["pil"] = injected["pil"]
+        plotted = pil.plot(out, summary["pil"], period)
+        if plotted and "plots" in summary:
+            summary["plots"]["pil_instructions"] = {"file": plotted, "what": "instructions per stepped state "
+                                                                             "message on the board, by mode"}
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     write_report(out, summary)
     return summary
@@ -599,6 +607,7 @@ def plot_geographic(out, sc, t, lon, lat, rec, fnorm, level, meta) -> None:
     """geographic_bounds.png: the true longitude and latitude errors against the onboard bounds
     (on guaranteed steps), the ellipsoid level (> 1: outside) and |f| against q."""
     plt = _plt()
+    from matplotlib.collections import PolyCollection
     th = t / 3600.0
     center, half, tight = rec.trimmed("center"), rec.trimmed("half"), rec.trimmed("tight")
     guaranteed = np.isfinite(level)
@@ -611,8 +620,10 @@ def plot_geographic(out, sc, t, lon, lat, rec, fnorm, level, meta) -> None:
                  ("safe", "tab:orange", 0.5, "SAFE (ticks)"), ("no_reply", "tab:red", 0.5, "no reply (ticks)"))
         for kind, color, alpha, lab in kinds:
             spans = meta["shaded_h"][kind]
-            for a, b in spans:
-                ax.axvspan(a, b, color=color, alpha=alpha, lw=0)
+            if spans:  # one artist for all of a kind's spans (hundreds of axvspans took seconds to draw)
+                ax.add_collection(PolyCollection([[(a, 0.0), (b, 0.0), (b, 1.0), (a, 1.0)] for a, b in spans],
+                                                 transform=ax.get_xaxis_transform(), facecolors=color,
+                                                 alpha=alpha, linewidths=0), autolim=False)
             if kind in ("safe", "no_reply") and spans:  # a step is under a pixel wide: ticks show it
                 ax.plot([a for a, _ in spans], [0.03 if kind == "safe" else 0.08] * len(spans), "|", color=color,
                         ms=9, mew=1.5, transform=ax.get_xaxis_transform())
@@ -741,7 +752,7 @@ def write_report(out: Path, s: dict) -> None:
                        if s.get("first_step_f_above_q") is not None else
                        " although its assumption held: a defect of the bound"), ""]
     lines = [
-        f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})",
+        f"# {'PIL' if s.get('flight_node') == 'pil' else 'SIL'} run: {s['scenario']} (alpha = {s['alpha']:g})",
         "",
         *incomplete_line(s),
         *violated,
@@ -792,6 +803,11 @@ def write_report(out: Path, s: dict) -> None:
             f"latitude {gb.get('latitude', float('nan')):.4f} deg.",
             f"* Largest command {s['max_thrust_kmps2']:.3g} km/s^2 (limit {s['thrust_limit_kmps2']:.3g}).",
         ]
+    if s.get("pil"):
+        from sil import pil
+        pil_lines = pil.report_lines(s["pil"])
+    else:
+        pil_lines = []
     if s["faults"]:
         lines.append("* Injected faults: " + "; ".join(
             f"{k} {v['injected']}" for k, v in s["faults"].items()) + " (summary.json says how each was handled).")
@@ -806,6 +822,7 @@ def write_report(out: Path, s: dict) -> None:
               + (", economy.png (dV against the minimum, the box, e and i vectors, thrust per axis)"
                  if s.get("law") == "box" else "")
               + (", modes.png (mode per step, ellipsoid level)." if s["modes"]["nominal"] != s["steps"] else ".")]
+    lines += pil_lines
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 

@@ -48,7 +48,7 @@ import numpy as np
 
 from gsscommon.cli import EXIT_OK, EXIT_REJECTED, EXIT_USAGE, guarded
 from gsscommon.progress import progress
-from sil import lcm_layout, report
+from sil import lcm_layout, pil, report
 from sil.onboard import LIB_PATH as FSW_SO
 from sil.onboard import OnboardModel
 from sil.plant import LIB as PLANT_LIB
@@ -488,13 +488,15 @@ class FaultInjector:
         return expect
 
 
-def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 0) -> list[str]:
-    """The flight node's command line for this scenario and alpha."""
+def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 0,
+                 node: list[str] | None = None) -> list[str]:
+    """The flight node's command line for this scenario and alpha (node: the program and its own
+    flags in place of gss-node's, e.g. the PIL bridge; the flags that follow are gss-node's)."""
     # The oldest fix the flight software accepts defaults to the scenario's navigation latency
     # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
     fix_age = [] if sc.flight.max_fix_age_s is not None else \
         ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
-    return [*NODE_PREFIX, str(NODE), *sc.control.node_flags(alpha), *sc.control.law_flags(sc.epoch, sc.forces),
+    return [*(node if node is not None else [*NODE_PREFIX, str(NODE)]), *sc.control.node_flags(alpha), *sc.control.law_flags(sc.epoch, sc.forces),
             *sc.flight.node_flags(), *fix_age,
             "--lcm-url", url, *(["--spin-us", str(spin_us)] if spin_us else []),
             "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
@@ -527,9 +529,10 @@ def step_count(duration_days: float, period_s: float) -> int:
 
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
             kill_node_at: int | None, inject_malformed: int, quiet: bool, transport: str = "tcpq",
-            spin_us: int = 0, final_out: Path | None = None) -> dict:
+            spin_us: int = 0, final_out: Path | None = None, pil_run: bool = False) -> dict:
     """One lockstep run for one alpha; writes its outputs to out (a fresh folder) and returns the
-    summary. final_out: where the folder will be once complete (what the summary names)."""
+    summary. final_out: where the folder will be once complete (what the summary names).
+    pil_run: the flight node on the emulated board (sil/pil.py) instead of this host."""
     import lcm
     from gss import command_t, state_t, telemetry_t
 
@@ -546,7 +549,8 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
     link.spin_s = spin_us * 1e-6
     link.command_fingerprint = command_t._get_packed_fingerprint()
-    node = NodeProcess(node_command(sc, alpha, link.url, spin_us), out / "node.log")
+    node = NodeProcess(node_command(sc, alpha, link.url, spin_us, pil.node_prefix(out) if pil_run else None),
+                       out / "node.log")
     # The event log's timestamps are simulated time (the epoch plus t, in microseconds), so that
     # lcm-logplayer replays a run at simulated speed (docs/sil.md).
     link.clock_us = lambda: epoch_us + int(round(t * 1e6))
@@ -662,6 +666,9 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
                 "node_starts": node.starts, "transport": transport,
                 "wall_split_s": split}
     injected["steps_planned"] = n_steps
+    injected["flight_node"] = "pil" if pil_run else "host"
+    if pil_run:
+        injected["pil"] = pil.summarize(out)
     injected["interrupted"] = None if STOP.signum is None or rec.n == n_steps else signal.Signals(STOP.signum).name
     summary = report.write_outputs(out, sc, alpha, rec, errors, wall, plant, node_status, injected,
                                    final_out=final_out)
@@ -895,6 +902,9 @@ def main(argv=None) -> int:
                         help="tcpq: the runner and the node poll for up to this many microseconds for the "
                              "other's next message before sleeping (0: sleep at once) [300 with two or more "
                              "CPUs to run on, else 0]")
+    parser.add_argument("--pil", action="store_true",
+                        help="processor in the loop: the flight node on QEMU's emulated Cortex-M7 (mps2-an500) "
+                             "instead of this host (docs/pil.md)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     for path in (NODE, PLANT_LIB, FSW_SO):
@@ -913,6 +923,8 @@ def main(argv=None) -> int:
             raise UsageError("--spin-us: only with --transport tcpq")
         if args.plant is not None:
             sc.plant_mode = args.plant
+        if args.pil and (reason := pil.missing()):
+            raise UsageError(f"--pil: {reason}")
         out = check_out(args.out, sc)
         if os.environ.get(NETNS_ENV) != "1":
             check_plant(sc, days)  # once, outside; the run inside the namespace trusts these
@@ -946,7 +958,7 @@ def main(argv=None) -> int:
             sub = "" if len(sc.control.alphas) == 1 else f"alpha_{alpha:g}"
             summaries.append(run_one(sc, alpha, staging / sub, days, args.reply_timeout_s, args.kill_node_at_step,
                                      args.inject_malformed, args.quiet, args.transport, spin_us,
-                                     final_out=out / sub))
+                                     final_out=out / sub, pil_run=args.pil))
             if STOP.signum is not None:
                 break
         if len(summaries) > 1 or len(sc.control.alphas) > 1:

@@ -8,79 +8,24 @@
  * malformed or corrupted one is counted, not fatal; a state with an already seen step
  * re-publishes the cached command; an older step is counted as stale and ignored.
  */
-#include <net/if.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
-#include <time.h>
-
-#include <lcm/lcm.h>
 
 #include "gss_cli.h"
 #include "node_core.h"
+#include "node_lcm.h"
 
-#define CH_STATE "GSS_STATE"
-#define CH_COMMAND "GSS_COMMAND"
-#define CH_TELEMETRY "GSS_TELEMETRY"
-
-static volatile sig_atomic_t stop_requested = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
+#define CH_STATE NODE_CH_STATE
+#define CH_COMMAND NODE_CH_COMMAND
+#define CH_TELEMETRY NODE_CH_TELEMETRY
 
 typedef struct {
     lcm_t *lcm;
     gss_node_core_t core;
     int tcp_fd; /* the tcpq socket (corked around the replies), -1 for other providers */
 } node_t;
-
-static double monotonic_us(void)
-{
-    struct timespec ts;
-    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
-}
-
-/* Polling before sleeping: for up to spin_us, unless the last poll ran out (the runner did not
- * get a CPU meanwhile: polling would only delay it), then not for the next SPIN_BACKOFF waits. */
-#define SPIN_BACKOFF 64
-typedef struct {
-    unsigned int spin_us;
-    int skip;
-} spin_t;
-
-/* One message within 200 ms (0: none, < 0: LCM error). */
-static int handle(lcm_t *lcm, spin_t *spin)
-{
-    if (spin->spin_us > 0U && spin->skip == 0) {
-        const double until = monotonic_us() + (double)spin->spin_us;
-        do {
-            const int r = lcm_handle_timeout(lcm, 0);
-            if (r != 0) {
-                return r;
-            }
-        } while (monotonic_us() < until);
-        spin->skip = SPIN_BACKOFF;
-    } else if (spin->skip > 0) {
-        spin->skip--;
-    }
-    return lcm_handle_timeout(lcm, 200);
-}
-
-/* TCP_CORK on (1) or off (0, which sends what is held) on the tcpq socket; nothing for udpm. */
-static void cork(int fd, int on)
-{
-    if (fd >= 0) {
-        (void)setsockopt(fd, IPPROTO_TCP, TCP_CORK, &on, sizeof on);
-    }
-}
 
 static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
@@ -91,14 +36,14 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     (void)channel;
     act = gss_node_handle_state(&n->core, (const uint8_t *)rbuf->data, (size_t)rbuf->data_size, &cmd, &tel);
     /* tcpq: the replies' ten small writes leave as one segment (one wake-up of the hub) */
-    cork(n->tcp_fd, 1);
+    node_lcm_cork(n->tcp_fd, 1);
     if (act != GSS_NODE_IGNORED) {
         gss_command_t_publish(n->lcm, CH_COMMAND, &cmd);
     }
     if (act == GSS_NODE_STEPPED) {
         gss_telemetry_t_publish(n->lcm, CH_TELEMETRY, &tel);
     }
-    cork(n->tcp_fd, 0);
+    node_lcm_cork(n->tcp_fd, 0);
 }
 
 /* --pipe: the same flight step over stdin/stdout text, one cycle per line, for replaying a
@@ -197,24 +142,6 @@ static int run_pipe(gss_node_core_t *core, int zero_thrust)
     return 0;
 }
 
-/* 1 when this process's network namespace has no interface but lo (a namespace made by
- * unshare -n, where multicast cannot leave the machine), else 0. */
-static int only_loopback(void)
-{
-    struct if_nameindex *ifs = if_nameindex();
-    int only_lo = (ifs != NULL) ? 1 : 0;
-    size_t k;
-    for (k = 0U; (ifs != NULL) && (ifs[k].if_index != 0U); ++k) {
-        if (strcmp(ifs[k].if_name, "lo") != 0) {
-            only_lo = 0;
-        }
-    }
-    if (ifs != NULL) {
-        if_freenameindex(ifs);
-    }
-    return only_lo;
-}
-
 static void print_help(void)
 {
     gss_flight_config_t f;
@@ -257,7 +184,6 @@ int main(int argc, char **argv)
     int help = 0;
     int rc;
     gss_status_t st;
-    struct sigaction sa;
     const gss_cli_option_t extra[] = {
         { "--lcm-url", 0, &url, NULL },      { "--verbose", 1, NULL, &verbose },
         { "--spin-us", 0, &spin_arg, NULL }, { "--zero-thrust", 1, NULL, &zero_thrust },
@@ -286,49 +212,20 @@ int main(int argc, char **argv)
     if (pipe_mode) {
         return run_pipe(&node.core, zero_thrust);
     }
-    if (((strncmp(url, "udpm://", 7U) == 0) || (strncmp(url, "mpudpm://", 9U) == 0)) && !only_loopback() &&
-        !allow_host_multicast) {
-        fprintf(stderr,
-                "gss-node: --lcm-url %s: refusing UDP multicast outside a private network namespace "
-                "(run it through python -m sil.run, use memq://, or pass --allow-host-multicast)\n",
-                url);
-        return GSS_EXIT_USAGE;
-    }
-    if ((strncmp(url, "tcpq://", 7U) == 0) && (strncmp(url + 7, "127.", 4U) != 0)) {
-        fprintf(stderr, "gss-node: --lcm-url %s: a tcpq:// hub must be on the loopback (127.x.x.x)\n", url);
-        return GSS_EXIT_USAGE;
-    }
-    node.tcp_fd = -1;
-    node.lcm = lcm_create(url);
+    node.lcm = node_lcm_open("gss-node", url, allow_host_multicast, &node.tcp_fd, &rc);
     if (node.lcm == NULL) {
-        fprintf(stderr, "gss-node: cannot open LCM at %s\n", url);
-        return GSS_EXIT_REJECTED;
+        return rc;
     }
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    node_lcm_catch_stop_signals();
     lcm_subscribe(node.lcm, CH_STATE, on_state, &node);
-    if (strncmp(url, "tcpq://", 7U) == 0) {
-        /* tcpq writes each message in five small sends: without TCP_NODELAY, Nagle's algorithm
-         * holds them for the hub's delayed acknowledgement and the lockstep waits for it. */
-        const int fd = lcm_get_fileno(node.lcm);
-        const int one = 1;
-        if (fd < 0 || setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0) {
-            fprintf(stderr, "gss-node: cannot connect to the tcpq hub at %s\n", url);
-            lcm_destroy(node.lcm);
-            return GSS_EXIT_REJECTED;
-        }
-        node.tcp_fd = fd;
-    }
     fprintf(stderr, "gss-node: ready (T = %g s, q_eff = %.3e km/s^2 of which linearization %.3e, bound rule %s)\n",
             cfg.ctrl.period_s, node.core.flight.q_eff_kmps2, node.core.flight.q_lin_kmps2,
             gss_cli_rule_name(cfg.bound.rule));
-    spin_t spin = { spin_us, 0 };
-    while (!stop_requested) {
-        const int r = handle(node.lcm, &spin);
+    node_spin_t spin = { spin_us, 0 };
+    while (!node_lcm_stop_requested()) {
+        const int r = node_lcm_handle(node.lcm, &spin);
         if (r < 0) {
-            if (!stop_requested) { /* a signal interrupts the wait: that is a clean stop */
+            if (!node_lcm_stop_requested()) { /* a signal interrupts the wait: that is a clean stop */
                 fprintf(stderr, "gss-node: LCM error\n");
             }
             break;
@@ -341,5 +238,5 @@ int main(int argc, char **argv)
             node.core.flight.steps, (int)node.core.malformed, (int)node.core.corrupt, (int)node.core.duplicates,
             (int)node.core.stale);
     lcm_destroy(node.lcm);
-    return stop_requested ? 0 : GSS_EXIT_REJECTED;
+    return node_lcm_stop_requested() ? 0 : GSS_EXIT_REJECTED;
 }
