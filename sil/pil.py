@@ -95,17 +95,20 @@ def plot(out: Path, s: dict, period_s: float) -> str | None:
     fig, (ax, hx) = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [3, 1]})
     th = stepped["step"] * period_s / 3600.0
     colors = {0: "tab:blue", 1: "gold", 2: "tab:orange"}
+    top = stepped["instructions"].max() * 1.08
+    bins = np.linspace(0.0, top, 60)
     for m in np.unique(stepped["mode"]):
         sel = stepped["mode"] == m
         ax.plot(th[sel], stepped["instructions"][sel], ".", ms=2.5, color=colors.get(int(m), "0.4"),
                 label=f"{MODE_NAMES.get(int(m), m)} ({int(sel.sum())} steps)")
-        hx.hist(stepped["instructions"][sel], bins=40, orientation="horizontal", color=colors.get(int(m), "0.4"),
+        hx.hist(stepped["instructions"][sel], bins=bins, orientation="horizontal", color=colors.get(int(m), "0.4"),
                 alpha=0.7)
+    hx.set_xscale("log")  # a few DEGRADED or SAFE steps beside a thousand NOMINAL ones
     ax.set_xlabel("time (h)")
     ax.set_ylabel("instructions per step")
-    ax.set_ylim(0, stepped["instructions"].max() * 1.08)
+    ax.set_ylim(0, top)
     hx.set_ylim(ax.get_ylim())
-    hx.set_xlabel("steps")
+    hx.set_xlabel("steps (log)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     inits = ", ".join(f"{x:.3g}" for x in s.get("init_instructions", []))

@@ -651,7 +651,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
             split["wait"] += c3 - c2
             split["plant"] += c4 - c3
             if not quiet and ((k + 1) % progress_every == 0 or k + 1 == n_steps):
-                progress(f"SIL {sc.name} alpha={alpha:g}", k + 1, n_steps)
+                progress(f"{'PIL' if pil_run else 'SIL'} {sc.name} alpha={alpha:g}", k + 1, n_steps)
     except (Fault, PlantError) as exc:
         errors.append(str(exc))
         print(f"sil.run: {'fault' if isinstance(exc, Fault) else 'plant'}: {exc}", file=sys.stderr)

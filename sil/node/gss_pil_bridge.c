@@ -17,6 +17,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -203,9 +204,9 @@ static pid_t start_qemu(const char *qemu, const char *image, int port)
         return pid;
     }
     (void)prctl(PR_SET_PDEATHSIG, SIGKILL); /* the board goes with its bridge, however it ends */
-    (void)snprintf(chardev, sizeof chardev, "socket,id=uart0,host=127.0.0.1,port=%d", port);
+    (void)snprintf(chardev, sizeof chardev, "socket,id=uart0,host=127.0.0.1,port=%d,nodelay=on", port);
     execlp(qemu, qemu, "-M", "mps2-an500", "-cpu", "cortex-m7", "-kernel", image, "-nodefaults", "-net", "none",
-           "-display", "none", "-monitor", "none", "-icount", "shift=" ICOUNT_SHIFT, "-semihosting-config",
+           "-display", "none", "-monitor", "none", "-icount", "shift=" ICOUNT_SHIFT ",sleep=off", "-semihosting-config",
            "enable=on,target=native", "-chardev", chardev, "-serial", "chardev:uart0", (char *)NULL);
     fprintf(stderr, PROG ": cannot run %s: %s\n", qemu, strerror(errno));
     _exit(127);
@@ -221,7 +222,11 @@ static int accept_board(int srv, pid_t qemu)
         if (poll(&p, 1, 100) > 0) {
             const int fd = accept(srv, NULL, NULL);
             if (fd >= 0) {
+                const int one = 1;
                 (void)fcntl(fd, F_SETFD, FD_CLOEXEC); /* not inherited by a later QEMU */
+                /* each frame leaves at once (QEMU's side: nodelay=on): Nagle's algorithm against
+                 * the peer's delayed acknowledgement cost ~25 ms per lockstep step */
+                (void)setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
             }
             return fd;
         }
