@@ -12,6 +12,7 @@ from sil.campaign import RUN_STREAMS
 
 # (column, label, worst is the largest?)
 FIGURES = (("delta_v_mps_per_year", "dV (m/s per year)", True),
+           ("delta_v_ratio", "dV / the physical minimum over the same days (box law)", True),
            ("max_longitude_error_deg", "max |longitude error| (deg)", True),
            ("max_latitude_error_deg", "max |latitude error| (deg)", True),
            ("max_ellipsoid_level", "max ellipsoid level (<= 1: inside)", True),

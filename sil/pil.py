@@ -40,14 +40,18 @@ def node_prefix(out: Path) -> list[str]:
     return [str(BRIDGE), "--pil-image", str(IMAGE), "--pil-cycles", str(out / CYCLES)]
 
 
+def cycles(out: Path):
+    """The rows of pil_cycles.csv (a structured array), or None without the file."""
+    path = out / CYCLES
+    return np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, dtype=np.int64)) if path.exists() else None
+
+
 def summarize(out: Path) -> dict | None:
     """The board's figures of a PIL run: init per node start, instructions per message (every
     message; the stepped ones per mode), the stack's high-water mark."""
-    path = out / CYCLES
-    if not path.exists():
+    rows = cycles(out)
+    if rows is None:
         return None
-    rows = np.genfromtxt(path, delimiter=",", names=True, dtype=np.int64)
-    rows = np.atleast_1d(rows)
     log = (out / "node.log").read_text() if (out / "node.log").exists() else ""
     init = [int(x) for x in re.findall(r"board init (\d+) instructions", log)]
     init_stack = [int(x) for x in re.findall(r"instructions, stack (\d+) B", log)]
@@ -82,10 +86,9 @@ def summarize(out: Path) -> dict | None:
 
 def plot(out: Path, s: dict, period_s: float) -> str | None:
     """pil_instructions.png: the instructions of every stepped message against time, by mode."""
-    path = out / CYCLES
-    if not path.exists():
+    rows = cycles(out)
+    if rows is None:
         return None
-    rows = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, dtype=np.int64))
     stepped = rows[rows["action"] == 1] if len(rows) else rows
     if len(stepped) < 2:
         return None

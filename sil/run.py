@@ -686,7 +686,7 @@ FLAG_FIELDS = {
     "--srp-k-km3ps2": "forces.cr / forces.area_to_mass_m2pkg",
     "--nav-pos-err-km": "navigation.pos_err_km", "--nav-vel-err-kmps": "navigation.vel_err_kmps",
     "--max-dev-pos-km": "flight.max_dev_pos_km", "--max-dev-vel-kmps": "flight.max_dev_vel_kmps",
-    "--max-fix-age-s": "flight.max_fix_age_s", "--max-propagated-cycles": "flight.max_propagated_cycles",
+    "--max-fix-age-s": "flight.max_fix_age_s (default: navigation.latency_s)", "--max-propagated-cycles": "flight.max_propagated_cycles",
     "--safe-exit-cycles": "flight.safe_exit_cycles",
 }
 # Steps a run may have: a run holds ~1.7 kB per step in memory (a year at T = 10 s, 3.2e6

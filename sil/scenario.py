@@ -340,8 +340,6 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
     if not nav.latency_s < control.period_s:
         raise ScenarioError(f"navigation.latency_s: less than one control period ({control.period_s:g} s), "
                             f"got {nav.latency_s!r}")
-    if control.law == "box" and nav.latency_s != 0.0:
-        raise ScenarioError(f"navigation.latency_s: the box law takes current fixes only (0), got {nav.latency_s!r}")
     fl = sf.flight
     limit = names.names()["max_propagated_cycles_limit"]
     if fl.max_propagated_cycles is not None and fl.max_propagated_cycles > limit:

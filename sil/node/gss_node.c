@@ -8,7 +8,6 @@
  * malformed or corrupted one is counted, not fatal; a state with an already seen step
  * re-publishes the cached command; an older step is counted as stale and ignored.
  */
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

@@ -50,7 +50,7 @@ def scenario(tmp_path, text, name="inputs"):
     ("[forces]\ncr = 1e308\n", "forces.cr: Input should be less than or equal to 2"),
     ("[faults]\nseed = -1\n", "faults.seed: Input should be greater than or equal to 0"),
     ("[control]\nalphas = [1.0, 1.0000001]\n", "control.alphas: two values share a folder"),
-    ('[control]\nlaw = "box"\n[navigation]\nlatency_s = 2.0\n', "navigation.latency_s: the box law takes current fixes only"),
+    ('[control]\nlaw = "box"\n[navigation]\nlatency_s = 2.0\n', "default: navigation.latency_s) [--max-fix-age-s]: must be within [0, T] (one control period), and 0 under the box law"),
     ("[navigation]\npos_err_km = 1e308\n", "navigation.pos_err_km: Input should be less than or equal to 100"),
     ("[initial]\ndeviation_km = [-42164.0, 0.0, 0.0]\n", "initial.deviation_km: Input should be greater than"),
     ('epoch = "2100-01-01T00:00:00Z"\n[forces]\nsun = true\n', "outside the ephemeris (DE421"),
