@@ -12,8 +12,8 @@
 #   make format     apply clang-format to the project's C and ruff's fixes to its Python
 #   make coverage   line/branch coverage of fsw/ (gcovr, Unity suites) and of the Python (pytest-cov)
 #   make example    build and run examples/flight_loop (the flight step in a bare loop)
-#   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=)
-#   make pil        the same run with the flight node on an emulated Cortex-M7 (SCENARIO=, DAYS=, OUT=)
+#   make sil        the SIL run of the paper's scenario with its report (SCENARIO=, DAYS=, OUT=, DESIGN=ground)
+#   make pil        the same run with the flight node on an emulated Cortex-M7 (SCENARIO=, DAYS=, OUT=, DESIGN=ground)
 #   make campaign   a Monte Carlo campaign of SIL runs on Dask (CAMPAIGN=, OUT=, WORKERS=, SCHEDULER=)
 #   make plant-accuracy  the SIL plant against its reference mode over 30 days of free drift
 #                   (DAYS=, PEER=csv of an external propagator), report in build/report/plant/
@@ -185,7 +185,8 @@ BOARD_DIR := targets/mps2-an500
 PIL_IMAGE := $(BUILD)/pil/gss-pil.elf
 PIL_CC = arm-none-eabi-gcc $(CROSS_FLAGS_cortex-m7)
 BOARD_FLAGS := $(WARN) -O2 -ffreestanding -fno-tree-loop-distribute-patterns -ffunction-sections -fdata-sections $(FSW_INC) -I$(BOARD_DIR)
-BOARD_LINK := --specs=nano.specs -nostartfiles -T $(BOARD_DIR)/link.ld -Wl,--gc-sections
+# -u _printf_float: newlib-nano's printf prints doubles only when asked (gss-node's messages do)
+BOARD_LINK := --specs=nano.specs -u _printf_float -nostartfiles -T $(BOARD_DIR)/link.ld -Wl,--gc-sections
 PIL_SRC := $(BOARD_DIR)/pil_node.c $(BOARD_DIR)/syscalls.c $(BOARD_DIR)/board.c sil/node/node_core.c sil/node/pil_frame.c $(CLI_SRC)
 $(PIL_IMAGE): $(PIL_SRC) $(BOARD_DIR)/startup.S $(BOARD_DIR)/link.ld $(BOARD_DIR)/board.h sil/node/pil_frame.h sil/node/node_core.h $(CLI_HDR) $(BUILD)/cross/cortex-m7/libgssfsw.a $(LCMGEN_STAMP)
 	@mkdir -p $(@D)
@@ -348,14 +349,14 @@ test-sanitize: $(SAN_TESTS) $(SAN_DIR)/gss-node sil-build
 	$(SANITIZE_CHECK)
 
 # make fuzz [FUZZ_SECONDS=N]: libFuzzer (clang) with ASan+UBSan on the node's decode-and-step
-# path and on the flag parser, N seconds each (seed corpora in tests/fuzz/corpus/, new inputs
+# path, on the flag parser and on the design blob's load, N seconds each (seed corpora in tests/fuzz/corpus/, new inputs
 # kept in build/fuzz/). Fails on any crash, sanitizer report or broken invariant.
 CLANG := $(shell command -v clang-14 || command -v clang)
 FUZZ_SECONDS ?= 30
 FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
               -fno-math-errno $(FSW_INC)
-FUZZ_BINS := $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli
+FUZZ_BINS := $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli $(FUZZ_DIR)/fuzz_design
 $(FUZZ_DIR)/fuzz_node: tests/fuzz/fuzz_node.c $(NODE_SRC) sil/node/node_core.h $(FSW_SRC) $(FSW_HDR) $(LCMGEN_STAMP)
 	@mkdir -p $(@D)
 	$(CLANG) $(FUZZ_FLAGS) -Isil/node $(LCM_CFLAGS) tests/fuzz/fuzz_node.c sil/node/node_core.c $(FSW_SRC) \
@@ -363,6 +364,9 @@ $(FUZZ_DIR)/fuzz_node: tests/fuzz/fuzz_node.c $(NODE_SRC) sil/node/node_core.h $
 $(FUZZ_DIR)/fuzz_cli: tests/fuzz/fuzz_cli.c $(CLI_SRC) $(CLI_HDR) $(FSW_SRC) $(FSW_HDR)
 	@mkdir -p $(@D)
 	$(CLANG) $(FUZZ_FLAGS) -Icli tests/fuzz/fuzz_cli.c $(CLI_SRC) $(FSW_SRC) -lm -o $@
+$(FUZZ_DIR)/fuzz_design: tests/fuzz/fuzz_design.c $(FSW_SRC) $(FSW_HDR)
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) tests/fuzz/fuzz_design.c $(FSW_SRC) -lm -o $@
 fuzz: $(FUZZ_BINS)
 	scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
@@ -433,17 +437,17 @@ plant-accuracy: all
 plant-peer: all
 	DAYS=$(or $(DAYS),30) scripts/peer.sh
 
-# SIL: make sil [SCENARIO=name] [DAYS=n] [OUT=dir]  (scenarios in sil/scenarios/)
+# SIL: make sil [SCENARIO=name] [DAYS=n] [OUT=dir] [DESIGN=ground]  (scenarios in sil/scenarios/)
 SCENARIO ?= paper
 DAYS ?=
 OUT ?= out/$(SCENARIO)
 sil: all
-	$(PY) -m sil.run --scenario sil/scenarios/$(SCENARIO).toml --out $(OUT) $(if $(DAYS),--duration-days $(DAYS))
+	$(PY) -m sil.run --scenario sil/scenarios/$(SCENARIO).toml --out $(OUT) $(if $(DAYS),--duration-days $(DAYS)) $(if $(DESIGN),--design $(DESIGN))
 
 # Processor in the loop: the same run with the flight node on the emulated Cortex-M7 (docs/pil.md).
 PIL_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),out/pil/$(SCENARIO))
 pil: all pil-build
-	$(PY) -m sil.run --pil --scenario sil/scenarios/$(SCENARIO).toml --out $(PIL_OUT) $(if $(DAYS),--duration-days $(DAYS))
+	$(PY) -m sil.run --pil --scenario sil/scenarios/$(SCENARIO).toml --out $(PIL_OUT) $(if $(DAYS),--duration-days $(DAYS)) $(if $(DESIGN),--design $(DESIGN))
 
 # The bounds report for the paper's scenario (or pass gss-design flags in REPORT_FLAGS).
 REPORT_FLAGS ?=

@@ -336,6 +336,28 @@ static const struct {
       "window within [1e-5, 1] deg, eccentricity radius within [0, 0.01]" },
 };
 
+int gss_cli_report_load(const char *prog, gss_status_t st)
+{
+    size_t k;
+    if (st == GSS_EDESIGN) {
+        fprintf(stderr,
+                "%s: --design: not a design blob of gss-design %s: wrong size, magic, format or library version, "
+                "a failed CRC, a value out of range or numbers that disagree with its configuration (status %s); "
+                "export it again with this version\n",
+                prog, GSS_VERSION_STRING, gss_status_name(st));
+        return GSS_EXIT_USAGE;
+    }
+    for (k = 0U; k < sizeof CONFIG_RULES / sizeof CONFIG_RULES[0]; ++k) {
+        if (CONFIG_RULES[k].st == st) {
+            fprintf(stderr, "%s: --design: the design's configuration is out of range: %s: %s (status %s)\n", prog,
+                    CONFIG_RULES[k].flag, CONFIG_RULES[k].rule, gss_status_name(st));
+            return GSS_EXIT_USAGE;
+        }
+    }
+    fprintf(stderr, "%s: --design: the design could not be loaded (status %s)\n", prog, gss_status_name(st));
+    return GSS_EXIT_USAGE;
+}
+
 int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f)
 {
     size_t k;
@@ -366,6 +388,83 @@ int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f
         fprintf(stderr, "%s: flight software design failed (status %s)\n", prog, gss_status_name(st));
     }
     return GSS_EXIT_REJECTED;
+}
+
+/* Two flags' values equal (numbers exactly: the design is for these values). */
+static int flag_equal(const flag_t *fa, const flag_t *fb, const gss_flight_config_t *a, const gss_flight_config_t *b)
+{
+    switch (fa->kind) {
+    case FLAG_NUMBER:
+        return *fa->number == *fb->number;
+    case FLAG_TRIPLE:
+        return (fa->number[0] == fb->number[0]) && (fa->number[1] == fb->number[1]) && (fa->number[2] == fb->number[2]);
+    case FLAG_COUNT:
+        return *fa->count == *fb->count;
+    case FLAG_LAW:
+        return a->sk.law == b->sk.law;
+    default:
+        return a->bound.rule == b->bound.rule;
+    }
+}
+
+/* The first flag whose value differs (a: the command line's, b: the design's), with "FLAG
+ * B-VALUE, not A-VALUE" in detail; NULL when every flag agrees. */
+static const char *config_mismatch(const gss_flight_config_t *a, const gss_flight_config_t *b, char *detail, size_t n)
+{
+    gss_flight_config_t ca = *a;
+    gss_flight_config_t cb = *b;
+    flag_t ta[N_FLAGS];
+    flag_t tb[N_FLAGS];
+    size_t k;
+    flag_table(&ca, ta);
+    flag_table(&cb, tb);
+    for (k = 0U; k < (size_t)N_FLAGS; ++k) {
+        if (!flag_equal(&ta[k], &tb[k], &ca, &cb)) {
+            char va[96];
+            char vb[96];
+            flag_value(&ta[k], &ca, va, sizeof va);
+            flag_value(&tb[k], &cb, vb, sizeof vb);
+            snprintf(detail, n, "%s %s, not %s", ta[k].flag, vb, va);
+            return ta[k].flag;
+        }
+    }
+    return NULL;
+}
+
+int gss_cli_check_design(const char *prog, const gss_flight_config_t *cmdline, const gss_flight_config_t *design)
+{
+    char detail[256];
+    if (config_mismatch(cmdline, design, detail, sizeof detail) != NULL) {
+        fprintf(stderr,
+                "%s: --design: the design was made with %s on this command line; give the flags "
+                "gss-design had\n",
+                prog, detail);
+        return GSS_EXIT_USAGE;
+    }
+    return 0;
+}
+
+int gss_cli_read_design(const char *prog, const char *path, uint8_t *blob, size_t cap, size_t *len)
+{
+    FILE *file = fopen(path, "rb");
+    size_t got;
+    if (file == NULL) {
+        fprintf(stderr, "%s: --design: cannot open '%s': %s\n", prog, path, strerror(errno));
+        return GSS_EXIT_USAGE;
+    }
+    got = fread(blob, 1U, cap, file);
+    if ((got == cap) && (fgetc(file) != EOF)) {
+        got = cap + 1U; /* longer than any design */
+    }
+    (void)fclose(file);
+    if (got != (size_t)GSS_FLIGHT_DESIGN_BYTES) {
+        fprintf(stderr, "%s: --design: '%s' is %s%lu bytes, a design blob is %u (gss-design --export-design)\n", prog,
+                path, (got > cap) ? "more than " : "", (unsigned long)((got > cap) ? cap : got),
+                GSS_FLIGHT_DESIGN_BYTES);
+        return GSS_EXIT_USAGE;
+    }
+    *len = got;
+    return 0;
 }
 
 static void json_string_list(FILE *out, const char *key, const char *const *names, size_t n)

@@ -48,6 +48,18 @@ int gss_cli_count(const char *prog, const char *flag, const char *text, unsigned
  *  @return the exit status: GSS_EXIT_USAGE for a configuration code, else GSS_EXIT_REJECTED. */
 int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f);
 
+/** Print why gss_flight_design_load refused a blob (naming --design; a configuration code is
+ *  the blob's, not the command line's). @return GSS_EXIT_USAGE. */
+int gss_cli_report_load(const char *prog, gss_status_t st);
+
+/** A loaded design's configuration against the command line's: every flag must have the same
+ *  value (numbers exactly). Prints the first that differs. @return 0 or GSS_EXIT_USAGE. */
+int gss_cli_check_design(const char *prog, const gss_flight_config_t *cmdline, const gss_flight_config_t *design);
+
+/** Read a design blob file (gss-design --export-design) into blob (cap bytes); prints the error
+ *  naming --design. @return 0 (*len = its size), or GSS_EXIT_USAGE. */
+int gss_cli_read_design(const char *prog, const char *path, uint8_t *blob, size_t cap, size_t *len);
+
 /** Name of a bound rule as used by --method ("paper", "scaled_trace", "normalized"). */
 const char *gss_cli_rule_name(gss_bound_rule_t rule);
 

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=$1
 seconds=$2
-for h in node cli; do
+for h in node cli design; do
     mkdir -p "$dir/corpus-$h"
     "$dir/fuzz_$h" -max_total_time="$seconds" -close_fd_mask=2 -print_final_stats=1 \
         "$dir/corpus-$h" "tests/fuzz/corpus/$h"

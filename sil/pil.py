@@ -53,7 +53,9 @@ def summarize(out: Path) -> dict | None:
     if rows is None:
         return None
     log = (out / "node.log").read_text() if (out / "node.log").exists() else ""
-    init = [int(x) for x in re.findall(r"board init (\d+) instructions", log)]
+    # per node start: "init" (designed on the board) or "design load" (gss-node --design)
+    starts = re.findall(r"board (init|design load) (\d+) instructions", log)
+    init = [int(x) for _, x in starts]
     init_stack = [int(x) for x in re.findall(r"instructions, stack (\d+) B", log)]
     sizes = re.search(r"gss_flight_t (\d+) B, work area (\d+) B", log)
 
@@ -68,6 +70,7 @@ def summarize(out: Path) -> dict | None:
         "board": BOARD,
         "node_starts": int(len(np.unique(rows["start"]))) if len(rows) else 0,
         "init_instructions": init,
+        "init_kind": sorted({kind for kind, _ in starts}),
         "messages": int(len(rows)),
         "actions": {ACTION_NAMES.get(int(a), str(a)): int(np.sum(rows["action"] == a)) for a in np.unique(rows["action"])}
         if len(rows) else {},
@@ -77,7 +80,8 @@ def summarize(out: Path) -> dict | None:
         "stack_bytes_max": int(max([*rows["stack_bytes"].tolist(), *init_stack])) if len(rows) or init_stack else None,
         "explanation": "instructions the board executed for each state message (decode, CRC, flight step, "
                        "telemetry; not the UART transfer), counted by QEMU's -icount clock; init: "
-                       "gss_flight_init's instructions at each node start",
+                       "the instructions of gss_flight_init (init_kind 'init') or of gss_flight_design_load "
+                       "('design load': the design made on the ground) at each node start",
     }
     if sizes:
         summary["gss_flight_t_bytes"], summary["work_area_bytes"] = int(sizes.group(1)), int(sizes.group(2))
@@ -115,7 +119,9 @@ def plot(out: Path, s: dict, period_s: float) -> str | None:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     inits = ", ".join(f"{x:.3g}" for x in s.get("init_instructions", []))
-    ax.set_title(f"flight node on the emulated Cortex-M7: instructions per state message (init: {inits})", fontsize=10)
+    kind = "design load" if s.get("init_kind") == ["design load"] else "init"
+    ax.set_title(f"flight node on the emulated Cortex-M7: instructions per state message ({kind}: {inits})",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(out / "pil_instructions.png", dpi=110)
     plt.close(fig)
@@ -128,7 +134,8 @@ def report_lines(s: dict) -> list[str]:
     modes = s.get("instructions_per_step_by_mode") or {}
     lines = ["", "## Processor in the loop", "",
              f"The flight node ran on {s['board']} (build/pil/gss-pil.elf), {s['node_starts']} start(s); "
-             f"init {', '.join(f'{x:,}' for x in s['init_instructions'])} instructions; stack high-water mark "
+             f"{'design load' if s.get('init_kind') == ['design load'] else 'init'} "
+             f"{', '.join(f'{x:,}' for x in s['init_instructions'])} instructions; stack high-water mark "
              f"{s['stack_bytes_max']} B.", ""]
     if per:
         lines += [f"{per['messages']} state messages handled ({', '.join(f'{k} {v}' for k, v in s['actions'].items())}); "

@@ -292,6 +292,8 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
         "plant_mode": plant.mode,
         "transport": (injected or {}).get("transport"),
         "flight_node": (injected or {}).get("flight_node", "host"),  # "pil": on the emulated board
+        # "onboard": designed at the node's start; "ground": gss-design's blob loaded (its CRC-32)
+        "design": (injected or {}).get("design", {"made": "onboard"}),
         "forces": dataclasses.asdict(sc.forces),
         "wall_split_s": (injected or {}).get("wall_split_s"),
         "errors": errors,
@@ -721,6 +723,15 @@ def md_num(x, fmt: str = ".3g") -> str:
     return "n/a" if x is None else format(x, fmt)
 
 
+def design_line(s: dict) -> str:
+    """Where the flight software's design came from."""
+    d = s.get("design") or {"made": "onboard"}
+    if d.get("made") == "ground":
+        return (f"* Design made on the ground: gss-design exported it ({d['file']}, {d['bytes']} bytes, CRC-32 "
+                f"{d['crc32']}) and the flight software loaded it (gss_flight_design_load) instead of designing.")
+    return "* Design made on board at the node's start (gss_flight_init)."
+
+
 def incomplete_line(s: dict) -> list[str]:
     if s.get("complete", True):
         return []
@@ -761,6 +772,7 @@ def write_report(out: Path, s: dict) -> None:
         f"({s['throughput_sim_s_per_wall_s'] or 0:.0f}x real time).",
         f"* Plant: {'compiled' if s['plant_mode'] == 'fast' else 'reference (scipy DOP853)'}, {forces_text(s['forces'])}, "
         f"every force at every integrator stage; lockstep over LCM {s['transport']}.",
+        design_line(s),
         f"* Max position deviation {s['max_position_error_km']:.4g} km, final {s['final_position_error_km']:.4g} km; "
         f"max longitude error {s['max_longitude_error_deg']:.3g} deg, latitude {s['max_latitude_error_deg']:.3g} deg.",
         f"* dV used {s['delta_v_mps']:.4g} m/s ({s['delta_v_mps_per_year']:.4g} m/s per year at this rate); "

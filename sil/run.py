@@ -40,6 +40,7 @@ import socket
 import struct
 import subprocess
 import sys
+import tempfile
 import time
 import zlib
 from pathlib import Path
@@ -60,6 +61,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # GSS_NODE_BIN overrides the node binary (make test-sanitize), GSS_NODE_PREFIX prefixes its
 # command line (make valgrind: "valgrind --log-file=..."); both only for the test targets.
 NODE = Path(os.environ.get("GSS_NODE_BIN", ROOT / "build" / "bin" / "gss-node"))
+GSS_DESIGN = ROOT / "build" / "bin" / "gss-design"
 NODE_PREFIX = os.environ.get("GSS_NODE_PREFIX", "").split()
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_ENV = "GSS_SIL_NETNS"
@@ -488,19 +490,44 @@ class FaultInjector:
         return expect
 
 
-def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 0,
-                 node: list[str] | None = None) -> list[str]:
-    """The flight node's command line for this scenario and alpha (node: the program and its own
-    flags in place of gss-node's, e.g. the PIL bridge; the flags that follow are gss-node's)."""
+def flight_flags(sc: Scenario, alpha: float) -> list[str]:
+    """The flight configuration's flags for this scenario and alpha (gss-node's and gss-design's)."""
     # The oldest fix the flight software accepts defaults to the scenario's navigation latency
     # (plus 1 us for the rounding of the fix time): its cost in q_eff grows with it.
     fix_age = [] if sc.flight.max_fix_age_s is not None else \
         ["--max-fix-age-s", repr(sc.nav_latency_s + 1e-6 if sc.nav_latency_s > 0 else 0.0)]
-    return [*(node if node is not None else [*NODE_PREFIX, str(NODE)]), *sc.control.node_flags(alpha), *sc.control.law_flags(sc.epoch, sc.forces),
-            *sc.flight.node_flags(), *fix_age,
-            "--lcm-url", url, *(["--spin-us", str(spin_us)] if spin_us else []),
-            "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
+    return [*sc.control.node_flags(alpha), *sc.control.law_flags(sc.epoch, sc.forces), *sc.flight.node_flags(),
+            *fix_age, "--nav-pos-err-km", repr(max(sc.nav_pos_err_km, MIN_NAV_POS_KM)),
             "--nav-vel-err-kmps", repr(max(sc.nav_vel_err_kmps, MIN_NAV_VEL_KMPS))]
+
+
+def node_command(sc: Scenario, alpha: float, url: str = LCM_URL, spin_us: int = 0,
+                 node: list[str] | None = None, design: Path | None = None) -> list[str]:
+    """The flight node's command line for this scenario and alpha (node: the program and its own
+    flags in place of gss-node's, e.g. the PIL bridge; the flags that follow are gss-node's;
+    design: a design blob to load instead of designing at start)."""
+    return [*(node if node is not None else [*NODE_PREFIX, str(NODE)]), *flight_flags(sc, alpha),
+            "--lcm-url", url, *(["--spin-us", str(spin_us)] if spin_us else []),
+            *(["--design", str(design)] if design is not None else [])]
+
+
+DESIGN_BLOB = "design.gssd"
+
+
+def export_design(sc: Scenario, alpha: float, out: Path) -> dict:
+    """Design on the ground: gss-design --export-design writes out/design.gssd for the node to
+    load. Returns what the summary records (the blob's CRC-32, as gss-design printed it)."""
+    path = out / DESIGN_BLOB
+    # the box law's check flies the plan for a month (gss-design's default is a year: 7 s)
+    predict = ["--predict-days", "30"] if sc.control.law == "box" else []
+    proc = subprocess.run([str(GSS_DESIGN), *flight_flags(sc, alpha), *predict, "--export-design", str(path), "--json"],
+                          capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0 or not path.exists():
+        msg = proc.stderr.strip().replace("gss-design: ", "") or f"exit status {proc.returncode}"
+        raise UsageError(f"the ground design (gss-design --export-design) refuses the scenario: "
+                         f"{node_field_message(msg)}")
+    blob = json.loads(proc.stdout)["design_blob"]
+    return {"file": DESIGN_BLOB, "bytes": blob["bytes"], "format": blob["format"], "crc32": blob["crc32"]}
 
 
 class StopRequest:
@@ -529,10 +556,13 @@ def step_count(duration_days: float, period_s: float) -> int:
 
 def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_timeout_s: float,
             kill_node_at: int | None, inject_malformed: int, quiet: bool, transport: str = "tcpq",
-            spin_us: int = 0, final_out: Path | None = None, pil_run: bool = False) -> dict:
+            spin_us: int = 0, final_out: Path | None = None, pil_run: bool = False,
+            design: str = "onboard") -> dict:
     """One lockstep run for one alpha; writes its outputs to out (a fresh folder) and returns the
     summary. final_out: where the folder will be once complete (what the summary names).
-    pil_run: the flight node on the emulated board (sil/pil.py) instead of this host."""
+    pil_run: the flight node on the emulated board (sil/pil.py) instead of this host.
+    design: "onboard" (the node designs at start) or "ground" (gss-design exports the design into
+    out/design.gssd and the node loads it)."""
     import lcm
     from gss import command_t, state_t, telemetry_t
 
@@ -549,8 +579,9 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
     link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
     link.spin_s = spin_us * 1e-6
     link.command_fingerprint = command_t._get_packed_fingerprint()
-    node = NodeProcess(node_command(sc, alpha, link.url, spin_us, pil.node_prefix(out) if pil_run else None),
-                       out / "node.log")
+    blob = export_design(sc, alpha, out) if design == "ground" else None
+    node = NodeProcess(node_command(sc, alpha, link.url, spin_us, pil.node_prefix(out) if pil_run else None,
+                                    out / DESIGN_BLOB if blob else None), out / "node.log")
     # The event log's timestamps are simulated time (the epoch plus t, in microseconds), so that
     # lcm-logplayer replays a run at simulated speed (docs/sil.md).
     link.clock_us = lambda: epoch_us + int(round(t * 1e6))
@@ -667,6 +698,7 @@ def run_one(sc: Scenario, alpha: float, out: Path, duration_days: float, reply_t
                 "wall_split_s": split}
     injected["steps_planned"] = n_steps
     injected["flight_node"] = "pil" if pil_run else "host"
+    injected["design"] = {"made": design, **(blob or {})}
     if pil_run:
         injected["pil"] = pil.summarize(out)
     injected["interrupted"] = None if STOP.signum is None or rec.n == n_steps else signal.Signals(STOP.signum).name
@@ -706,20 +738,28 @@ def node_field_message(text: str) -> str:
     return text.replace("gss-node: ", "").strip()
 
 
-def preflight(sc: Scenario) -> None:
+def preflight(sc: Scenario, design: str = "onboard") -> None:
     """Ask the flight software whether it accepts the scenario's design, before any run: the node
-    initializes with the run's flags and exits (--pipe, no input). UsageError names the field."""
+    initializes with the run's flags and exits (--pipe, no input); with the ground design,
+    gss-design exports it first and the node loads it. UsageError names the field."""
     for alpha in sc.control.alphas:
-        cmd = [str(NODE), *node_command(sc, alpha)[len(NODE_PREFIX) + 1:], "--pipe"]
-        try:
-            res = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
-        except subprocess.TimeoutExpired:
-            raise UsageError("the flight software's design did not finish within 120 s") from None
-        if res.returncode != 0:
-            lines = [ln for ln in res.stderr.splitlines() if ln.strip()] or [f"exit status {res.returncode}"]
-            where = f" (alpha = {alpha:g})" if len(sc.control.alphas) > 1 else ""
-            raise UsageError(f"the flight software refuses the scenario{where}: "
-                             + "; ".join(node_field_message(ln) for ln in lines))
+        with tempfile.TemporaryDirectory(prefix="gss-preflight-") as tmp:
+            if design == "ground":
+                export_design(sc, alpha, Path(tmp))
+            _preflight_node(sc, alpha, Path(tmp) / DESIGN_BLOB if design == "ground" else None)
+
+
+def _preflight_node(sc: Scenario, alpha: float, blob: Path | None) -> None:
+    cmd = [str(NODE), *node_command(sc, alpha, design=blob)[len(NODE_PREFIX) + 1:], "--pipe"]
+    try:
+        res = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired:
+        raise UsageError("the flight software's design did not finish within 120 s") from None
+    if res.returncode != 0:
+        lines = [ln for ln in res.stderr.splitlines() if ln.strip()] or [f"exit status {res.returncode}"]
+        where = f" (alpha = {alpha:g})" if len(sc.control.alphas) > 1 else ""
+        raise UsageError(f"the flight software refuses the scenario{where}: "
+                         + "; ".join(node_field_message(ln) for ln in lines))
 
 
 NAME_MAX = 255 - len(".partial.") - 8  # the staging folder's name: .<name>.partial.<pid>
@@ -905,6 +945,10 @@ def main(argv=None) -> int:
     parser.add_argument("--pil", action="store_true",
                         help="processor in the loop: the flight node on QEMU's emulated Cortex-M7 (mps2-an500) "
                              "instead of this host (docs/pil.md)")
+    parser.add_argument("--design", choices=("onboard", "ground"), default="onboard",
+                        help="onboard: the flight software designs at start (gss_flight_init); ground: "
+                             "gss-design exports the design (out/design.gssd) and the node loads it "
+                             "(gss_flight_design_load; docs/pil.md) [onboard]")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     for path in (NODE, PLANT_LIB, FSW_SO):
@@ -928,7 +972,7 @@ def main(argv=None) -> int:
         out = check_out(args.out, sc)
         if os.environ.get(NETNS_ENV) != "1":
             check_plant(sc, days)  # once, outside; the run inside the namespace trusts these
-            preflight(sc)
+            preflight(sc, args.design)
     except ScenarioError as exc:
         print(f"sil.run: scenario {args.scenario}: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -958,7 +1002,7 @@ def main(argv=None) -> int:
             sub = "" if len(sc.control.alphas) == 1 else f"alpha_{alpha:g}"
             summaries.append(run_one(sc, alpha, staging / sub, days, args.reply_timeout_s, args.kill_node_at_step,
                                      args.inject_malformed, args.quiet, args.transport, spin_us,
-                                     final_out=out / sub, pil_run=args.pil))
+                                     final_out=out / sub, pil_run=args.pil, design=args.design))
             if STOP.signum is not None:
                 break
         if len(summaries) > 1 or len(sc.control.alphas) > 1:

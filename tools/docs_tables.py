@@ -57,8 +57,9 @@ def bounds_paper() -> str:
     return "\n".join(lines)
 
 
-PUBLIC = ["gss_flight_config_default", "gss_flight_config_validate", "gss_flight_init", "gss_flight_box",
-          "gss_flight_step", "gss_status_name", "gss_version"]
+PUBLIC = ["gss_flight_config_default", "gss_flight_config_validate", "gss_flight_init", "gss_flight_design_load",
+          "gss_flight_design_export", "gss_flight_box", "gss_flight_step", "gss_status_name", "gss_crc32",
+          "gss_version"]
 
 
 def cross() -> str:

@@ -80,10 +80,13 @@
  * mode changes and one count per status code.
  *
  * Units: km, s, km/s, km/s^2; Greenwich frame. Memory: gss_flight_t is caller-owned
- * (10,000 B on x86-64, sizeof); init needs a gss_matfun_work_t; gss_flight_step needs nothing else.
+ * (10,048 B on x86-64, sizeof); init needs a gss_matfun_work_t (a loaded design does not);
+ * gss_flight_step needs nothing else.
  */
 #ifndef GSS_FLIGHT_H
 #define GSS_FLIGHT_H
+
+#include <stdint.h>
 
 #include "gss_design_types.h"
 #include "gss_version.h"
@@ -220,6 +223,61 @@ gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg);
  *         On failure f->ready = 0 and gss_flight_step refuses to run.
  */
 gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gss_matfun_work_t *work);
+
+/**
+ * Design on the ground, load on board. gss_flight_init designs everything on board: 5.0e7
+ * instructions at T = 60 s (0.23 s on a 216 MHz Cortex-M7), 2.8e8 at T = 10 s. Instead, the
+ * ground designs with the same code (gss-design --export-design FILE) and the flight software
+ * loads the result: gss_flight_design_load checks and copies it, a few 1e5 instructions
+ * (docs/pil.md, "Design on the ground"). A loaded state is the state gss_flight_init leaves:
+ * every cycle after it is identical, bit for bit.
+ *
+ * The design blob, GSS_FLIGHT_DESIGN_BYTES bytes, little-endian whatever the processor:
+ *   offset 0   magic "GSSD"
+ *          4   u32 format version (GSS_FLIGHT_DESIGN_FORMAT)
+ *          8   u32 library version that wrote it (GSS_VERSION_NUMBER)
+ *         12   u32 payload length (GSS_FLIGHT_DESIGN_BYTES - 20)
+ *         16   payload: every field gss_flight_init computes or copies (the configuration once,
+ *              the controller's model, K, A_C, Phi and its integrals, the bound design with every
+ *              limit shape, the Lyapunov P, the box law's station and inclination prediction, the
+ *              q_eff terms, the reach and the fix-age series), in a fixed order, each double as
+ *              its IEEE 754 bits in 8 bytes and each count, flag or enum in 4 (u32)
+ *        end-4 u32 CRC-32 (gss_crc32) of every byte before it.
+ * A blob loads only into the library version that wrote it: the design's numbers are that
+ * version's (another version's flight code may rely on them differently).
+ */
+#define GSS_FLIGHT_DESIGN_FORMAT 1U
+/** Size of the design blob, bytes (header 16, payload, CRC 4). */
+#define GSS_FLIGHT_DESIGN_BYTES 7888U
+
+/** CRC-32 of len bytes: IEEE 802.3 polynomial, reflected, initial and final xor 0xFFFFFFFF
+ *  (zlib's crc32; "123456789" gives 0xCBF43926), by a 256-word table (1 KiB of constants).
+ *  0 for NULL. */
+uint32_t gss_crc32(const uint8_t *data, size_t len);
+
+/**
+ * Write the design of an initialized flight (gss_flight_init or gss_flight_design_load) into
+ * blob (cap >= GSS_FLIGHT_DESIGN_BYTES bytes). f is not changed; the blob depends only on the
+ * design (not on the cycles flown since).
+ * @return GSS_OK (*len = GSS_FLIGHT_DESIGN_BYTES); GSS_EBADARG (NULL, f not ready, cap too small).
+ */
+gss_status_t gss_flight_design_export(const gss_flight_t *f, uint8_t *blob, size_t cap, size_t *len);
+
+/**
+ * Load a design written by gss_flight_design_export and start in SAFE, as gss_flight_init does.
+ * Checks, in order: the size, the magic, the format and library versions, the CRC (GSS_EDESIGN
+ * for any of them), every number finite and every count, flag and enum in its range
+ * (GSS_EDESIGN), then the configuration it carries (gss_flight_config_validate's codes) and the
+ * design's own invariants (GSS_EDESIGN): ready flags, rho(Phi) < 1, and everything init derives
+ * cheaply from the configuration and the gains (q_eff and its navigation and linearization
+ * terms, the command bound, the one-period reach, the fix-age series, the reference's reach)
+ * derived again and equal to the blob's bit for bit. The CRC guards against corruption, not
+ * against a deliberate edit of the design's own numbers (authenticate the uplink).
+ * Needs no work area. On failure f->ready = 0 and gss_flight_step refuses to run.
+ * f->cfg is the configuration the design was made for: compare it with the expected one.
+ * @return GSS_OK; GSS_EDESIGN; a configuration code; GSS_EBADARG on NULL.
+ */
+gss_status_t gss_flight_design_load(gss_flight_t *f, const uint8_t *blob, size_t len);
 
 /** Steady-state guaranteed box of the single ellipsoid and of the tight family (half-widths);
  *  the geographic ones include the nonlinear remainder (gss_bound_geo_remainder). */

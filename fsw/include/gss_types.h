@@ -69,11 +69,13 @@ typedef enum {
                                 not below r_S / 2 */
     GSS_ECFG_FIX_AGE = 19, /**< oldest usable fix age not finite, < 0 or above one period */
     GSS_ECFG_CYCLES = 20,  /**< a cycle count (propagated cycles, SAFE exit) out of range */
-    GSS_ECFG_BOX = 21      /**< a box-keeping or onboard-model field out of range (gss_sk.h) */
+    GSS_ECFG_BOX = 21,     /**< a box-keeping or onboard-model field out of range (gss_sk.h) */
+    GSS_EDESIGN = 22       /**< a design blob that is not one this library wrote: size, magic,
+                                version, CRC or a value out of range (gss_flight_design_load) */
 } gss_status_t;
 
 /** One more than the largest status value (size of per-status counters). */
-#define GSS_STATUS_COUNT 22U
+#define GSS_STATUS_COUNT 23U
 
 /**
  * Short, stable, lower-case name of a status code ("ok", "bad_argument", ...).

@@ -279,6 +279,7 @@ void gss_orbit_bodies_inertial(const gss_orbit_model_t *m, double t_s, double su
     moon_series(tc, moon_km);
 }
 
+/* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 void gss_orbit_bodies(const gss_orbit_model_t *m, double t_s, double sun_km[3], double moon_km[3])
 {
     /* the two parts of the date apart: jd0 - J2000 is exact to ~1e-10 day */

@@ -120,7 +120,6 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
     double s;
     double c;
     gss_status_t st;
-    size_t k;
     if ((sk == NULL) || (cfg == NULL)) {
         return GSS_EBADARG;
     }
@@ -156,6 +155,7 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
         gss_vec6_t y = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
         gss_vec3_t a;
         gss_vec3_t p;
+        size_t k;
         field.sun = 0;
         field.moon = 0;
         field.srp_k_km3ps2 = 0.0;
@@ -166,6 +166,15 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
         sk->lon_accel_radps2 = (-3.0 * ((-s * a.v[0]) + (c * a.v[1]))) / sk->r_s_km;
     }
     sk->plan_umax_kmps2 = cfg->plan_fraction * umax_kmps2;
+    gss_sk_reset(sk);
+    incl_year(sk); /* at init, not in a flight cycle: the year from the epoch */
+    return GSS_OK;
+}
+
+void gss_sk_reset(gss_sk_t *sk)
+{
+    size_t k;
+    sk->ready = 0;
     sk->ref_t_s = 0.0;
     for (k = 0U; k < 6U; ++k) {
         sk->ref.v[k] = 0.0;
@@ -176,9 +185,11 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
     }
     for (k = 0U; k < GSS_SK_ARCS; ++k) {
         sk->arc[k].active = 0;
+        sk->arc[k].t_start_s = 0.0; /* read (not used) by the plan before the first arc */
+        sk->arc[k].t_end_s = 0.0;
+        sk->arc[k].accel_kmps2 = 0.0;
+        sk->arc[k].axis = 0U;
     }
-    incl_year(sk); /* at init, not in a flight cycle: the year from the epoch */
-    return GSS_OK;
 }
 
 void gss_sk_start(gss_sk_t *sk, double t_s, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps)

@@ -71,6 +71,9 @@ const char *gss_status_name(gss_status_t status)
     case GSS_ECFG_UMAX:
         name = "bad_umax";
         break;
+    case GSS_EDESIGN:
+        name = "bad_design";
+        break;
     default:
         break;
     }

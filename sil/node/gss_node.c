@@ -163,6 +163,8 @@ static void print_help(void)
            "  --spin-us N           after each message, poll LCM for up to N microseconds before\n"
            "                        sleeping in it (the lockstep's next state usually comes within\n"
            "                        ~100 us: no wake-up then; sil.run --spin-us)          [0]\n"
+           "  --design FILE         load the design gss-design --export-design wrote (made on the\n"
+           "                        ground: no design at start); the flags must be gss-design's\n"
            "  --verbose             print a line per 1000 steps on stderr\n"
            "  --help                print this help and exit\n"
            "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n");
@@ -176,6 +178,7 @@ int main(int argc, char **argv)
     const char *url = "udpm://239.255.76.67:7667?ttl=0";
     int verbose = 0;
     const char *spin_arg = "0";
+    const char *design_path = NULL;
     unsigned int spin_us = 0U;
     int zero_thrust = 0;
     int pipe_mode = 0;
@@ -184,9 +187,10 @@ int main(int argc, char **argv)
     int rc;
     gss_status_t st;
     const gss_cli_option_t extra[] = {
-        { "--lcm-url", 0, &url, NULL },      { "--verbose", 1, NULL, &verbose },
-        { "--spin-us", 0, &spin_arg, NULL }, { "--zero-thrust", 1, NULL, &zero_thrust },
-        { "--pipe", 1, NULL, &pipe_mode },   { "--allow-host-multicast", 1, NULL, &allow_host_multicast },
+        { "--lcm-url", 0, &url, NULL },        { "--verbose", 1, NULL, &verbose },
+        { "--spin-us", 0, &spin_arg, NULL },   { "--zero-thrust", 1, NULL, &zero_thrust },
+        { "--pipe", 1, NULL, &pipe_mode },     { "--allow-host-multicast", 1, NULL, &allow_host_multicast },
+        { "--design", 0, &design_path, NULL },
     };
     gss_flight_config_default(&cfg);
     rc = gss_cli_parse("gss-node", argc, argv, &cfg, extra, sizeof extra / sizeof extra[0], &help);
@@ -204,7 +208,24 @@ int main(int argc, char **argv)
         fprintf(stderr, "gss-node: --spin-us: at most 1000000, got %u\n", spin_us);
         return GSS_EXIT_USAGE;
     }
-    st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
+    if (design_path != NULL) {
+        static uint8_t blob[GSS_FLIGHT_DESIGN_BYTES];
+        size_t len = 0U;
+        rc = gss_cli_read_design("gss-node", design_path, blob, sizeof blob, &len);
+        if (rc != 0) {
+            return rc;
+        }
+        st = gss_node_core_load(&node.core, blob, len, zero_thrust);
+        if (st != GSS_OK) {
+            return gss_cli_report_load("gss-node", st);
+        }
+        rc = gss_cli_check_design("gss-node", &cfg, &node.core.flight.cfg);
+        if (rc != 0) {
+            return rc;
+        }
+    } else {
+        st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
+    }
     if (st != GSS_OK) {
         return gss_cli_report_init("gss-node", st, &node.core.flight);
     }

@@ -255,10 +255,27 @@ static void stop_qemu(pid_t qemu)
     }
 }
 
+/* gss-node --design: the blob in PIL_DESIGN frames, before the command line (the board has no
+ * files). @return 0, or -1 when a frame could not be sent. */
+static int send_design(bridge_t *b, const uint8_t *design, size_t len)
+{
+    size_t sent;
+    for (sent = 0U; sent < len; sent += PIL_FRAME_MAX) {
+        const size_t chunk = (len - sent < PIL_FRAME_MAX) ? len - sent : PIL_FRAME_MAX;
+        if (send_frame(b, PIL_DESIGN, design + sent, chunk) != 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static bridge_t b;
     static char args[PIL_FRAME_MAX];
+    static uint8_t design[GSS_FLIGHT_DESIGN_BYTES];
+    size_t design_len = 0U;
+    const char *design_path = NULL;
     const char *image = NULL;
     const char *qemu = "qemu-system-arm";
     const char *cycles = NULL;
@@ -306,12 +323,24 @@ int main(int argc, char **argv)
                    "Exit status: 0 after a signal, 1 board or LCM failure, 2 bad command line.\n");
             return 0;
         }
+        if (strcmp(a, "--design") == 0 && i + 1 < argc) {
+            design_path = argv[i + 1]; /* as gss_cli_parse: the last one given counts */
+        } else if (strncmp(a, "--design=", 9U) == 0) {
+            design_path = a + 9;
+        }
         if (args_len + strlen(a) + 1U > sizeof args || argc > MAX_ARGV) {
             fprintf(stderr, PROG ": the command line is longer than the board takes (%u bytes)\n", PIL_FRAME_MAX);
             return GSS_EXIT_USAGE;
         }
         memcpy(args + args_len, a, strlen(a) + 1U);
         args_len += strlen(a) + 1U;
+    }
+    /* the board has no files: the blob travels as PIL_DESIGN frames */
+    if (design_path != NULL) {
+        rc = gss_cli_read_design("gss-node", design_path, design, sizeof design, &design_len);
+        if (rc != 0) {
+            return rc;
+        }
     }
     if (image == NULL || access(image, R_OK) != 0) {
         fprintf(stderr, PROG ": --pil-image: %s\n",
@@ -344,7 +373,13 @@ int main(int argc, char **argv)
         stop_qemu(b.qemu);
         return GSS_EXIT_REJECTED;
     }
-    /* the command line; the board answers READY after its init, or EXIT with gss-node's status */
+    /* the design blob, if any, then the command line; the board answers READY after its init
+     * (or its load), or EXIT with gss-node's status */
+    if (send_design(&b, design, design_len) != 0) {
+        fprintf(stderr, PROG ": sending the design to the board failed\n");
+        stop_qemu(b.qemu);
+        return GSS_EXIT_REJECTED;
+    }
     if (send_frame(&b, PIL_ARGS, args, args_len) != 0 || !next_frame(&b, BOARD_REPLY_TIMEOUT_MS, &type, &p, &n) ||
         (type != (uint8_t)PIL_READY && type != (uint8_t)PIL_EXIT)) {
         fprintf(stderr, PROG ": the board did not answer its command line\n");
@@ -358,8 +393,9 @@ int main(int argc, char **argv)
     if (n == PIL_READY_BYTES) {
         const unsigned long long init =
             (unsigned long long)pil_get_u32(p) | ((unsigned long long)pil_get_u32(p + 4) << 32);
-        fprintf(stderr, PROG ": board init %llu instructions, stack %u B, gss_flight_t %u B, work area %u B\n", init,
-                (unsigned)pil_get_u32(p + 8), (unsigned)pil_get_u32(p + 12), (unsigned)pil_get_u32(p + 16));
+        fprintf(stderr, PROG ": board %s %llu instructions, stack %u B, gss_flight_t %u B, work area %u B\n",
+                design_len > 0U ? "design load" : "init", init, (unsigned)pil_get_u32(p + 8),
+                (unsigned)pil_get_u32(p + 12), (unsigned)pil_get_u32(p + 16));
     }
     b.lcm = node_lcm_open(PROG, url, allow_host_multicast, &b.tcp_fd, &rc);
     if (b.lcm == NULL) {

@@ -10,33 +10,29 @@ typedef char gss_status_counts_fit[(sizeof(((gss_telemetry_t *)0)->status_counts
 typedef char
     gss_mode_entries_fit[(sizeof(((gss_telemetry_t *)0)->mode_entries) == GSS_MODE_COUNT * sizeof(int32_t)) ? 1 : -1];
 
-uint32_t gss_crc32(const uint8_t *data, size_t len)
+/* After the flight state's start (init or load, status st): the steady-state box for the
+ * telemetry, no step seen yet. */
+static gss_status_t started(gss_node_core_t *n, gss_status_t st, int zero_thrust)
 {
-    uint32_t crc = 0xFFFFFFFFU;
-    size_t i;
-    for (i = 0U; i < len; ++i) {
-        int bit;
-        crc ^= (uint32_t)data[i];
-        for (bit = 0; bit < 8; ++bit) {
-            const uint32_t mask = (uint32_t)(-(int32_t)(crc & 1U));
-            crc = (crc >> 1) ^ (0xEDB88320U & mask);
-        }
-    }
-    return crc ^ 0xFFFFFFFFU;
-}
-
-gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg, gss_matfun_work_t *work,
-                                int zero_thrust)
-{
-    gss_status_t st;
-    memset(n, 0, sizeof *n);
-    st = gss_flight_init(&n->flight, cfg, work);
     if (st == GSS_OK) {
         (void)gss_flight_box(&n->flight, n->box, n->box_tight);
     }
     n->last_step = -1;
     n->zero_thrust = zero_thrust;
     return st;
+}
+
+gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg, gss_matfun_work_t *work,
+                                int zero_thrust)
+{
+    memset(n, 0, sizeof *n);
+    return started(n, gss_flight_init(&n->flight, cfg, work), zero_thrust);
+}
+
+gss_status_t gss_node_core_load(gss_node_core_t *n, const uint8_t *blob, size_t len, int zero_thrust)
+{
+    memset(n, 0, sizeof *n);
+    return started(n, gss_flight_design_load(&n->flight, blob, len), zero_thrust);
 }
 
 static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const gss_flight_output_t *o,

@@ -45,12 +45,15 @@ typedef enum {
     GSS_NODE_REPEAT = 2   /**< duplicate: send *cmd (the cached command) again */
 } gss_node_action_t;
 
-/** CRC-32 of len bytes (IEEE 802.3, reflected, initial and final xor 0xFFFFFFFF). */
-uint32_t gss_crc32(const uint8_t *data, size_t len);
+/* CRC-32: gss_crc32 of the flight software (gss_flight.h), which checks design blobs with it. */
 
 /** Design the flight software into n. @return the gss_flight_init status. */
 gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg, gss_matfun_work_t *work,
                                 int zero_thrust);
+
+/** Load a design made on the ground (gss-design --export-design) into n instead.
+ *  @return the gss_flight_design_load status. */
+gss_status_t gss_node_core_load(gss_node_core_t *n, const uint8_t *blob, size_t len, int zero_thrust);
 
 /** Handle one received state message (data, len); fills cmd and tel as the action says. */
 gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len, gss_command_t *cmd,

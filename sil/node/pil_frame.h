@@ -8,8 +8,9 @@
  * message boundaries: the receiver resynchronises on the 'G' 'S' pair and drops a frame whose
  * CRC fails. Payloads are at most PIL_FRAME_MAX bytes.
  *
- * Host to board: PIL_ARGS (the node's command line, NUL-separated), PIL_STATE (an encoded
- *   state_t, as received from LCM).
+ * Host to board: PIL_DESIGN (with gss-node --design FILE: the blob in order, in frames of at most
+ *   PIL_FRAME_MAX bytes, before the command line), PIL_ARGS (the node's command line,
+ *   NUL-separated), PIL_STATE (an encoded state_t, as received from LCM).
  * Board to host: PIL_LOG (text for the node's log), PIL_READY (init done: PIL_READY_BYTES),
  *   PIL_EXIT (int32 status: the node stopped), PIL_COMMAND / PIL_TELEMETRY (encoded LCM
  *   messages to publish), PIL_DONE (after each state message: PIL_DONE_BYTES).
@@ -25,6 +26,7 @@
 
 enum {
     PIL_ARGS = 'A',
+    PIL_DESIGN = 'B',
     PIL_STATE = 'S',
     PIL_LOG = 'L',
     PIL_READY = 'R',

@@ -1,7 +1,8 @@
 /*
  * The PIL flight node: gss-node's work on the board. It reads frames (sil/node/pil_frame.h)
  * from UART0: first the node's command line, parsed by the same code as gss-node's
- * (cli/gss_cli.c), then encoded state messages, each handled by the same node core as
+ * (cli/gss_cli.c), with --design the design blob before it (PIL_DESIGN frames: loaded instead of
+ * designed on the board), then encoded state messages, each handled by the same node core as
  * gss-node's (sil/node/node_core.c: decode, CRC, flight step, telemetry); the encoded command
  * and telemetry go back as frames, then a PIL_DONE frame with the instructions the handling
  * took (the board's timer under `qemu-system-arm -icount`). The host bridge
@@ -24,6 +25,7 @@ static gss_node_core_t core;
 static gss_matfun_work_t work;
 static uint8_t frame_out[PIL_FRAME_MAX + PIL_FRAME_OVERHEAD];
 static uint8_t message[PIL_FRAME_MAX];
+static uint8_t design[GSS_FLIGHT_DESIGN_BYTES]; /* from PIL_DESIGN frames (gss-node --design) */
 
 static void send_frame(uint8_t type, const uint8_t *payload, size_t n)
 {
@@ -74,6 +76,8 @@ static int run(pil_rx_t *rx)
     size_t i;
     const char *url = NULL;
     const char *spin = NULL;
+    const char *design_path = NULL;
+    size_t design_len = 0U;
     int verbose = 0;
     int zero_thrust = 0;
     int pipe_mode = 0;
@@ -88,13 +92,20 @@ static int run(pil_rx_t *rx)
     /* gss-node's own flags: accepted (the bridge acts on the LCM ones), so that the command
      * line is gss-node's exactly */
     const gss_cli_option_t extra[] = {
-        { "--lcm-url", 0, &url, NULL },    { "--verbose", 1, NULL, &verbose },
-        { "--spin-us", 0, &spin, NULL },   { "--zero-thrust", 1, NULL, &zero_thrust },
-        { "--pipe", 1, NULL, &pipe_mode }, { "--allow-host-multicast", 1, NULL, &allow_host_multicast },
+        { "--lcm-url", 0, &url, NULL },        { "--verbose", 1, NULL, &verbose },
+        { "--spin-us", 0, &spin, NULL },       { "--zero-thrust", 1, NULL, &zero_thrust },
+        { "--pipe", 1, NULL, &pipe_mode },     { "--allow-host-multicast", 1, NULL, &allow_host_multicast },
+        { "--design", 0, &design_path, NULL },
     };
 
     do {
         receive(rx, &type, &payload, &n);
+        if (type == (uint8_t)PIL_DESIGN) {
+            if (design_len + n <= sizeof design) {
+                memcpy(design + design_len, payload, n);
+            }
+            design_len += n; /* a longer blob is refused by its length */
+        }
     } while (type != (uint8_t)PIL_ARGS);
     memcpy(args, payload, n);
     args[n] = '\0';
@@ -116,10 +127,22 @@ static int run(pil_rx_t *rx)
         return GSS_EXIT_USAGE;
     }
     t0 = board_ticks();
-    st = gss_node_core_init(&core, &cfg, &work, zero_thrust);
+    if (design_path != NULL) {
+        /* the design made on the ground: checked and loaded, not computed */
+        st = gss_node_core_load(&core, design, (design_len <= sizeof design) ? design_len : 0U, zero_thrust);
+    } else {
+        st = gss_node_core_init(&core, &cfg, &work, zero_thrust);
+    }
     init_instructions = board_ticks_to_instructions(board_ticks() - t0);
     if (st != GSS_OK) {
-        return gss_cli_report_init("gss-node", st, &core.flight);
+        return (design_path != NULL) ? gss_cli_report_load("gss-node", st)
+                                     : gss_cli_report_init("gss-node", st, &core.flight);
+    }
+    if (design_path != NULL) {
+        rc = gss_cli_check_design("gss-node", &cfg, &core.flight.cfg);
+        if (rc != 0) {
+            return rc;
+        }
     }
     pil_put_u32(ready, (uint32_t)(init_instructions & 0xFFFFFFFFULL));
     pil_put_u32(ready + 4, (uint32_t)(init_instructions >> 32));

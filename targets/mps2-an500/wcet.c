@@ -11,6 +11,11 @@
  *   recover          the cycles that leave SAFE (the bound restarted from a fix)
  *   outside          a fix outside the validity region (DEGRADED, OUTSIDE)
  *   nonfinite        a fix with a NaN (refused)
+ * and, before the cycles, the start-up: gss_flight_init (the design on board), the export of that
+ * design (gss_flight_design_export) and its load (gss_flight_design_load, what a board that
+ * takes its design from the ground runs instead of init), then "blob_crc BYTES CRC" (decimal),
+ * the CRC the exported blob carries: the host's gss-design must write the same blob.
+ * Then the same for the box law (measure_box, "box_*" cases).
  * Prints one line per case: "wcet CASE PARAM INSTRUCTIONS MODE" and "wcet done".
  */
 #include <stdint.h>
@@ -24,6 +29,7 @@ static gss_flight_t flight;
 static gss_flight_input_t in;
 static gss_flight_output_t out;
 static long long step_no;
+static uint8_t blob[GSS_FLIGHT_DESIGN_BYTES];
 
 /* One cycle `skip` periods after the last (0: the next period), timed. */
 static uint32_t cycle(long long skip, int valid, double offset_km, double nan_x)
@@ -37,6 +43,12 @@ static uint32_t cycle(long long skip, int valid, double offset_km, double nan_x)
     for (i = 0U; i < 3U; ++i) {
         in.r_km.v[i] = flight.ctrl.model.r_station_km.v[i];
         in.v_kmps.v[i] = 0.0;
+        if ((flight.cfg.sk.law == GSS_LAW_BOX) && (flight.sk.ready == 1)) {
+            /* the box law: the satellite flies where its reference flew last (a period ago, a
+             * few tens of metres) */
+            in.r_km.v[i] = flight.sk.ref.v[i];
+            in.v_kmps.v[i] = flight.sk.ref.v[i + 3U];
+        }
     }
     in.r_km.v[0] += offset_km + nan_x;
     in.valid = valid;
@@ -71,6 +83,60 @@ static void settle(int extra)
     }
 }
 
+/* A cycle in SAFE (after the outage that put it there), then the cycles that leave SAFE. */
+static void safe_and_recover(const char *safe_name, const char *recover_name)
+{
+    uint32_t worst = 0U;
+    uint32_t k;
+    report(safe_name, 1U, cycle(0, 0, 0.0, 0.0));
+    for (k = 0U; (k < 100U) && (out.mode == GSS_MODE_SAFE || k == 0U); ++k) {
+        const uint32_t n = cycle(0, 1, 0.0, 0.0);
+        worst = (n > worst) ? n : worst;
+    }
+    report(recover_name, k, worst);
+}
+
+/* The box law (its defaults, q 1.6e-10, umax 1e-7, current fixes, the default gap limit of 10):
+ * every cycle also flies the reference one RK4 step in the onboard model and runs the plan,
+ * whose daily averaging and arc decisions vary the work; the steady cycles are measured over
+ * two days (2,880 cycles), then each gap up to the limit, the cycles without a fix and SAFE. */
+static int measure_box(void)
+{
+    gss_flight_config_t cfg;
+    uint32_t worst = 0U;
+    uint32_t k;
+    unsigned int g;
+    gss_flight_config_default(&cfg);
+    cfg.sk.law = GSS_LAW_BOX;
+    cfg.q_kmps2 = 1.6e-10;
+    cfg.ctrl.umax_kmps2 = 1e-7;
+    cfg.max_fix_age_s = 0.0;
+    if (gss_flight_init(&flight, &cfg, &work) != GSS_OK) {
+        return 1;
+    }
+    step_no = -1LL;
+    settle(10);
+    for (k = 0U; k < 2880U; ++k) {
+        const uint32_t n = cycle(0, 1, 0.0, 0.0);
+        worst = (n > worst) ? n : worst;
+    }
+    report("box_nominal", 2880U, worst); /* the longest: the day's averaging and decisions */
+    report("box_steady", 1U, cycle(0, 1, 0.0, 0.0));
+    for (g = 1U; g <= cfg.max_propagated_cycles; ++g) {
+        settle(20);
+        report("box_gap", g, cycle((long long)g, 1, 0.0, 0.0));
+    }
+    settle(20);
+    worst = 0U;
+    for (k = 1U; k <= cfg.max_propagated_cycles; ++k) {
+        const uint32_t n = cycle(0, 0, 0.0, 0.0);
+        worst = (n > worst) ? n : worst;
+    }
+    report("box_no_fix_max", cfg.max_propagated_cycles, worst);
+    safe_and_recover("box_safe", "box_recover");
+    return 0;
+}
+
 int main(void);
 int main(void)
 {
@@ -83,9 +149,34 @@ int main(void)
     gss_flight_config_default(&cfg);
     cfg.max_fix_age_s = 0.0;
     cfg.max_propagated_cycles = GSS_FLIGHT_MAX_PROPAGATED;
-    if (gss_flight_init(&flight, &cfg, &work) != GSS_OK) {
-        board_puts("wcet init failed\n");
-        return 1;
+    {
+        size_t len = 0U;
+        uint32_t t0 = board_ticks();
+        gss_status_t st = gss_flight_init(&flight, &cfg, &work);
+        const uint32_t init_n = (uint32_t)board_ticks_to_instructions(board_ticks() - t0);
+        uint32_t export_n;
+        uint32_t load_n;
+        if (st != GSS_OK) {
+            board_puts("wcet init failed\n");
+            return 1;
+        }
+        t0 = board_ticks();
+        st = gss_flight_design_export(&flight, blob, sizeof blob, &len);
+        export_n = (uint32_t)board_ticks_to_instructions(board_ticks() - t0);
+        t0 = board_ticks();
+        if (st == GSS_OK) {
+            st = gss_flight_design_load(&flight, blob, len); /* the cycles below fly the loaded design */
+        }
+        load_n = (uint32_t)board_ticks_to_instructions(board_ticks() - t0);
+        if (st != GSS_OK) {
+            board_puts("wcet design load failed\n");
+            return 1;
+        }
+        out.mode = flight.mode;
+        report("init", 0U, init_n);
+        report("design_export", (uint32_t)len, export_n);
+        report("design_load", (uint32_t)len, load_n);
+        report("blob_crc", (uint32_t)len, gss_crc32(blob, len - 4U));
     }
     step_no = -1LL;
     settle(200);
@@ -108,17 +199,15 @@ int main(void)
         }
     }
     report("no_fix_max", GSS_FLIGHT_MAX_PROPAGATED, worst);
-    report("safe", 1U, cycle(0, 0, 0.0, 0.0));
-    worst = 0U;
-    for (k = 0U; (k < 100U) && (out.mode == GSS_MODE_SAFE || k == 0U); ++k) {
-        const uint32_t n = cycle(0, 1, 0.0, 0.0);
-        worst = (n > worst) ? n : worst;
-    }
-    report("recover", k, worst);
+    safe_and_recover("safe", "recover");
     settle(200);
     report("outside", 100U, cycle(0, 1, 100.0, 0.0));
     settle(200);
     report("nonfinite", 1U, cycle(0, 1, 0.0, __builtin_nan("")));
+    if (measure_box() != 0) {
+        board_puts("wcet box init failed\n");
+        return 1;
+    }
     board_puts("wcet done\n");
     return 0;
 }

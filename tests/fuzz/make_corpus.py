@@ -68,7 +68,20 @@ def main():
     }
     for name, data in args.items():
         (cli / name).write_bytes(data)
-    print(f"make_corpus: {len(seqs)} node seeds, {len(args)} cli seeds")
+    # fuzz_design: flags (bit 0 reseal, bit 1 truncate), a 16-bit offset, the XOR-ed bytes
+    design = ROOT / "tests" / "fuzz" / "corpus" / "design"
+    design.mkdir(parents=True, exist_ok=True)
+    edits = {
+        "intact": b"\x00\x00\x00",
+        "flip_unsealed": b"\x00\x00\x10\x04",
+        "period_sealed": b"\x01\x40\x00\x00\x00\x00\x00\x00\x00\xf0\x80",  # the period's sign and exponent
+        "rule_sealed": b"\x01\x50\x00\x07",
+        "truncated": b"\x02\x00\x00\x01",
+        "tail_sealed": b"\x01\x00\x21\xff\xff\xff\xff",
+    }
+    for name, data in edits.items():
+        (design / name).write_bytes(data)
+    print(f"make_corpus: {len(seqs)} node seeds, {len(args)} cli seeds, {len(edits)} design seeds")
 
 
 if __name__ == "__main__":

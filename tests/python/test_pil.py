@@ -4,12 +4,14 @@ bare-metal example computes on the board what it computes on this host; bad setu
 naming the cause. Every QEMU run is bounded by a timeout."""
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
 import shutil
 import subprocess
 import sys
+import zlib
 
 import pytest
 from conftest import ROOT
@@ -63,19 +65,30 @@ def test_the_bare_metal_example_computes_what_the_host_does():
     assert set(linked) == {"memcpy", "memset"}
 
 
-@pytest.mark.parametrize("scenario", ["paper", "faults_1d"])
-def test_pil_trajectory_is_the_sils(tmp_path, scenario):
+@pytest.mark.parametrize("scenario, design", [("paper", "onboard"), ("faults_1d", "ground")])
+def test_pil_trajectory_is_the_sils(tmp_path, scenario, design):
     """The same scenario with the flight node on this host and on the emulated board: the
     trajectory file is identical byte for byte (every command was), and so is every figure of
-    the summary but the timing. faults_1d restarts the node: a new board boots and goes on."""
+    the summary but the timing. faults_1d restarts the node: a new board boots and goes on.
+    faults_1d's board loads the design made on the ground (gss-design's blob, sent to the board
+    at each start) while the host's node designs its own: the cycles are the same."""
     sil_out, sil = run(tmp_path, "sil", "--scenario", f"sil/scenarios/{scenario}.toml")
-    pil_out, pil = run(tmp_path, "pil", "--pil", "--scenario", f"sil/scenarios/{scenario}.toml")
+    pil_out, pil = run(tmp_path, "pil", "--pil", "--design", design, "--scenario", f"sil/scenarios/{scenario}.toml")
     assert (pil_out / "trajectory.csv").read_bytes() == (sil_out / "trajectory.csv").read_bytes()
-    assert {k: v for k, v in pil.items() if k not in TIMING} == {k: v for k, v in sil.items() if k not in TIMING}
+    differ = TIMING | {"design"}
+    assert {k: v for k, v in pil.items() if k not in differ} == {k: v for k, v in sil.items() if k not in differ}
     assert sil["flight_node"] == "host" and pil["flight_node"] == "pil"
+    assert sil["design"] == {"made": "onboard"} and pil["design"]["made"] == design
     board_figures = pil["pil"]
     starts = pil["faults"]["restart"]["node_starts"] if pil["faults"] else 1
     assert board_figures["node_starts"] == starts == len(board_figures["init_instructions"])
+    assert board_figures["init_kind"] == ["design load" if design == "ground" else "init"]
+    if design == "ground":
+        # the blob the board loaded is the one in the folder, with the CRC the summary names
+        blob = (pil_out / pil["design"]["file"]).read_bytes()
+        assert len(blob) == pil["design"]["bytes"] and int(pil["design"]["crc32"], 16) == zlib.crc32(blob[:-4])
+        # the load (with the node's box computation) is well under a millisecond of a 216 MHz part
+        assert max(board_figures["init_instructions"]) < 216_000
     # every step with a reply was stepped on the board; a step may be stepped there and its reply
     # lost (the node killed before it answered, a dropped command)
     replied = sum(pil["modes"].values()) - pil["modes"].get("no_reply", 0)
@@ -107,15 +120,38 @@ def test_pil_without_qemu_exits_2_naming_it(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+@functools.lru_cache(maxsize=1)
+def wcet_rows() -> dict:
+    """The lines of targets/mps2-an500/wcet.c's run on the board, {(case, param): count}."""
+    proc = board(BUILD / "pil" / "wcet.elf", timeout=300)
+    assert proc.returncode == 0 and "wcet done" in proc.stdout, proc.stdout
+    rows = re.findall(r"wcet (\w+) (\d+) (\d+) (\d+)", proc.stdout)
+    return {(name, int(p)): int(n) for name, p, n, _ in rows}
+
+
+def test_the_boards_design_is_the_grounds_and_loads_in_well_under_a_millisecond(tmp_path):
+    """wcet.c designs on the board (gss_flight_init), exports the design and loads it back: the
+    board's blob carries the CRC of the blob gss-design writes on this host for the same
+    configuration (the design is bit for bit the same on both processors), and its load takes
+    a few hundredths of a percent of the on-board design's instructions: under 1 ms of a 216 MHz
+    Cortex-M7 (216,000 instructions; QEMU's -icount count is exact, not a timing)."""
+    cost = wcet_rows()
+    nbytes = next(p for (name, p) in cost if name == "blob_crc")
+    path = tmp_path / "wcet.gssd"
+    proc = subprocess.run([str(BUILD / "bin" / "gss-design"), "--max-fix-age-s", "0", "--max-propagated-cycles", "1000",
+                           "--export-design", str(path)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    host = path.read_bytes()
+    assert nbytes == len(host) and cost["blob_crc", nbytes] == zlib.crc32(host[:-4])  # zlib: an independent CRC
+    assert cost["design_load", nbytes] < 216_000 and cost["design_load", nbytes] * 100 < cost["init", 0]
+
+
 def test_a_cycles_work_is_bounded_by_its_gap():
     """targets/mps2-an500/wcet.c on the board (the paper's configuration, the gap limit at its
     maximum): a gap's cost is linear in its length, the loop of propagate_bound (one bound
     prediction per missed period, at most max_propagated_cycles of them) being the only loop
     whose count depends on the input; every other path costs no more than a short gap."""
-    proc = board(BUILD / "pil" / "wcet.elf", timeout=300)
-    assert proc.returncode == 0 and "wcet done" in proc.stdout, proc.stdout
-    rows = re.findall(r"wcet (\w+) (\d+) (\d+) (\d+)", proc.stdout)
-    cost = {(name, int(p)): int(n) for name, p, n, _ in rows}
+    cost = wcet_rows()
     nominal = cost["nominal", 100]
     per_gap = (cost["gap", 100] - cost["gap", 10]) / 90.0
     # linear: the increments over 1..10 and 10..100 missed periods agree to 1 %
@@ -124,3 +160,35 @@ def test_a_cycles_work_is_bounded_by_its_gap():
         assert cost["gap", g] <= nominal + 1.01 * per_gap * g + 1000
     for case in ("no_fix_max", "safe", "recover", "outside", "nonfinite"):
         assert max(n for (name, _), n in cost.items() if name == case) <= cost["gap", 1]
+    # the box law (its default gap limit, 10): each missed period adds the reference's RK4 step
+    # and a bound prediction, linearly; the cycles without a fix, in SAFE and leaving it cost
+    # less than a one-period gap; the longest steady cycle (the day's averaging) is bounded
+    box_gap = (cost["box_gap", 10] - cost["box_gap", 5]) / 5.0
+    assert (cost["box_gap", 5] - cost["box_gap", 1]) / 4.0 == pytest.approx(box_gap, rel=0.01)
+    assert box_gap > per_gap  # the reference's step is the larger part
+    for g in range(1, 11):
+        assert cost["box_gap", g] <= cost["box_steady", 1] + 1.01 * box_gap * g + 1000
+    for case in ("box_no_fix_max", "box_safe", "box_recover"):
+        assert max(n for (name, _), n in cost.items() if name == case) <= cost["box_gap", 1]
+    assert cost["box_steady", 1] <= cost["box_nominal", 2880] < 1_000_000
+
+
+def test_the_board_loads_a_design_given_either_way_and_checks_its_flags(tmp_path):
+    """gss-node --design on the board: the bridge sends the blob (named as --design FILE or
+    --design=FILE; the last one given counts, as gss-node's parser has it), the board refuses a
+    flag that differs from the design's with gss-node's message, and a missing file is refused
+    before the board boots."""
+    blob = tmp_path / "t60.gssd"
+    assert subprocess.run([str(BUILD / "bin" / "gss-design"), "--export-design", str(blob)], capture_output=True,
+                          timeout=120).returncode == 0
+    bridge = [str(BUILD / "bin" / "gss-pil-bridge"), "--pil-image", str(BUILD / "pil" / "gss-pil.elf")]
+    host = subprocess.run([str(BUILD / "bin" / "gss-node"), f"--design={blob}", "--period-s", "120", "--pipe"],
+                          capture_output=True, text=True, timeout=60)
+    want = "--design: the design was made with --period-s 60, not 120 on this command line"
+    assert host.returncode == 2 and want in host.stderr
+    for args in ([f"--design={blob}"], ["--design", str(tmp_path / "missing.gssd"), "--design", str(blob)]):
+        proc = subprocess.run([*bridge, *args, "--period-s", "120"], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 2 and want in proc.stderr, proc.stderr  # the board loaded it, then refused
+    proc = subprocess.run([*bridge, "--design", str(tmp_path / "missing.gssd")], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 2 and "cannot open" in proc.stderr

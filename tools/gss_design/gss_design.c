@@ -8,6 +8,7 @@
  *              validity region, the thrust limit below the command on the bound, the box law's
  *              box outside the allocated one); 2 bad command line (message names the flag).
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +34,9 @@ static void print_help(FILE *out)
     fprintf(out, "  --predict-days D  box law: days of the plan's prediction in the onboard model [365]\n"
                  "  --choose          box law: choose --ecc-radius and --lon-window-deg (a grid) for the\n"
                  "                    lowest predicted dV whose guaranteed box fits (progress on stderr)\n"
+                 "  --export-design FILE  write the design as a blob for the flight software to load\n"
+                 "                    (gss_flight_design_load; gss-node --design FILE): only when the\n"
+                 "                    design is ok; its CRC-32 is printed (JSON \"design_blob\")\n"
                  "  --json            print the design and its bounds as JSON on stdout\n"
                  "  --names           print the names and defaults of the C side as JSON and exit\n"
                  "  --version         print the flight software version and exit\n"
@@ -423,6 +427,61 @@ static int json_failure(int json, const char *status, const gss_flight_config_t 
     return rc;
 }
 
+/* JSON string content (quotes and backslashes escaped, control characters dropped). */
+static void json_text(const char *text)
+{
+    const char *p;
+    for (p = text; *p != '\0'; ++p) {
+        if ((*p == '"') || (*p == '\\')) {
+            putchar('\\');
+            putchar(*p);
+        } else if ((unsigned char)*p >= 0x20U) {
+            putchar(*p);
+        }
+    }
+}
+
+typedef struct {
+    int written;
+    uint32_t crc;
+} design_export_t;
+
+/* --export-design: a design that passed its checks, designed afresh from its configuration (the
+ * prediction above flew the state it used) and written as the flight software's blob. */
+static int export_design(const char *path, const gss_flight_config_t *cfg, const design_checks_t *checks,
+                         gss_matfun_work_t *work, design_export_t *done)
+{
+    static gss_flight_t fresh;
+    static uint8_t blob[GSS_FLIGHT_DESIGN_BYTES];
+    size_t len = 0U;
+    FILE *file;
+    gss_status_t st;
+    if (strcmp(checks->status, "ok") != 0) {
+        fprintf(stderr, "gss-design: --export-design: not written: the design is rejected (%s)\n", checks->status);
+        return GSS_EXIT_REJECTED;
+    }
+    st = gss_flight_init(&fresh, cfg, work);
+    if (st == GSS_OK) {
+        st = gss_flight_design_export(&fresh, blob, sizeof blob, &len);
+    }
+    if (st != GSS_OK) {
+        fprintf(stderr, "gss-design: --export-design: the export failed (status %s)\n", gss_status_name(st));
+        return GSS_EXIT_REJECTED;
+    }
+    file = fopen(path, "wb");
+    if (file == NULL) {
+        fprintf(stderr, "gss-design: --export-design: cannot write '%s': %s\n", path, strerror(errno));
+        return GSS_EXIT_USAGE;
+    }
+    if ((fwrite(blob, 1U, len, file) != len) || (fclose(file) != 0)) {
+        fprintf(stderr, "gss-design: --export-design: writing '%s' failed: %s\n", path, strerror(errno));
+        return GSS_EXIT_USAGE;
+    }
+    done->written = 1;
+    done->crc = gss_crc32(blob, len - 4U); /* the CRC the blob carries */
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static gss_matfun_work_t work;
@@ -442,18 +501,20 @@ int main(int argc, char **argv)
     int names = 0;
     int choose = 0;
     int version = 0;
+    const char *export_path = NULL;
+    design_export_t exported = { 0, 0U };
     gss_status_t st;
     design_checks_t checks;
 
     gss_flight_config_default(&cfg);
     {
-        const gss_cli_option_t extra[] = { { "--json", 1, NULL, &json },
-                                           { "--names", 1, NULL, &names },
-                                           { "--version", 1, NULL, &version },
-                                           { "--predict-days", 0, &predict_text, NULL },
-                                           { "--choose", 1, NULL, &choose } };
+        const gss_cli_option_t extra[] = {
+            { "--json", 1, NULL, &json },       { "--names", 1, NULL, &names },
+            { "--version", 1, NULL, &version }, { "--predict-days", 0, &predict_text, NULL },
+            { "--choose", 1, NULL, &choose },   { "--export-design", 0, &export_path, NULL }
+        };
         int help = 0;
-        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 5U, &help);
+        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 6U, &help);
         if (rc != 0) {
             int k;
             for (k = 1; k < argc; ++k) { /* --json may not have been reached: look for it */
@@ -514,12 +575,22 @@ int main(int argc, char **argv)
         box_predict(&flight, predict_days, &pred);
     }
     design_check(&flight, box, box_inside(&flight, &pred, box), &checks);
+    if (export_path != NULL) {
+        const int rc = export_design(export_path, &cfg, &checks, &work, &exported);
+        if (rc != 0) {
+            return json_failure(json, (rc == GSS_EXIT_USAGE) ? "export_failed" : checks.status, &cfg, rc);
+        }
+    }
     if (!json) {
         print_text(&flight, &sets, box, box_tight, re_c, im_c);
         if (cfg.sk.law == GSS_LAW_BOX) {
             box_print_text(&flight, &pred, box);
         }
         text_checks(&checks);
+        if (exported.written) {
+            printf("Design blob: %s, %u bytes, CRC-32 0x%08lx (load: gss-node --design %s)\n", export_path,
+                   GSS_FLIGHT_DESIGN_BYTES, (unsigned long)exported.crc, export_path);
+        }
         return (strcmp(checks.status, "ok") == 0) ? 0 : GSS_EXIT_REJECTED;
     }
     {
@@ -562,6 +633,12 @@ int main(int argc, char **argv)
         if (cfg.sk.law == GSS_LAW_BOX) {
             printf(", ");
             box_print_json(&flight, &pred, box);
+        }
+        if (exported.written) {
+            printf(", \"design_blob\": {\"path\": \"");
+            json_text(export_path);
+            printf("\", \"bytes\": %u, \"format\": %u, \"crc32\": \"0x%08lx\"}", GSS_FLIGHT_DESIGN_BYTES,
+                   GSS_FLIGHT_DESIGN_FORMAT, (unsigned long)exported.crc);
         }
         printf("}\n");
     }

@@ -71,6 +71,9 @@ gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg);
  */
 gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda_deg, double umax_kmps2);
 
+/** Stop the reference and clear its plan and arcs (what gss_sk_init leaves: not flying). */
+void gss_sk_reset(gss_sk_t *sk);
+
 /** Start the reference at (r, v) (Greenwich, km, km/s) at t_s; no arcs, no plan. */
 void gss_sk_start(gss_sk_t *sk, double t_s, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps);
 
