@@ -149,26 +149,20 @@ def pil_throughput() -> dict:
             "by_mode": s["pil"]["instructions_per_step_by_mode"], "stack_bytes_max": s["pil"]["stack_bytes_max"]}
 
 
-BOARD = ["-M", "mps2-an500", "-cpu", "cortex-m7", "-nodefaults", "-net", "none", "-display", "none", "-monitor",
-         "none", "-serial", "stdio", "-icount", "shift=5", "-semihosting-config", "enable=on,target=native"]
-
-
 def board_costs() -> dict:
-    """targets/mps2-an500/wcet.c on the emulated Cortex-M7: the start-up (the design on board,
-    its export and its load from a blob) and the cycle per path, instructions (docs/pil.md)."""
-    proc = subprocess.run(["qemu-system-arm", *BOARD, "-kernel", str(ROOT / "build" / "pil" / "wcet.elf")],
-                          capture_output=True, text=True, timeout=600)
-    if proc.returncode != 0 or "wcet done" not in proc.stdout:
-        raise RuntimeError(f"bench: wcet.elf failed: {proc.stdout[-2000:]} {proc.stderr[-2000:]}")
-    rows = {}
-    for line in proc.stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 5 and parts[0] == "wcet":
-            rows[f"{parts[1]}_{parts[2]}"] = int(parts[3])
+    """targets/mps2-an500/wcet.c on the emulated Cortex-M7 (sil.pil.wcet_costs): the start-up (the
+    design on board, its export, its load from a blob, the blob's CRC) and the cycle per path, in
+    instructions, keyed "CASE_PARAM"; "design_bytes" is the blob's size."""
+    from sil import pil
+    costs = pil.wcet_costs()
+    rows = {f"{name}_{p}": n for (name, p), n in costs.items()}
+    rows["design_bytes"] = next(p for (name, p) in costs if name == "design_load")
     return rows
 
 
 def report_md(r: dict) -> str:
+    b = r["board"]
+    n = b["design_bytes"]
     lines = ["# Benchmarks", "",
              "Host x86-64, gcc -O2, instructions counted by valgrind callgrind as the difference",
              f"between {N2} and {N1} iterations (setup cancels): `make bench`.", "",
@@ -240,12 +234,10 @@ def report_md(r: dict) -> str:
               f"{r['pil']['per_message']['median']:,.0f}, max {r['pil']['per_message']['max']:,} instructions; "
               f"stack {r['pil']['stack_bytes_max']:,} B.", "",
               "Board start-up and cycles (targets/mps2-an500/wcet.c, instructions): design on board "
-              f"{r['board']['init_0']:,}; design blob ({next(k for k in r['board'] if k.startswith('design_load'))[12:]}"
-              f" B) export {next(v for k, v in r['board'].items() if k.startswith('design_export')):,}, load "
-              f"{next(v for k, v in r['board'].items() if k.startswith('design_load')):,}; paper law NOMINAL "
-              f"{r['board']['nominal_100']:,}, per missed period {(r['board']['gap_100'] - r['board']['gap_10']) / 90:,.0f}; "
-              f"box law ordinary cycle {r['board']['box_steady_1']:,}, longest of two days "
-              f"{r['board']['box_nominal_2880']:,}.", "",
+              f"{b['init_0']:,}; design blob ({b['design_bytes']:,} B) export {b[f'design_export_{n}']:,}, load "
+              f"{b[f'design_load_{n}']:,} (its CRC {b[f'crc32_{n - 4}']:,}); paper law NOMINAL {b['nominal_100']:,}, "
+              f"per missed period {(b['gap_100'] - b['gap_10']) / 90:,.0f}; box law ordinary cycle "
+              f"{b['box_steady_1']:,}, longest of two days {b['box_nominal_2880']:,}.", "",
               "## Tightness (bound / exact worst case, paper's gains, alpha = 1)", "",
               "| T (s) | method | x | y | z | longitude | latitude | radius |", "|---|---|---|---|---|---|---|---|"]
     for t in r["tightness"]:
@@ -290,7 +282,7 @@ def main() -> int:
           f"{p['per_message']['median']:,.0f} instructions per state message (max {p['per_message']['max']:,})")
     r["board"] = b = board_costs()
     print(f"bench: board: design on board {b['init_0']:,} instructions, design load "
-          f"{next(v for k, v in b.items() if k.startswith('design_load')):,}")
+          f"{b['design_load_' + str(b['design_bytes'])]:,}")
     r["lyapunov_condor"] = lyapunov_bench.measure()
     d = r["lyapunov_condor"]
     print(f"bench: Lyapunov synthesis on Condor-E: lp {d['lp_s']:.3f} s, statistical {d['statistical_s']:.3f} s "

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,28 @@ BOARD = "QEMU mps2-an500: Cortex-M7 with FPv5-D16, -icount shift=5"
 CYCLES = "pil_cycles.csv"  # one line per state message the board handled (gss-pil-bridge --pil-cycles)
 MODE_NAMES = {0: "NOMINAL", 1: "DEGRADED", 2: "SAFE", -1: "no command"}
 ACTION_NAMES = {0: "ignored", 1: "stepped", 2: "repeated"}
+
+
+# A bare-metal image on the emulated board alone (no bridge): its UART on stdout, semihosting for
+# its exit status, the instruction clock (what the tests and the bench run)
+BOARD_ARGS = ["-M", "mps2-an500", "-cpu", "cortex-m7", "-nodefaults", "-net", "none", "-display", "none",
+              "-monitor", "none", "-serial", "stdio", "-icount", "shift=5", "-semihosting-config",
+              "enable=on,target=native"]
+WCET_IMAGE = ROOT / "build" / "pil" / "wcet.elf"
+
+
+def run_image(image: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    """Boot a bare-metal image on the emulated board and wait for its exit (bounded by timeout)."""
+    return subprocess.run([QEMU, *BOARD_ARGS, "-kernel", str(image)], capture_output=True, text=True, timeout=timeout)
+
+
+def wcet_costs(timeout: float = 600) -> dict[tuple[str, int], int]:
+    """targets/mps2-an500/wcet.c on the board: {(case, param): instructions} for each line
+    "wcet CASE PARAM INSTRUCTIONS MODE" (docs/pil.md, "Time per cycle")."""
+    proc = run_image(WCET_IMAGE, timeout)
+    if proc.returncode != 0 or "wcet done" not in proc.stdout:
+        raise RuntimeError(f"wcet.elf failed (status {proc.returncode}): {proc.stdout[-2000:]} {proc.stderr[-2000:]}")
+    return {(name, int(p)): int(n) for name, p, n, _ in re.findall(r"wcet (\w+) (\d+) (\d+) (\d+)", proc.stdout)}
 
 
 def missing() -> str | None:
@@ -44,6 +67,11 @@ def cycles(out: Path):
     """The rows of pil_cycles.csv (a structured array), or None without the file."""
     path = out / CYCLES
     return np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, dtype=np.int64)) if path.exists() else None
+
+
+def init_label(s: dict) -> str:
+    """What the board ran at its starts: "design load" (gss-node --design) or "init"."""
+    return "design load" if s.get("init_kind") == ["design load"] else "init"
 
 
 def summarize(out: Path) -> dict | None:
@@ -119,8 +147,7 @@ def plot(out: Path, s: dict, period_s: float) -> str | None:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     inits = ", ".join(f"{x:.3g}" for x in s.get("init_instructions", []))
-    kind = "design load" if s.get("init_kind") == ["design load"] else "init"
-    ax.set_title(f"flight node on the emulated Cortex-M7: instructions per state message ({kind}: {inits})",
+    ax.set_title(f"flight node on the emulated Cortex-M7: instructions per state message ({init_label(s)}: {inits})",
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(out / "pil_instructions.png", dpi=110)
@@ -134,7 +161,7 @@ def report_lines(s: dict) -> list[str]:
     modes = s.get("instructions_per_step_by_mode") or {}
     lines = ["", "## Processor in the loop", "",
              f"The flight node ran on {s['board']} (build/pil/gss-pil.elf), {s['node_starts']} start(s); "
-             f"{'design load' if s.get('init_kind') == ['design load'] else 'init'} "
+             f"{init_label(s)} "
              f"{', '.join(f'{x:,}' for x in s['init_instructions'])} instructions; stack high-water mark "
              f"{s['stack_bytes_max']} B.", ""]
     if per:

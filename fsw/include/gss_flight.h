@@ -237,18 +237,20 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
  *          4   u32 format version (GSS_FLIGHT_DESIGN_FORMAT)
  *          8   u32 library version that wrote it (GSS_VERSION_NUMBER)
  *         12   u32 payload length (GSS_FLIGHT_DESIGN_BYTES - 20)
- *         16   payload: every field gss_flight_init computes or copies (the configuration once,
- *              the controller's model, K, A_C, Phi and its integrals, the bound design with every
+ *         16   payload: what gss_flight_init computes or copies (the configuration once, the
+ *              controller's model, K, A_C, Phi and its integrals, the bound design with every
  *              limit shape, the Lyapunov P, the box law's station and inclination prediction, the
- *              q_eff terms, the reach and the fix-age series), in a fixed order, each double as
- *              its IEEE 754 bits in 8 bytes and each count, flag or enum in 4 (u32)
+ *              fix-age term of q_eff), in a fixed order, each double as its IEEE 754 bits in 8
+ *              bytes and each count, flag or enum in 4 (u32); what init derives cheaply from
+ *              these (q_eff's other terms, the command bound, the one-period reach, the fix-age
+ *              series, the reference's reach) the load derives again with the same code
  *        end-4 u32 CRC-32 (gss_crc32) of every byte before it.
  * A blob loads only into the library version that wrote it: the design's numbers are that
  * version's (another version's flight code may rely on them differently).
  */
 #define GSS_FLIGHT_DESIGN_FORMAT 1U
 /** Size of the design blob, bytes (header 16, payload, CRC 4). */
-#define GSS_FLIGHT_DESIGN_BYTES 7888U
+#define GSS_FLIGHT_DESIGN_BYTES 7828U
 
 /** CRC-32 of len bytes: IEEE 802.3 polynomial, reflected, initial and final xor 0xFFFFFFFF
  *  (zlib's crc32; "123456789" gives 0xCBF43926), by a 256-word table (1 KiB of constants).
@@ -267,12 +269,12 @@ gss_status_t gss_flight_design_export(const gss_flight_t *f, uint8_t *blob, size
  * Load a design written by gss_flight_design_export and start in SAFE, as gss_flight_init does.
  * Checks, in order: the size, the magic, the format and library versions, the CRC (GSS_EDESIGN
  * for any of them), every number finite and every count, flag and enum in its range
- * (GSS_EDESIGN), then the configuration it carries (gss_flight_config_validate's codes) and the
- * design's own invariants (GSS_EDESIGN): ready flags, rho(Phi) < 1, and everything init derives
- * cheaply from the configuration and the gains (q_eff and its navigation and linearization
- * terms, the command bound, the one-period reach, the fix-age series, the reference's reach)
- * derived again and equal to the blob's bit for bit. The CRC guards against corruption, not
- * against a deliberate edit of the design's own numbers (authenticate the uplink).
+ * (GSS_EDESIGN), then the configuration it carries (gss_flight_config_validate's codes; the
+ * region's and the fix age's, as init has them, when the derived reach or series refuses it)
+ * and the design's own invariants (GSS_EDESIGN): ready flags, rho(Phi) < 1, the bound design
+ * made for this configuration and for the q_eff derived again from it, bit for bit. The CRC
+ * guards against corruption, not against a deliberate edit of the design's own numbers
+ * (authenticate the uplink).
  * Needs no work area. On failure f->ready = 0 and gss_flight_step refuses to run.
  * f->cfg is the configuration the design was made for: compare it with the expected one.
  * @return GSS_OK; GSS_EDESIGN; a configuration code; GSS_EBADARG on NULL.

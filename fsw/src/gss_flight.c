@@ -138,30 +138,17 @@ static void reach_map(const gss_flight_t *f, double x, double v, double *x_next,
     *x_next = x0 + (t * v0) + (0.5 * t * t * acc);
 }
 
-/* |u| bound of any command flown from inside the region: ||K_x|| X + ||K_v|| V, or umax. */
-static double command_bound(const gss_flight_t *f)
-{
-    const double k_bound = (block_frobenius(&f->ctrl.k, 0U) * f->cfg.max_dev_pos_km) +
-                           (block_frobenius(&f->ctrl.k, 3U) * f->cfg.max_dev_vel_kmps);
-    return (k_bound < f->cfg.ctrl.umax_kmps2) ? k_bound : f->cfg.ctrl.umax_kmps2;
-}
-
-/* (X*, V*) bounds one period started inside the region: mapped strictly inside itself. */
-static int reach_holds(const gss_flight_t *f, double x, double v)
-{
-    double x_next;
-    double v_next;
-    reach_map(f, x, v, &x_next, &v_next);
-    return ((x < (0.5 * f->ctrl.model.r_s_km)) && (v_next < v) && (x_next < x)) ? 1 : 0;
-}
-
 static gss_status_t reach_region(gss_flight_t *f)
 {
     const double r_s = f->ctrl.model.r_s_km;
+    const double k_bound = (block_frobenius(&f->ctrl.k, 0U) * f->cfg.max_dev_pos_km) +
+                           (block_frobenius(&f->ctrl.k, 3U) * f->cfg.max_dev_vel_kmps);
     double x = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
     double v = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
+    double x_next;
+    double v_next;
     unsigned int i;
-    f->u_bound_kmps2 = command_bound(f);
+    f->u_bound_kmps2 = (k_bound < f->cfg.ctrl.umax_kmps2) ? k_bound : f->cfg.ctrl.umax_kmps2;
     for (i = 0U; i < GSS_REACH_ITERATIONS; ++i) {
         if (!(x < (0.5 * r_s))) {
             break;
@@ -170,7 +157,11 @@ static gss_status_t reach_region(gss_flight_t *f)
     }
     x *= GSS_REACH_MARGIN;
     v *= GSS_REACH_MARGIN;
-    if (reach_holds(f, x, v) == 0) {
+    if (!(x < (0.5 * r_s))) {
+        return GSS_ECFG_REGION;
+    }
+    reach_map(f, x, v, &x_next, &v_next);
+    if (!(v_next < v) || !(x_next < x)) { /* mapped strictly inside itself */
         return GSS_ECFG_REGION;
     }
     f->x_reach_km = x;
@@ -365,28 +356,41 @@ static void move_diagonal_shape(const gss_flight_t *f, double age, gss_mat6_t *h
 /* The only place the flight code ends a guarantee (the ellipsoid module starts one). */
 static void drop_bound(gss_flight_t *f) { f->bound.ready = 0; }
 
-/* Box keeping: the farthest the reference may be from r_S (GSS_REF_REACH_BOXES allocated
- * boxes plus the radial excursion), km. */
-static double ref_reach(const gss_flight_t *f)
+/* What init derives cheaply from the configuration and the controller, in gss_flight_init and
+ * again in gss_flight_design_load (a blob does not carry it): the validity region below r_S / 2,
+ * the reference's reach (box law: GSS_REF_REACH_BOXES allocated boxes plus the radial
+ * excursion), the one-period reach with the command bound and q_lin (reach_region: the
+ * navigation error enters as the held acceleration K e, the linearization error as its bound
+ * over what one period can reach from inside the region), the fix-age series' terms. */
+static gss_status_t derive_reach(gss_flight_t *f)
 {
-    return (GSS_REF_REACH_BOXES * f->ctrl.model.r_s_km *
-            ((f->cfg.sk.box_lon_deg + f->cfg.sk.box_lat_deg) * (3.14159265358979323846 / 180.0))) +
-           GSS_REF_REACH_RADIAL_KM;
+    gss_status_t st;
+    if (!(f->cfg.max_dev_pos_km < (0.5 * f->ctrl.model.r_s_km))) {
+        return GSS_ECFG_REGION;
+    }
+    f->ref_reach_km = 0.0;
+    if (f->cfg.sk.law == GSS_LAW_BOX) {
+        f->ref_reach_km = (GSS_REF_REACH_BOXES * f->ctrl.model.r_s_km *
+                           ((f->cfg.sk.box_lon_deg + f->cfg.sk.box_lat_deg) * (3.14159265358979323846 / 180.0))) +
+                          GSS_REF_REACH_RADIAL_KM;
+    }
+    st = reach_region(f);
+    if (st != GSS_OK) {
+        return st;
+    }
+    f->age_terms = age_series_terms(&f->ctrl.model, f->cfg.max_fix_age_s);
+    return (f->age_terms == GSS_AGE_TERMS_REJECTED) ? GSS_ECFG_FIX_AGE : GSS_OK;
 }
 
-/* The navigation term of q_eff, ||K_x||_F e_pos + ||K_v||_F e_vel. */
-static double nav_term(const gss_flight_t *f)
+/* q_nav = ||K_x||_F e_pos + ||K_v||_F e_vel and q_eff = q + both terms + q_lin + q_age, summed
+ * left to right (not through q_nav: the same sum in another order could differ in the last
+ * bit). */
+static void derive_q(gss_flight_t *f)
 {
-    return (block_frobenius(&f->ctrl.k, 0U) * f->cfg.nav_pos_err_km) +
-           (block_frobenius(&f->ctrl.k, 3U) * f->cfg.nav_vel_err_kmps);
-}
-
-/* q_eff summed term by term left to right (not through q_nav: the same sum in another order
- * could differ in the last bit). */
-static double q_eff(const gss_flight_t *f)
-{
-    return f->cfg.q_kmps2 + (block_frobenius(&f->ctrl.k, 0U) * f->cfg.nav_pos_err_km) +
-           (block_frobenius(&f->ctrl.k, 3U) * f->cfg.nav_vel_err_kmps) + f->q_lin_kmps2 + f->q_age_kmps2;
+    const double pos = block_frobenius(&f->ctrl.k, 0U) * f->cfg.nav_pos_err_km;
+    const double vel = block_frobenius(&f->ctrl.k, 3U) * f->cfg.nav_vel_err_kmps;
+    f->q_nav_kmps2 = pos + vel;
+    f->q_eff_kmps2 = f->cfg.q_kmps2 + pos + vel + f->q_lin_kmps2 + f->q_age_kmps2;
 }
 
 /* What init leaves besides the design: SAFE, no bound, no reference, no command, every
@@ -505,36 +509,23 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     if (st != GSS_OK) {
         return st;
     }
-    if (!(cfg->max_dev_pos_km < (0.5 * f->ctrl.model.r_s_km))) {
-        return GSS_ECFG_REGION;
+    st = derive_reach(f);
+    if (st != GSS_OK) {
+        return st;
     }
-    f->ref_reach_km = 0.0;
     if (cfg->sk.law == GSS_LAW_BOX) {
         st = gss_sk_init(&f->sk, &cfg->sk, cfg->ctrl.lambda_deg, cfg->ctrl.umax_kmps2);
         if (st != GSS_OK) {
             return st;
         }
-        f->ref_reach_km = ref_reach(f);
     } else {
         sk_unused(&f->sk, &cfg->sk);
-    }
-    /* The navigation error enters as the held acceleration K e, the linearization error as
-     * its bound over what one period can reach from inside the validity region (see the
-     * header). Fix ages need the propagation series. */
-    st = reach_region(f);
-    if (st != GSS_OK) {
-        return st;
-    }
-    f->age_terms = age_series_terms(&f->ctrl.model, cfg->max_fix_age_s);
-    if (f->age_terms == GSS_AGE_TERMS_REJECTED) {
-        return GSS_ECFG_FIX_AGE;
     }
     st = age_bound(f, cfg->max_fix_age_s, work, &f->q_age_kmps2);
     if (st != GSS_OK) {
         return st;
     }
-    f->q_nav_kmps2 = nav_term(f);
-    f->q_eff_kmps2 = q_eff(f);
+    derive_q(f);
     st = gss_bound_design(&f->design, &f->ctrl, &cfg->bound, f->q_eff_kmps2, work);
     if (st != GSS_OK) {
         return st;
@@ -821,7 +812,8 @@ static void codec_sk_config(design_codec_t *c, gss_sk_config_t *k)
     codec_f64(c, &k->lon_accel_radps2);
 }
 
-/* Every field gss_flight_init sets before start_safe, in one fixed order. */
+/* Every field gss_flight_init sets before start_safe, in one fixed order, except what
+ * derive_reach and derive_q compute from the rest (the load calls them). */
 static void codec_design(design_codec_t *c, gss_flight_t *f)
 {
     gss_flight_config_t *cfg = &f->cfg;
@@ -882,16 +874,8 @@ static void codec_design(design_codec_t *c, gss_flight_t *f)
     codec_f64(c, &d->r_s_km);
     codec_flag(c, &d->ready);
     codec_mat6(c, &f->lyap_p);
-    /* the q_eff terms, the reach, the fix-age series */
-    codec_f64(c, &f->ref_reach_km);
-    codec_f64(c, &f->q_eff_kmps2);
-    codec_f64(c, &f->q_nav_kmps2);
-    codec_f64(c, &f->q_lin_kmps2);
-    codec_f64(c, &f->x_reach_km);
-    codec_f64(c, &f->v_reach_kmps);
-    codec_f64(c, &f->u_bound_kmps2);
+    /* the fix-age term of q_eff (a Gramian: the other terms are derived again on load) */
     codec_f64(c, &f->q_age_kmps2);
-    codec_uint(c, &f->age_terms, GSS_AGE_MAX_TERMS);
     /* box keeping (gss_sk_init; sk_unused for the paper's law; its configuration is cfg.sk's) */
     codec_f64n(c, sk->r_station_km, 3U);
     codec_f64(c, &sk->r_s_km);
@@ -933,30 +917,22 @@ gss_status_t gss_flight_design_export(const gss_flight_t *f, uint8_t *blob, size
     return GSS_OK;
 }
 
-/* The design's own invariants, beyond its configuration's ranges: what init derives cheaply
- * from the configuration and the gains is derived again here and must agree exactly (the
- * same code on the same numbers), so that an edit of either side is refused; what the design
- * itself computes (Phi, the limit shapes, P) only the CRC protects. */
+/* The design's own invariants, beyond its configuration's ranges: the ready flags, rho(Phi)
+ * < 1, the bound design made for this configuration and for the q_eff derived again from it
+ * (an edit of q, the navigation errors, the region or the gains changes that q_eff), and the
+ * fix-age term present exactly when fix ages are allowed. What the design itself computes (Phi,
+ * the limit shapes, P) only the CRC protects. */
 static int design_consistent(const gss_flight_t *f)
 {
-    int ok = 1;
     const gss_bound_config_t *b = &f->cfg.bound;
+    int ok = 1;
     if ((f->ctrl.ready != 1) || (f->design.ready != 1) || !(f->ctrl.spectral_radius < 1.0) ||
         !(f->ctrl.spectral_radius >= 0.0) || (f->ctrl.model.lambda_deg != f->cfg.ctrl.lambda_deg) ||
-        !(f->cfg.max_dev_pos_km < (0.5 * f->ctrl.model.r_s_km))) {
-        ok = 0;
-    }
-    if ((f->design.cfg.rule != b->rule) || (f->design.cfg.vel_weight != b->vel_weight) ||
+        (f->design.cfg.rule != b->rule) || (f->design.cfg.vel_weight != b->vel_weight) ||
         ((b->rate_weight_radps > 0.0) && (f->design.cfg.rate_weight_radps != b->rate_weight_radps)) ||
-        (f->design.period_s != f->cfg.ctrl.period_s) || (f->design.r_s_km != f->ctrl.model.r_s_km)) {
-        ok = 0;
-    }
-    if ((f->ref_reach_km != ((f->cfg.sk.law == GSS_LAW_BOX) ? ref_reach(f) : 0.0)) ||
-        (f->u_bound_kmps2 != command_bound(f)) || (reach_holds(f, f->x_reach_km, f->v_reach_kmps) == 0) ||
-        (f->q_lin_kmps2 != lin_bound(f, f->x_reach_km)) ||
-        (f->age_terms != age_series_terms(&f->ctrl.model, f->cfg.max_fix_age_s)) || !(f->q_age_kmps2 >= 0.0) ||
-        ((f->cfg.max_fix_age_s > 0.0) != (f->q_age_kmps2 > 0.0)) || (f->q_nav_kmps2 != nav_term(f)) ||
-        (f->q_eff_kmps2 != q_eff(f)) || (f->design.q_kmps2 != f->q_eff_kmps2)) {
+        (f->design.period_s != f->cfg.ctrl.period_s) || (f->design.r_s_km != f->ctrl.model.r_s_km) ||
+        (f->design.q_kmps2 != f->q_eff_kmps2) || !(f->q_age_kmps2 >= 0.0) ||
+        ((f->cfg.max_fix_age_s > 0.0) != (f->q_age_kmps2 > 0.0))) {
         ok = 0;
     }
     return ok;
@@ -988,9 +964,13 @@ gss_status_t gss_flight_design_load(gss_flight_t *f, const uint8_t *blob, size_t
     f->ctrl.cfg = f->cfg.ctrl; /* the copies init keeps (gss_ctrl_init, gss_sk_init, sk_unused) */
     f->sk.cfg = f->cfg.sk;
     st = gss_flight_config_validate(&f->cfg);
+    if (st == GSS_OK) {
+        st = derive_reach(f);
+    }
     if (st != GSS_OK) {
         return st;
     }
+    derive_q(f);
     if (design_consistent(f) == 0) {
         return GSS_EDESIGN;
     }

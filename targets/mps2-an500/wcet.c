@@ -14,7 +14,8 @@
  * and, before the cycles, the start-up: gss_flight_init (the design on board), the export of that
  * design (gss_flight_design_export) and its load (gss_flight_design_load, what a board that
  * takes its design from the ground runs instead of init), then "blob_crc BYTES CRC" (decimal),
- * the CRC the exported blob carries: the host's gss-design must write the same blob.
+ * the CRC the exported blob carries (the host's gss-design must write the same blob), and
+ * "crc32 BYTES N" the instructions of that CRC alone (the load's largest part).
  * Then the same for the box law (measure_box, "box_*" cases).
  * Prints one line per case: "wcet CASE PARAM INSTRUCTIONS MODE" and "wcet done".
  */
@@ -177,6 +178,9 @@ int main(void)
         report("design_export", (uint32_t)len, export_n);
         report("design_load", (uint32_t)len, load_n);
         report("blob_crc", (uint32_t)len, gss_crc32(blob, len - 4U));
+        t0 = board_ticks();
+        (void)gss_crc32(blob, len - 4U);
+        report("crc32", (uint32_t)len - 4U, (uint32_t)board_ticks_to_instructions(board_ticks() - t0));
     }
     step_no = -1LL;
     settle(200);

@@ -16,18 +16,17 @@ import zlib
 import pytest
 from conftest import ROOT
 
+from sil import pil
+
 BUILD = ROOT / "build"
 QEMU = shutil.which("qemu-system-arm")
 pytestmark = pytest.mark.skipif(QEMU is None or not (BUILD / "pil" / "gss-pil.elf").exists(),
                                 reason="needs qemu-system-arm and `make pil-build` (the bootstrap installs both)")
-BOARD = ["-M", "mps2-an500", "-cpu", "cortex-m7", "-nodefaults", "-net", "none", "-display", "none", "-monitor",
-         "none", "-serial", "stdio", "-icount", "shift=5", "-semihosting-config", "enable=on,target=native"]
 # what differs between two runs of the same scenario: where and how fast they ran
 TIMING = {"out", "wall_s", "throughput_sim_s_per_wall_s", "wall_split_s", "flight_node", "pil", "plots"}
 
 
-def board(image, timeout=120):
-    return subprocess.run([QEMU, *BOARD, "-kernel", str(image)], capture_output=True, text=True, timeout=timeout)
+board = pil.run_image
 
 
 def run(tmp_path, name, *args, timeout=900):
@@ -120,13 +119,7 @@ def test_pil_without_qemu_exits_2_naming_it(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-@functools.lru_cache(maxsize=1)
-def wcet_rows() -> dict:
-    """The lines of targets/mps2-an500/wcet.c's run on the board, {(case, param): count}."""
-    proc = board(BUILD / "pil" / "wcet.elf", timeout=300)
-    assert proc.returncode == 0 and "wcet done" in proc.stdout, proc.stdout
-    rows = re.findall(r"wcet (\w+) (\d+) (\d+) (\d+)", proc.stdout)
-    return {(name, int(p)): int(n) for name, p, n, _ in rows}
+wcet_rows = functools.lru_cache(maxsize=1)(pil.wcet_costs)  # one run of wcet.elf for the tests below
 
 
 def test_the_boards_design_is_the_grounds_and_loads_in_well_under_a_millisecond(tmp_path):

@@ -442,10 +442,12 @@ static void test_foreign_and_edited_blobs_refused(void)
     put_f64(&blob2[OFF_Q], nextafter(cfg.q_kmps2, 1.0));
     reseal(blob2);
     expect_refused(blob2, sizeof blob2, GSS_EDESIGN);
-    /* 1e-12 relative on what init derives from the configuration and the gains: each refused */
+    /* 1e-12 relative on a navigation error, the validity region, a gain, the station radius or
+     * the q the bound design covers: the q_eff derived again on load (or the radius the design
+     * was made at) no longer agrees, each refused */
     {
-        const double derived[] = { onboard.u_bound_kmps2, onboard.x_reach_km,     onboard.q_lin_kmps2,
-                                   onboard.q_nav_kmps2,   onboard.ctrl.k.m[0][0], onboard.ctrl.model.r_s_km };
+        const double derived[] = { cfg.nav_pos_err_km, cfg.max_dev_pos_km, onboard.ctrl.k.m[0][0],
+                                   onboard.ctrl.model.r_s_km, onboard.design.q_kmps2 };
         size_t d;
         for (d = 0U; d < sizeof derived / sizeof derived[0]; ++d) {
             memcpy(blob2, blob, sizeof blob);

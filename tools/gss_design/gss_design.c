@@ -446,12 +446,11 @@ typedef struct {
     uint32_t crc;
 } design_export_t;
 
-/* --export-design: a design that passed its checks, designed afresh from its configuration (the
- * prediction above flew the state it used) and written as the flight software's blob. */
-static int export_design(const char *path, const gss_flight_config_t *cfg, const design_checks_t *checks,
-                         gss_matfun_work_t *work, design_export_t *done)
+/* --export-design: the design (flight, initialized for cfg: the box law's prediction flies a copy
+ * of its reference) as the flight software's blob, when it passed its checks. */
+static int export_design(const char *path, const gss_flight_t *flight, const design_checks_t *checks,
+                         design_export_t *done)
 {
-    static gss_flight_t fresh;
     static uint8_t blob[GSS_FLIGHT_DESIGN_BYTES];
     size_t len = 0U;
     FILE *file;
@@ -460,10 +459,7 @@ static int export_design(const char *path, const gss_flight_config_t *cfg, const
         fprintf(stderr, "gss-design: --export-design: not written: the design is rejected (%s)\n", checks->status);
         return GSS_EXIT_REJECTED;
     }
-    st = gss_flight_init(&fresh, cfg, work);
-    if (st == GSS_OK) {
-        st = gss_flight_design_export(&fresh, blob, sizeof blob, &len);
-    }
+    st = gss_flight_design_export(flight, blob, sizeof blob, &len);
     if (st != GSS_OK) {
         fprintf(stderr, "gss-design: --export-design: the export failed (status %s)\n", gss_status_name(st));
         return GSS_EXIT_REJECTED;
@@ -576,7 +572,7 @@ int main(int argc, char **argv)
     }
     design_check(&flight, box, box_inside(&flight, &pred, box), &checks);
     if (export_path != NULL) {
-        const int rc = export_design(export_path, &cfg, &checks, &work, &exported);
+        const int rc = export_design(export_path, &flight, &checks, &exported);
         if (rc != 0) {
             return json_failure(json, (rc == GSS_EXIT_USAGE) ? "export_failed" : checks.status, &cfg, rc);
         }
