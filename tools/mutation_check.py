@@ -21,14 +21,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 FLIGHT = "fsw/src/gss_flight.c"
+FDIR = "fsw/src/gss_fdir.c"
+BUDGET = "fsw/src/gss_budget.c"
 BOUNDS = "fsw/src/gss_ellipsoid.c"
 
 # name -> (edits [(file, old, new)], Unity suites, pytest node ids)
 MUTATIONS = {
     "M1 aged fixes used as current (no propagation, no age cost)": (
-        [(FLIGHT, "        } else if (age > 0.0) {\n            propagate_fix(",
-          "        } else if (age > 1e99) {\n            propagate_fix("),
-         (FLIGHT, "    *out = 0.0;\n    if (!(age_max > 0.0)) {", "    *out = 0.0;\n    if (1) {")],
+        [(FDIR, "    } else if (age > 0.0) {\n        gss_budget_propagate_fix(",
+          "    } else if (age > 1e99) {\n        gss_budget_propagate_fix("),
+         (BUDGET, "    *out = 0.0;\n    if (!(age_max > 0.0)) {", "    *out = 0.0;\n    if (1) {")],
         ["test_flight"],
         ["tests/python/test_guarantee.py::test_aged_fixes",
          "tests/python/test_sil.py::test_navigation_latency_is_guaranteed"]),
@@ -48,8 +50,7 @@ MUTATIONS = {
         ["tests/python/test_guarantee.py::test_zero_thrust_claims_no_guarantee",
          "tests/python/test_sil.py::test_free_drift_claims_no_guarantee"]),
     "M5 linearization term at the region's edge, not its one-period reach": (
-        [(FLIGHT, "    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, r_s, x);",
-          "    f->q_lin_kmps2 = linearization_bound(f->ctrl.model.mu_km3ps2, r_s, f->cfg.max_dev_pos_km);")],
+        [(BUDGET, "    f->q_lin_kmps2 = lin_bound(f, x);", "    f->q_lin_kmps2 = lin_bound(f, f->cfg.max_dev_pos_km);")],
         ["test_flight"],
         ["tests/python/test_guarantee.py::test_linearization_term_covers_the_whole_period"]),
     "M6 the guaranteed set not checked against the region": (
@@ -60,8 +61,8 @@ MUTATIONS = {
         [(FLIGHT, "        } else if (timing == 2) {", "        } else if (timing == 99) {")],
         ["test_flight"], []),
     "M8 a fix taken before the previous cycle propagated with the last command": (
-        [(FLIGHT, "            ((first == 0) && (in->fix_t_s < held_since_s))) {",
-          "            ((first == 0) && (in->fix_t_s < held_since_s - 1e99))) {")],
+        [(FDIR, "        if ((first != 0) || !(in->fix_t_s < held_since_s)) {",
+          "        if ((first != 0) || !(in->fix_t_s < held_since_s - 1e99)) {")],
         ["test_flight"], []),
 }
 

@@ -231,9 +231,9 @@ typedef struct {
 /** Number of arcs the plan can hold at once (a north-south arc and an east-west pair). */
 #define GSS_SK_ARCS 3U
 
-/** State of the box-keeping plan and its reference (caller-owned inside gss_flight_t). */
+/** State of the box-keeping plan and its reference (caller-owned inside gss_flight_t; its
+ *  configuration is gss_flight_config_t's sk, passed to every call that needs it). */
 typedef struct {
-    gss_sk_config_t cfg;
     double r_station_km[3]; /**< the station at the onboard field's radial equilibrium, km */
     double r_s_km;          /**< its radius, km */
     double lambda_rad;      /**< the station's longitude, rad */

@@ -28,7 +28,7 @@
 /* A pure eccentricity pair is not started while a drift arc is due within this long. */
 #define GSS_SK_PAIR_QUIET_S (3.0 * 86400.0)
 
-static void incl_year(gss_sk_t *sk);
+static void incl_year(gss_sk_t *sk, const gss_sk_config_t *cfg);
 
 void gss_sk_config_default(gss_sk_config_t *cfg, double jd0_tt, double theta0_rad)
 {
@@ -131,7 +131,6 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
     if (!gss_isfinite(umax_kmps2) || !(umax_kmps2 > 0.0)) {
         return GSS_ECFG_UMAX;
     }
-    sk->cfg = *cfg;
     st = gss_orbit_station_radius(&cfg->model, lambda_deg, &sk->r_s_km);
     if (st != GSS_OK) {
         return st;
@@ -167,7 +166,7 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
     }
     sk->plan_umax_kmps2 = cfg->plan_fraction * umax_kmps2;
     gss_sk_reset(sk);
-    incl_year(sk); /* at init, not in a flight cycle: the year from the epoch */
+    incl_year(sk, cfg); /* at init, not in a flight cycle: the year from the epoch */
     return GSS_OK;
 }
 
@@ -192,7 +191,8 @@ void gss_sk_reset(gss_sk_t *sk)
     }
 }
 
-void gss_sk_start(gss_sk_t *sk, double t_s, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps)
+void gss_sk_start(gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, const gss_vec3_t *r_km,
+                  const gss_vec3_t *v_kmps)
 {
     size_t k;
     for (k = 0U; k < 3U; ++k) {
@@ -225,15 +225,16 @@ void gss_sk_start(gss_sk_t *sk, double t_s, const gss_vec3_t *r_km, const gss_ve
     sk->ref_t_s = t_s;
     {
         gss_sk_elements_t el;
-        gss_sk_elements(sk, t_s, &sk->ref, &el);
+        gss_sk_elements(sk, cfg, t_s, &sk->ref, &el);
         sk->u_rad = el.u_rad;
     }
     sk->ready = 1;
 }
 
-void gss_sk_elements(const gss_sk_t *sk, double t_s, const gss_vec6_t *y, gss_sk_elements_t *el)
+void gss_sk_elements(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, const gss_vec6_t *y,
+                     gss_sk_elements_t *el)
 {
-    const gss_orbit_model_t *m = &sk->cfg.model;
+    const gss_orbit_model_t *m = &cfg->model;
     const double eps = m->rate_radps;
     const double r_s = sk->r_s_km;
     const double x = y->v[0];
@@ -283,9 +284,9 @@ GSS_NOINLINE static void latch(gss_sk_arc_t *arc, double t_c, double duration, d
  * radius r under the Sun and the Moon at t (rad/s): the tidal normal acceleration
  * 3 mu_b r (b.r^) b_z / d^3 averaged against (sin u, -cos u) / V over u gives
  * 3 mu_b r b_z / (2 d^3 V) (b_y, -b_x), b the body's unit vector (series frame). */
-static void incl_rate_model(const gss_sk_t *sk, double t_s, double w[2])
+static void incl_rate_model(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, double w[2])
 {
-    const gss_orbit_model_t *m = &sk->cfg.model;
+    const gss_orbit_model_t *m = &cfg->model;
     const double r = sk->r_s_km;
     const double v = m->rate_radps * r;
     double sun[3];
@@ -310,7 +311,8 @@ static void incl_rate_model(const gss_sk_t *sk, double t_s, double w[2])
 
 /* The natural inclination drift over [t0, t0 + span] by the rate model (trapezoids every
  * GSS_SK_INCL_STEP_S or less). */
-GSS_NOINLINE static void incl_drift(const gss_sk_t *sk, double t0, double span, double drift[2])
+GSS_NOINLINE static void incl_drift(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t0, double span,
+                                    double drift[2])
 {
     const double steps = span / GSS_SK_INCL_STEP_S;
     const unsigned long n = (unsigned long)steps + 1UL;
@@ -320,9 +322,9 @@ GSS_NOINLINE static void incl_drift(const gss_sk_t *sk, double t0, double span, 
     unsigned long j;
     drift[0] = 0.0;
     drift[1] = 0.0;
-    incl_rate_model(sk, t0, w0);
+    incl_rate_model(sk, cfg, t0, w0);
     for (j = 1UL; j <= n; ++j) {
-        incl_rate_model(sk, t0 + ((double)j * h), w1);
+        incl_rate_model(sk, cfg, t0 + ((double)j * h), w1);
         drift[0] += 0.5 * h * (w0[0] + w1[0]);
         drift[1] += 0.5 * h * (w0[1] + w1[1]);
         w0[0] = w1[0];
@@ -332,7 +334,7 @@ GSS_NOINLINE static void incl_drift(const gss_sk_t *sk, double t0, double span, 
 
 /* The year's predicted drift from the epoch (at init): its direction g and the centre of its
  * swing across g, from the path in steps of GSS_SK_INCL_STEP_S. */
-static void incl_year(gss_sk_t *sk)
+static void incl_year(gss_sk_t *sk, const gss_sk_config_t *cfg)
 {
     const double steps = GSS_SK_INCL_YEAR_S / GSS_SK_INCL_STEP_S;
     const unsigned long n = (unsigned long)steps;
@@ -342,13 +344,13 @@ static void incl_year(gss_sk_t *sk)
     double c_max = 0.0;
     double norm;
     unsigned long j;
-    incl_drift(sk, 0.0, GSS_SK_INCL_YEAR_S, drift);
+    incl_drift(sk, cfg, 0.0, GSS_SK_INCL_YEAR_S, drift);
     norm = gss_sqrt((drift[0] * drift[0]) + (drift[1] * drift[1]));
     sk->incl_dir[0] = (norm > 0.0) ? (drift[0] / norm) : 1.0;
     sk->incl_dir[1] = (norm > 0.0) ? (drift[1] / norm) : 0.0;
     for (j = 0UL; j < n; ++j) {
         double c;
-        incl_drift(sk, (double)j * GSS_SK_INCL_STEP_S, GSS_SK_INCL_STEP_S, drift);
+        incl_drift(sk, cfg, (double)j * GSS_SK_INCL_STEP_S, GSS_SK_INCL_STEP_S, drift);
         path[0] += drift[0];
         path[1] += drift[1];
         c = (-path[0] * sk->incl_dir[1]) + (path[1] * sk->incl_dir[0]);
@@ -366,16 +368,16 @@ static void incl_year(gss_sk_t *sk)
  * the Sun's half-year swing, centred once at the first correction by the year's prediction.
  * Outside incl_max_deg a correction also nulls the cross component. A correction flies as arcs
  * at successive nodes until what is left is below one period of thrust. */
-static void plan_north_south(gss_sk_t *sk, const gss_sk_elements_t *el, double period_s)
+static void plan_north_south(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_sk_elements_t *el, double period_s)
 {
-    const double eps = sk->cfg.model.rate_radps;
+    const double eps = cfg->model.rate_radps;
     const double v = eps * sk->r_s_km;
     const double a = sk->plan_umax_kmps2;
     const double t = sk->ref_t_s;
-    const double cycle_s = sk->cfg.incl_cycle_days * 86400.0;
+    const double cycle_s = cfg->incl_cycle_days * 86400.0;
     const double max_dur = (2.0 * GSS_SK_MAX_HALF_ARC_RAD) / eps;
     const double inc = gss_sqrt((el->inc[0] * el->inc[0]) + (el->inc[1] * el->inc[1]));
-    const double i_max = sk->cfg.incl_max_deg * GSS_SK_DEG2RAD;
+    const double i_max = cfg->incl_max_deg * GSS_SK_DEG2RAD;
     double di[2];
     double di_norm;
     double dur;
@@ -390,7 +392,7 @@ static void plan_north_south(gss_sk_t *sk, const gss_sk_elements_t *el, double p
         double drift[2];
         double goal_par;
         double goal_cross = i_cross;
-        incl_drift(sk, t, cycle_s, drift);
+        incl_drift(sk, cfg, t, cycle_s, drift);
         goal_par = -0.5 * ((drift[0] * g[0]) + (drift[1] * g[1]));
         if (sk->incl_started == 0) {
             goal_cross = -sk->incl_cross_centre; /* centre the year's swing across g */
@@ -459,16 +461,16 @@ GSS_NOINLINE static double drift_change(double lp, double dp, double acc, double
 }
 
 /* East-west: the drift cycle and the eccentricity (see the header). */
-static void plan_east_west(gss_sk_t *sk, const gss_sk_elements_t *el, double period_s)
+static void plan_east_west(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_sk_elements_t *el, double period_s)
 {
-    const gss_orbit_model_t *m = &sk->cfg.model;
+    const gss_orbit_model_t *m = &cfg->model;
     const double eps = m->rate_radps;
     const double v = eps * sk->r_s_km;
     const double a = sk->plan_umax_kmps2;
     const double t = sk->ref_t_s;
     const double sgn = (sk->lon_accel_radps2 < 0.0) ? -1.0 : 1.0;
     const double acc = (gss_fabs(sk->lon_accel_radps2) > 1e-18) ? gss_fabs(sk->lon_accel_radps2) : 1e-18;
-    const double w = sk->cfg.lon_window_deg * GSS_SK_DEG2RAD;
+    const double w = cfg->lon_window_deg * GSS_SK_DEG2RAD;
     const double lp = sgn * el->mean_lon_rad; /* L', D' of the header: A' = |A| > 0 */
     const double dp = sgn * el->drift_radps;
     double sun[3];
@@ -482,8 +484,8 @@ static void plan_east_west(gss_sk_t *sk, const gss_sk_elements_t *el, double per
     gss_orbit_bodies_inertial(m, t, sun, moon); /* the Sun's right ascension: no rotation needed */
     alpha_sun = gss_atan2(sun[1], sun[0]);
     sincos_rad(alpha_sun, &s_a, &c_a);
-    e_err[0] = el->ecc[0] - (sk->cfg.ecc_radius * c_a);
-    e_err[1] = el->ecc[1] - (sk->cfg.ecc_radius * s_a);
+    e_err[0] = el->ecc[0] - (cfg->ecc_radius * c_a);
+    e_err[1] = el->ecc[1] - (cfg->ecc_radius * s_a);
     {
         /* L' ahead by the lead: leaving the window at +w, or a parabola turning below -w */
         const double ahead = lp + (dp * GSS_SK_LEAD_S) + (0.5 * acc * GSS_SK_LEAD_S * GSS_SK_LEAD_S);
@@ -527,7 +529,7 @@ static void plan_east_west(gss_sk_t *sk, const gss_sk_elements_t *el, double per
     }
     {
         const double e_norm = gss_sqrt((e_err[0] * e_err[0]) + (e_err[1] * e_err[1]));
-        if (e_norm > sk->cfg.ecc_tolerance) {
+        if (e_norm > cfg->ecc_tolerance) {
             /* two arcs half a day apart, +a then -a (or -a then +a): each moves e by
              * 2 a dur / V along -e_err; the drift changes cancel */
             /* Between the arcs the drift is off by 3 a dur / r_S for half a day: L moves by
@@ -569,7 +571,7 @@ static void predict_means(const gss_sk_t *sk, double t_s, gss_sk_elements_t *el)
     el->inc[1] = sk->mean[5] + (sk->rate[5] * tau) + sk->thrust_effect[5];
 }
 
-void gss_sk_plan(gss_sk_t *sk, double period_s)
+void gss_sk_plan(gss_sk_t *sk, const gss_sk_config_t *cfg, double period_s)
 {
     gss_sk_elements_t el;
     double local[3] = { 0.0, 0.0, 0.0 };
@@ -584,14 +586,14 @@ void gss_sk_plan(gss_sk_t *sk, double period_s)
             sk->arc[k].active = 0;
         }
     }
-    gss_sk_elements(sk, t0, &sk->ref, &el);
+    gss_sk_elements(sk, cfg, t0, &sk->ref, &el);
     if (sk->days > 0U) { /* the plan works on daily means: none during the first day */
         predict_means(sk, t0, &el);
         if ((sk->days > 1U) && (sk->arc[GSS_SK_ARC_NS].active == 0)) { /* needs the rates */
-            plan_north_south(sk, &el, period_s);
+            plan_north_south(sk, cfg, &el, period_s);
         }
         if ((sk->arc[GSS_SK_ARC_EW1].active == 0) && (sk->arc[GSS_SK_ARC_EW2].active == 0)) {
-            plan_east_west(sk, &el, period_s);
+            plan_east_west(sk, cfg, &el, period_s);
         }
     }
     for (k = 0U; k < GSS_SK_ARCS; ++k) {
@@ -620,9 +622,9 @@ void gss_sk_plan(gss_sk_t *sk, double period_s)
 
 /* What the plan's command held over dt did to the elements (Gauss, near-circular: the header),
  * with u at the middle of the step; L integrates the drift change. */
-static void add_thrust_effect(gss_sk_t *sk, double u_mid, double dt)
+static void add_thrust_effect(gss_sk_t *sk, const gss_sk_config_t *cfg, double u_mid, double dt)
 {
-    const double eps = sk->cfg.model.rate_radps;
+    const double eps = cfg->model.rate_radps;
     const double v = eps * sk->r_s_km;
     double su;
     double cu;
@@ -674,7 +676,7 @@ static void sample(gss_sk_t *sk, const gss_sk_elements_t *el)
     }
 }
 
-void gss_sk_advance(gss_sk_t *sk, double t_s, unsigned long n)
+void gss_sk_advance(gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, unsigned long n)
 {
     const unsigned long steps = (n < 1UL) ? 1UL : n;
     const double dt = (t_s - sk->ref_t_s) / (double)steps;
@@ -682,10 +684,10 @@ void gss_sk_advance(gss_sk_t *sk, double t_s, unsigned long n)
     unsigned long i;
     for (i = 0UL; i < steps; ++i) {
         /* u moves at eps with the station: its middle over the step */
-        add_thrust_effect(sk, sk->u_rad + (0.5 * sk->cfg.model.rate_radps * dt), dt);
-        gss_orbit_rk4(&sk->cfg.model, sk->ref_t_s, dt, &sk->ref, &sk->plan_kmps2);
+        add_thrust_effect(sk, cfg, sk->u_rad + (0.5 * cfg->model.rate_radps * dt), dt);
+        gss_orbit_rk4(&cfg->model, sk->ref_t_s, dt, &sk->ref, &sk->plan_kmps2);
         sk->ref_t_s += dt;
-        gss_sk_elements(sk, sk->ref_t_s, &sk->ref, &el);
+        gss_sk_elements(sk, cfg, sk->ref_t_s, &sk->ref, &el);
         sk->u_rad = el.u_rad;
         sample(sk, &el);
     }

@@ -120,8 +120,8 @@ static void test_thrust_effect_matches_the_reference(void)
     r.v[0] = sk.r_station_km[0];
     r.v[1] = sk.r_station_km[1];
     r.v[2] = 0.0;
-    gss_sk_start(&sk, 0.0, &r, &v);
-    gss_sk_elements(&sk, 0.0, &sk.ref, &e0);
+    gss_sk_start(&sk, &cfg, 0.0, &r, &v);
+    gss_sk_elements(&sk, &cfg, 0.0, &sk.ref, &e0);
     for (k = 0; k < 1440; ++k) {
         const double t = 60.0 * (double)k;
         sk.plan_kmps2.v[0] = ((t >= 40000.0) && (t < 43600.0)) ? (-1e-7 * c) : 0.0; /* east at 45 deg */
@@ -130,9 +130,9 @@ static void test_thrust_effect_matches_the_reference(void)
         sk.plan_local_kmps2[0] = 0.0;                                        /* the same along radial, east, north */
         sk.plan_local_kmps2[1] = ((t >= 40000.0) && (t < 43600.0)) ? 1e-7 : 0.0;
         sk.plan_local_kmps2[2] = sk.plan_kmps2.v[2];
-        gss_sk_advance(&sk, t + 60.0, 1UL);
+        gss_sk_advance(&sk, &cfg, t + 60.0, 1UL);
     }
-    gss_sk_elements(&sk, sk.ref_t_s, &sk.ref, &e1);
+    gss_sk_elements(&sk, &cfg, sk.ref_t_s, &sk.ref, &e1);
     /* first-order theory against the integrated orbit: within 1 % (measured 0.02 % for i,
      * 0.4 % for e and D: the hour of thrust is 15 deg of orbit) */
     TEST_ASSERT_DOUBLE_WITHIN(0.01 * fabs(sk.thrust_effect[4]) + 1e-9, e1.inc[0] - e0.inc[0], sk.thrust_effect[4]);
@@ -173,10 +173,10 @@ static void test_plan_keeps_the_reference_in_the_box(void)
     r.v[0] = sk.r_station_km[0];
     r.v[1] = sk.r_station_km[1];
     r.v[2] = 0.0;
-    gss_sk_start(&sk, 0.0, &r, &v);
+    gss_sk_start(&sk, &cfg, 0.0, &r, &v);
     for (k = 0; k < 20 * 1440; ++k) {
         double u;
-        gss_sk_plan(&sk, 60.0);
+        gss_sk_plan(&sk, &cfg, 60.0);
         u = sqrt((sk.plan_kmps2.v[0] * sk.plan_kmps2.v[0]) + (sk.plan_kmps2.v[1] * sk.plan_kmps2.v[1]) +
                  (sk.plan_kmps2.v[2] * sk.plan_kmps2.v[2]));
         max_u = (u > max_u) ? u : max_u;
@@ -188,7 +188,7 @@ static void test_plan_keeps_the_reference_in_the_box(void)
             arc_i0[1] = sk.thrust_effect[5];
         }
         arc_dv += fabs(sk.plan_kmps2.v[2]) * 60.0;
-        gss_sk_advance(&sk, 60.0 * (double)(k + 1), 1UL);
+        gss_sk_advance(&sk, &cfg, 60.0 * (double)(k + 1), 1UL);
         if ((in_arc != 0) && (sk.arc[0].active == 0 || sk.arc[0].t_end_s <= sk.ref_t_s)) {
             const double di = hypot(sk.thrust_effect[4] - arc_i0[0], sk.thrust_effect[5] - arc_i0[1]);
             const double eff = di * (GSS_EARTH_RATE_RADPS * sk.r_s_km) / arc_dv;
@@ -196,7 +196,7 @@ static void test_plan_keeps_the_reference_in_the_box(void)
             ++arcs;
             in_arc = 0;
         }
-        gss_sk_elements(&sk, sk.ref_t_s, &sk.ref, &el);
+        gss_sk_elements(&sk, &cfg, sk.ref_t_s, &sk.ref, &el);
         max_lon = (fabs(el.lon_rad) > max_lon) ? fabs(el.lon_rad) : max_lon;
         {
             const double lat = atan2(sk.ref.v[2], hypot(sk.ref.v[0], sk.ref.v[1]));
@@ -293,12 +293,12 @@ static void test_flight_box_cycles(void)
     in.step = 3;
     in.t_s = 180.0;
     in.fix_t_s = 180.0;
-    gss_sk_advance(&flight.sk, flight.sk.ref_t_s, 1UL); /* no-op: keeps the reference where it is */
+    gss_sk_advance(&flight.sk, &flight.cfg.sk, flight.sk.ref_t_s, 1UL); /* no-op: keeps the reference where it is */
     {
         gss_sk_t ahead = flight.sk;
         size_t i;
         gss_vec6_t e = { { 0.1, 0.0, 0.0, 0.0, 0.0, 0.0 } };
-        gss_sk_advance(&ahead, 180.0, 1UL);
+        gss_sk_advance(&ahead, &flight.cfg.sk, 180.0, 1UL);
         for (i = 0U; i < 3U; ++i) {
             in.r_km.v[i] = ahead.ref.v[i] + e.v[i];
             in.v_kmps.v[i] = ahead.ref.v[i + 3U];

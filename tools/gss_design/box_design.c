@@ -24,7 +24,7 @@ void box_predict(const gss_flight_t *f, double days, box_prediction_t *p)
     r0.v[0] = sk.r_station_km[0];
     r0.v[1] = sk.r_station_km[1];
     r0.v[2] = 0.0;
-    gss_sk_start(&sk, 0.0, &r0, &v0);
+    gss_sk_start(&sk, &f->cfg.sk, 0.0, &r0, &v0);
     p->days = days;
     p->dv_radial_mps = 0.0;
     p->dv_east_mps = 0.0;
@@ -35,11 +35,11 @@ void box_predict(const gss_flight_t *f, double days, box_prediction_t *p)
         const double *u = sk.plan_kmps2.v;
         double lon;
         double lat;
-        gss_sk_plan(&sk, period);
+        gss_sk_plan(&sk, &f->cfg.sk, period);
         p->dv_radial_mps += fabs((c * u[0]) + (s * u[1])) * period * 1e3;
         p->dv_east_mps += fabs((-s * u[0]) + (c * u[1])) * period * 1e3;
         p->dv_north_mps += fabs(u[2]) * period * 1e3;
-        gss_sk_advance(&sk, (double)(k + 1) * period, 1UL);
+        gss_sk_advance(&sk, &f->cfg.sk, (double)(k + 1) * period, 1UL);
         lon = atan2(sk.ref.v[1], sk.ref.v[0]) * 180.0 / PI - f->cfg.ctrl.lambda_deg;
         lon = fmod(lon + 540.0, 360.0) - 180.0;
         lat = atan2(sk.ref.v[2], hypot(sk.ref.v[0], sk.ref.v[1])) * 180.0 / PI;

@@ -38,6 +38,10 @@ static inline double gss_fabs(double x) { return __builtin_fabs(x); }
 /** 1 when x is neither NaN nor infinite, else 0. */
 static inline int gss_isfinite(double x) { return __builtin_isfinite(x) ? 1 : 0; }
 
+/** Euclidean norm of x[0..2] without scaling (the validity-region checks: km and km/s, far from
+ *  overflow and underflow). */
+static inline double gss_norm3(const double *x) { return gss_sqrt((x[0] * x[0]) + (x[1] * x[1]) + (x[2] * x[2])); }
+
 /** 1 when all n values of x are finite (n = 0 gives 1). */
 int gss_all_finite(const double *x, size_t n);
 

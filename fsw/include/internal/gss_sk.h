@@ -36,7 +36,9 @@
  * between the true state and the reference obeys the linear closed loop of eq. (22) driven by
  * the model's residual: the guarantee of the paper's law carries over (gss_flight.h).
  *
- * Units: km, s, km/s, km/s^2, rad unless _deg. State: gss_sk_t, caller-owned (in gss_flight_t).
+ * Units: km, s, km/s, km/s^2, rad unless _deg. State: gss_sk_t, caller-owned (in gss_flight_t);
+ * its configuration is not copied into it: every call that needs it takes it (cfg, the one
+ * gss_sk_init validated: gss_flight_t's cfg.sk).
  */
 #ifndef GSS_SK_H
 #define GSS_SK_H
@@ -75,15 +77,17 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
 void gss_sk_reset(gss_sk_t *sk);
 
 /** Start the reference at (r, v) (Greenwich, km, km/s) at t_s; no arcs, no plan. */
-void gss_sk_start(gss_sk_t *sk, double t_s, const gss_vec3_t *r_km, const gss_vec3_t *v_kmps);
+void gss_sk_start(gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, const gss_vec3_t *r_km,
+                  const gss_vec3_t *v_kmps);
 
 /** The plan's command over [ref_t_s, ref_t_s + period_s] (sets sk->plan_kmps2, Greenwich). */
-void gss_sk_plan(gss_sk_t *sk, double period_s);
+void gss_sk_plan(gss_sk_t *sk, const gss_sk_config_t *cfg, double period_s);
 
 /** Fly the reference to t_s under the held plan in n equal RK4 steps (n >= 1). */
-void gss_sk_advance(gss_sk_t *sk, double t_s, unsigned long n);
+void gss_sk_advance(gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, unsigned long n);
 
 /** Synchronous elements of a Greenwich state at t_s about the plan's station. */
-void gss_sk_elements(const gss_sk_t *sk, double t_s, const gss_vec6_t *y, gss_sk_elements_t *el);
+void gss_sk_elements(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s, const gss_vec6_t *y,
+                     gss_sk_elements_t *el);
 
 #endif /* GSS_SK_H */
