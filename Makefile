@@ -6,6 +6,7 @@
 #   make report-bounds-grid  tightness of every method over a grid of configurations
 #   make audit          adversarial audit of the onboard guarantee (gss-node --pipe)
 #   make mutation       each guarantee fix undone in a copy: its tests must fail
+#   make same-behaviour BASE=REV  trajectories and design blobs byte for byte against revision REV
 #   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
 #   make cross      cross builds of fsw/ for the onboard targets and their code-size/stack report
 #   make lint       clang-tidy, cppcheck, MISRA (fsw/), clang-format check, ruff
@@ -59,7 +60,7 @@ FSW_FLAGS := $(WARN) -O2 -g -ffreestanding -fno-math-errno -ffunction-sections -
              $(FSW_INC)
 HOST_FLAGS := $(WARN) -O2 -g $(FSW_INC)
 # Unity is third-party code: its own flags, not our -Werror set. Double support is on
-# (cJSON's copy also turns it on in examples/unity_config.h).
+# (cJSON's copy also turns it on in its tests/unity/examples/unity_config.h).
 UNITY_FLAGS := -std=c99 -O1 -g -DUNITY_INCLUDE_DOUBLE= -DUNITY_DOUBLE_PRECISION=1e-12 -w
 TEST_FLAGS := $(WARN) -O1 -g $(FSW_INC) -Itools/gss_design -Itests/unit -I$(UNITY_DIR)/src \
               -DUNITY_INCLUDE_DOUBLE= -DUNITY_DOUBLE_PRECISION=1e-12
@@ -92,7 +93,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: all bootstrap lib tests tools sil-build sil pil pil-build campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: same-behaviour all bootstrap lib tests tools sil-build sil pil pil-build campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -166,9 +167,9 @@ $(LCMGEN_OBJ): $(LCMGEN_STAMP)
 	cat $(LCMGEN_DIR)/c/gss/*.c > $(BUILD)/obj/lcmgen/all_types.c
 	$(CC) -std=c99 -O2 -g -w $(LCM_CFLAGS) -c $(BUILD)/obj/lcmgen/all_types.c -o $@
 
-NODE_SRC := sil/node/gss_node.c sil/node/node_core.c sil/node/node_lcm.c
-NODE_FLAGS = -D_POSIX_C_SOURCE=200809L -Icli $(LCM_CFLAGS)
-$(GSS_NODE): $(NODE_SRC) sil/node/node_core.h sil/node/node_lcm.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
+NODE_SRC := sil/node/gss_node.c node/node_core.c sil/node/node_lcm.c
+NODE_FLAGS = -D_POSIX_C_SOURCE=200809L -Icli -Inode $(LCM_CFLAGS)
+$(GSS_NODE): $(NODE_SRC) node/node_core.h sil/node/node_lcm.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(FSW_HDR) $(LCMGEN_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) $(LCM_LIBS) -lm -o $@
 
@@ -176,8 +177,8 @@ $(GSS_NODE): $(NODE_SRC) sil/node/node_core.h sil/node/node_lcm.h $(CLI_SRC) $(C
 # flight node on QEMU's mps2-an500 (Cortex-M7): the cross-built library, the node core and the
 # command-line parser of gss-node, newlib (nano) for the parser's stdio and strtod only.
 GSS_PIL_BRIDGE := $(BUILD)/bin/gss-pil-bridge
-PIL_BRIDGE_SRC := sil/node/gss_pil_bridge.c sil/node/node_lcm.c sil/node/pil_frame.c sil/node/node_core.c
-$(GSS_PIL_BRIDGE): $(PIL_BRIDGE_SRC) sil/node/node_lcm.h sil/node/pil_frame.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(LCMGEN_OBJ)
+PIL_BRIDGE_SRC := sil/node/gss_pil_bridge.c sil/node/node_lcm.c node/pil_frame.c node/node_core.c
+$(GSS_PIL_BRIDGE): $(PIL_BRIDGE_SRC) sil/node/node_lcm.h node/pil_frame.h $(CLI_SRC) $(CLI_HDR) $(FSW_LIB) $(LCMGEN_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_FLAGS) $(NODE_FLAGS) $(PIL_BRIDGE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(FSW_LIB) $(LCM_LIBS) -lm -o $@
 
@@ -187,14 +188,14 @@ PIL_CC = arm-none-eabi-gcc $(CROSS_FLAGS_cortex-m7)
 BOARD_FLAGS := $(WARN) -O2 -ffreestanding -fno-tree-loop-distribute-patterns -ffunction-sections -fdata-sections $(FSW_INC) -I$(BOARD_DIR)
 # -u _printf_float: newlib-nano's printf prints doubles only when asked (gss-node's messages do)
 BOARD_LINK := --specs=nano.specs -u _printf_float -nostartfiles -T $(BOARD_DIR)/link.ld -Wl,--gc-sections
-PIL_SRC := $(BOARD_DIR)/pil_node.c $(BOARD_DIR)/syscalls.c $(BOARD_DIR)/board.c sil/node/node_core.c sil/node/pil_frame.c $(CLI_SRC)
-$(PIL_IMAGE): $(PIL_SRC) $(BOARD_DIR)/startup.S $(BOARD_DIR)/link.ld $(BOARD_DIR)/board.h sil/node/pil_frame.h sil/node/node_core.h $(CLI_HDR) $(BUILD)/cross/cortex-m7/libgssfsw.a $(LCMGEN_STAMP)
+PIL_SRC := $(BOARD_DIR)/pil_node.c $(BOARD_DIR)/syscalls.c $(BOARD_DIR)/board.c node/node_core.c node/pil_frame.c $(CLI_SRC)
+$(PIL_IMAGE): $(PIL_SRC) $(BOARD_DIR)/startup.S $(BOARD_DIR)/link.ld $(BOARD_DIR)/board.h node/pil_frame.h node/node_core.h $(CLI_HDR) $(BUILD)/cross/cortex-m7/libgssfsw.a $(LCMGEN_STAMP)
 	@mkdir -p $(@D)
 	cat $(LCMGEN_DIR)/c/gss/*.c > $(@D)/lcm_types.c
 	$(PIL_CC) -std=c99 -O2 -w -ffunction-sections -fdata-sections $(LCM_CFLAGS) -c $(@D)/lcm_types.c -o $(@D)/lcm_types.o
-	$(PIL_CC) $(BOARD_FLAGS) -Icli -Isil/node $(LCM_CFLAGS) $(BOARD_LINK) -Wl,-Map=$(@D)/gss-pil.map \
+	$(PIL_CC) $(BOARD_FLAGS) -Icli -Inode $(LCM_CFLAGS) $(BOARD_LINK) -Wl,-Map=$(@D)/gss-pil.map \
 	    $(PIL_SRC) $(BOARD_DIR)/startup.S $(@D)/lcm_types.o $(BUILD)/cross/cortex-m7/libgssfsw.a -lm -o $@
-# The bare-metal example (docs/integration.md) and the board's instruction-count check: the
+# The bare-metal example (docs/pil.md, "The bare-metal integrator's guide") and the board's instruction-count check: the
 # cross-built library, the start-up code and board support, memcpy / memset from newlib's libc,
 # nothing else (-nostdlib: no libgcc, no libm, no system calls). The example's host build prints
 # the same outputs' CRC (make test compares them).
@@ -298,10 +299,10 @@ cross-test: $(XTEST_BINS)
 
 # ---- static analysis and formatting (scripts/lint.sh runs them) ----
 LINT_C := $(FSW_SRC) $(NODE_SRC) $(CLI_SRC) $(wildcard tools/gss_design/*.c) scripts/bench/bench_step.c \
-          examples/flight_loop.c sil/plant/gss_plant.c sil/node/gss_pil_bridge.c sil/node/pil_frame.c
+          examples/flight_loop.c sil/plant/gss_plant.c sil/node/gss_pil_bridge.c node/pil_frame.c
 # Every C file of ours that clang-format checks (not third-party, not generated).
 FORMAT_C := $(wildcard fsw/src/*.c fsw/include/*.h fsw/include/internal/*.h cli/*.[ch] tools/gss_design/*.[ch] \
-              sil/node/*.[ch] sil/plant/*.[ch] scripts/bench/*.c examples/*.[ch] examples/baremetal/*.c \
+              sil/node/*.[ch] node/*.[ch] sil/plant/*.[ch] scripts/bench/*.c examples/*.[ch] examples/baremetal/*.c \
               targets/mps2-an500/*.[ch] tests/unit/*.c tests/unit/test_util.h tests/fuzz/*.c)
 # tests/unit/ref_vectors.h is generated (tests/ref/gen_vectors.py): not formatted.
 export LINT_C FORMAT_C LCMGEN_DIR
@@ -341,7 +342,7 @@ $(SAN_DIR)/unity.o: $(BOOTSTRAP_STAMP)
 	$(CC) $(UNITY_FLAGS) $(SAN_FLAGS) -c $(UNITY_DIR)/src/unity.c -o $@
 $(SAN_DIR)/test_%: tests/unit/test_%.c $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) $(TEST_HDR) $(FSW_HDR) $(REF_SRC)
 	$(CC) $(TEST_FLAGS) $(SAN_FLAGS) $< $(TEST_EXTRA_test_$*) $(SAN_DIR)/unity.o $(SAN_FSW_OBJ) -lm -o $@
-$(SAN_DIR)/gss-node: $(NODE_SRC) sil/node/node_core.h $(CLI_SRC) $(CLI_HDR) $(SAN_FSW_OBJ) $(FSW_HDR) $(LCMGEN_OBJ)
+$(SAN_DIR)/gss-node: $(NODE_SRC) node/node_core.h $(CLI_SRC) $(CLI_HDR) $(SAN_FSW_OBJ) $(FSW_HDR) $(LCMGEN_OBJ)
 	$(CC) $(HOST_FLAGS) $(SAN_FLAGS) $(NODE_FLAGS) $(NODE_SRC) $(CLI_SRC) $(LCMGEN_OBJ) $(SAN_FSW_OBJ) \
 	    $(LCM_LIBS) -lm -o $@
 SANITIZE_CHECK = scripts/sanitize.sh $(SAN_DIR)
@@ -357,9 +358,9 @@ FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
               -fno-math-errno $(FSW_INC)
 FUZZ_BINS := $(FUZZ_DIR)/fuzz_node $(FUZZ_DIR)/fuzz_cli $(FUZZ_DIR)/fuzz_design
-$(FUZZ_DIR)/fuzz_node: tests/fuzz/fuzz_node.c $(NODE_SRC) sil/node/node_core.h $(FSW_SRC) $(FSW_HDR) $(LCMGEN_STAMP)
+$(FUZZ_DIR)/fuzz_node: tests/fuzz/fuzz_node.c $(NODE_SRC) node/node_core.h $(FSW_SRC) $(FSW_HDR) $(LCMGEN_STAMP)
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_FLAGS) -Isil/node $(LCM_CFLAGS) tests/fuzz/fuzz_node.c sil/node/node_core.c $(FSW_SRC) \
+	$(CLANG) $(FUZZ_FLAGS) -Inode $(LCM_CFLAGS) tests/fuzz/fuzz_node.c node/node_core.c $(FSW_SRC) \
 	    $(LCMGEN_DIR)/c/gss/*.c $(LCM_LIBS) -lm -o $@
 $(FUZZ_DIR)/fuzz_cli: tests/fuzz/fuzz_cli.c $(CLI_SRC) $(CLI_HDR) $(FSW_SRC) $(FSW_HDR)
 	@mkdir -p $(@D)
@@ -466,6 +467,11 @@ report-bounds-grid: all
 # every configuration of tools/flight_audit.py's grid x adversaries x fix ages, 600 cycles each.
 audit: all
 	$(PY) -m tools.flight_audit --steps 600 --out $(BUILD)/report/audit/audit.json
+
+# A restructuring changes no behaviour: make same-behaviour BASE=REV [DAYS=3] builds REV beside
+# this tree and compares the trajectories and design blobs byte for byte (scripts/same_behaviour.sh).
+same-behaviour: all
+	scripts/same_behaviour.sh $(or $(BASE),HEAD) $(or $(DAYS),3)
 
 # Mutation check: each fix of the guarantee undone in a temporary copy; its tests must fail.
 mutation: all

@@ -2,9 +2,12 @@
 #include "gss_cli.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "gss_param_check.h"
 
 static const char *const RULE_NAMES[GSS_BOUND_RULES] = { "paper", "scaled_trace", "normalized" };
 static const char *const LAW_NAMES[2] = { "paper", "box" };
@@ -19,54 +22,79 @@ static const struct {
 static const char *const OUTPUT_NAMES[GSS_BOUND_OUTPUTS] = { "x",  "y",         "z",        "vx",    "vy",
                                                              "vz", "longitude", "latitude", "radius" };
 
-/* The flags of the flight configuration: kind, the field each one sets, the help text. */
+/* The flags of the flight configuration, from their declarations (gss_params.h): the flag, the
+ * field it sets (by group: ctrl., sk., sk.model.), its kind, unit, range, status, law, help,
+ * rule and the scenario key. */
 typedef enum { FLAG_NUMBER, FLAG_TRIPLE, FLAG_COUNT, FLAG_RULE, FLAG_LAW } flag_kind_t;
 typedef struct {
-    const char *flag;
+    const char *flag;  /* "--lambda-deg" */
+    const char *field; /* "ctrl.lambda_deg" (gss_flight_config_t) */
     flag_kind_t kind;
     double *number;      /* FLAG_NUMBER, FLAG_TRIPLE (3 values) */
     unsigned int *count; /* FLAG_COUNT */
+    const char *unit;
+    double lo;
+    double hi;
+    int lo_open;
+    gss_status_t status;
+    int box_law_only;
     const char *help;
+    const char *rule;
+    const char *scenario;
 } flag_t;
-enum { N_FLAGS = 23 };
+
+/* The declarations' lists expand into the table's rows: these macros build an initializer from
+ * the list's columns (a field path, a string, a kind), which parentheses would break. */
+/* NOLINTBEGIN(bugprone-macro-parentheses) */
+#define CLI_PTR_NUMBER(o, field) &(o).field, NULL
+#define CLI_PTR_TRIPLE(o, field) (o).field, NULL
+#define CLI_PTR_COUNT(o, field) NULL, &(o).field
+#define CLI_PTR_RULE(o, field) NULL, NULL
+#define CLI_PTR_LAW(o, field) NULL, NULL
+#define CLI_ENTRY(prefix, o, flag, field, kind, unit, lo, hi, lo_open, status, law, help, rule, scenario)              \
+    { "--" flag, prefix #field, FLAG_##kind, CLI_PTR_##kind(o, field), unit, lo, hi, lo_open, status, law,             \
+      help,      rule,          scenario },
+#define CLI_CTRL(...) CLI_ENTRY("ctrl.", __VA_ARGS__)
+#define CLI_TOP(...) CLI_ENTRY("", __VA_ARGS__)
+#define CLI_BOX(...) CLI_ENTRY("sk.", __VA_ARGS__)
+#define CLI_MODEL(...) CLI_ENTRY("sk.model.", __VA_ARGS__)
+#define CLI_ONE(...) +1
+enum {
+    N_FLAGS = 0 GSS_PARAMS_CTRL(CLI_ONE, x) GSS_PARAMS_FLIGHT(CLI_ONE, x) GSS_PARAMS_MODES(CLI_ONE, x)
+        GSS_PARAMS_BOX(CLI_ONE, x) GSS_PARAMS_MODEL(CLI_ONE, x)
+};
+/* NOLINTEND(bugprone-macro-parentheses) */
 
 static void flag_table(gss_flight_config_t *c, flag_t t[N_FLAGS])
 {
-    const flag_t table[N_FLAGS] = {
-        { "--lambda-deg", FLAG_NUMBER, &c->ctrl.lambda_deg, NULL, "station longitude, deg east, |X| <= 180" },
-        { "--s", FLAG_TRIPLE, c->ctrl.s_per_s, NULL, "kinematic gains s_11,s_22,s_33, 1/s, > 0" },
-        { "--tau-s", FLAG_NUMBER, &c->ctrl.tau_s, NULL, "dynamic-loop time constant tau, s, > 0" },
-        { "--alpha", FLAG_NUMBER, &c->ctrl.alpha, NULL, "model-knowledge factor, 0.8..1.2" },
-        { "--period-s", FLAG_NUMBER, &c->ctrl.period_s, NULL, "control period T (zero-order hold), s, > 0" },
-        { "--umax-kmps2", FLAG_NUMBER, &c->ctrl.umax_kmps2, NULL, "thrust acceleration limit, km/s^2, > 0" },
-        { "--q-kmps2", FLAG_NUMBER, &c->q_kmps2, NULL, "disturbance acceleration bound q, km/s^2, > 0" },
-        { "--method", FLAG_RULE, NULL, NULL, "onboard bound rule: normalized, scaled_trace, paper" },
-        { "--nav-pos-err-km", FLAG_NUMBER, &c->nav_pos_err_km, NULL, "navigation position error bound, km, > 0" },
-        { "--nav-vel-err-kmps", FLAG_NUMBER, &c->nav_vel_err_kmps, NULL, "navigation velocity error bound, km/s, > 0" },
-        { "--max-dev-pos-km", FLAG_NUMBER, &c->max_dev_pos_km, NULL,
-          "validity region |X| <= X, km, 0 < X < r_S / 2 (its linearization error joins q_eff)" },
-        { "--max-dev-vel-kmps", FLAG_NUMBER, &c->max_dev_vel_kmps, NULL, "validity region |V| <= X, km/s, > 0" },
-        { "--max-fix-age-s", FLAG_NUMBER, &c->max_fix_age_s, NULL,
-          "oldest usable navigation fix, s, 0..T (default: one period)" },
-        { "--max-propagated-cycles", FLAG_COUNT, NULL, &c->max_propagated_cycles,
-          "cycles without a usable fix before SAFE, 1..1000" },
-        { "--safe-exit-cycles", FLAG_COUNT, NULL, &c->safe_exit_good_cycles,
-          "consecutive usable fixes to leave SAFE, >= 1" },
-        { "--law", FLAG_LAW, NULL, NULL,
-          "control law: paper (about the station) or box (about the onboard reference)" },
-        { "--box-lon-deg", FLAG_NUMBER, &c->sk.box_lon_deg, NULL, "box law: allocated longitude half-width, deg" },
-        { "--box-lat-deg", FLAG_NUMBER, &c->sk.box_lat_deg, NULL, "box law: allocated latitude half-width, deg" },
-        { "--epoch-jd-tt", FLAG_NUMBER, &c->sk.model.jd0_tt, NULL, "box law: Julian date (TT) at t = 0" },
-        { "--theta0-rad", FLAG_NUMBER, &c->sk.model.theta0_rad, NULL, "box law: Greenwich angle at t = 0, rad" },
-        { "--srp-k-km3ps2", FLAG_NUMBER, &c->sk.model.srp_k_km3ps2, NULL,
-          "box law: SRP constant 1e-3 P C_R (A/m) AU^2, km^3/s^2 (0: none)" },
-        { "--lon-window-deg", FLAG_NUMBER, &c->sk.lon_window_deg, NULL,
-          "box law: half-width of the mean-longitude window, deg" },
-        { "--ecc-radius", FLAG_NUMBER, &c->sk.ecc_radius, NULL, "box law: radius of the eccentricity target circle" },
-    };
+    const flag_t table[N_FLAGS] = { GSS_PARAMS_CTRL(CLI_CTRL, c->ctrl) GSS_PARAMS_FLIGHT(CLI_TOP, *c) GSS_PARAMS_MODES(
+        CLI_TOP, *c) GSS_PARAMS_BOX(CLI_BOX, c->sk) GSS_PARAMS_MODEL(CLI_MODEL, c->sk.model) };
     size_t k;
     for (k = 0U; k < (size_t)N_FLAGS; ++k) {
         t[k] = table[k];
+    }
+}
+
+/* The range as "must be ..." reads: "> 0", ">= 1", "within [-180, 180]", "within 1..1000". */
+static void range_text(const flag_t *f, char *buf, size_t n)
+{
+    const int open_top = (f->hi >= DBL_MAX) || ((f->kind == FLAG_COUNT) && (f->hi >= GSS_PARAM_COUNT_MAX));
+    if ((f->kind == FLAG_RULE) || (f->kind == FLAG_LAW)) {
+        snprintf(buf, n, "one of the names");
+    } else if (f->kind == FLAG_COUNT) {
+        if (open_top) {
+            snprintf(buf, n, "a whole number >= %.10g", f->lo);
+        } else {
+            snprintf(buf, n, "a whole number within %.10g..%.10g", f->lo, f->hi);
+        }
+    } else if (open_top) {
+        snprintf(buf, n, "%s %.10g", f->lo_open ? ">" : ">=", f->lo);
+    } else {
+        snprintf(buf, n, "within %s%.10g, %.10g]", f->lo_open ? "(" : "[", f->lo, f->hi);
+    }
+    if ((f->unit[0] != '\0') && (f->kind != FLAG_COUNT) && (f->kind != FLAG_RULE) && (f->kind != FLAG_LAW)) {
+        const size_t len = strlen(buf);
+        snprintf(buf + len, n - len, " %s", f->unit);
     }
 }
 
@@ -113,14 +141,21 @@ void gss_cli_print_common_help(FILE *out, const gss_flight_config_t *cfg)
         if (t[k].number == &c.max_fix_age_s) {
             snprintf(value, sizeof value, "T");
         } else if (t[k].kind == FLAG_NUMBER) {
-            snprintf(value, sizeof value, "%g", *t[k].number); /* the help's short form */
+            snprintf(value, sizeof value, "%.10g", *t[k].number); /* the help's short form */
         } else if (t[k].kind == FLAG_TRIPLE) {
-            snprintf(value, sizeof value, "%g,%g,%g", t[k].number[0], t[k].number[1], t[k].number[2]);
+            snprintf(value, sizeof value, "%.10g,%.10g,%.10g", t[k].number[0], t[k].number[1], t[k].number[2]);
         } else {
             flag_value(&t[k], &c, value, sizeof value);
         }
         snprintf(name, sizeof name, "%s%s", t[k].flag, arg);
-        fprintf(out, "  %-28s %s [%s]\n", name, t[k].help, value);
+        if ((t[k].kind == FLAG_RULE) || (t[k].kind == FLAG_LAW)) {
+            fprintf(out, "  %-28s %s%s [%s]\n", name, t[k].box_law_only ? "box law: " : "", t[k].help, value);
+        } else {
+            char range[96];
+            range_text(&t[k], range, sizeof range);
+            fprintf(out, "  %-28s %s%s; %s%s%s [%s]\n", name, t[k].box_law_only ? "box law: " : "", t[k].help, range,
+                    (t[k].rule[0] != '\0') ? ", " : "", t[k].rule, value);
+        }
     }
 }
 
@@ -235,6 +270,54 @@ static int set_flag(const char *prog, const flag_t *f, const char *value, gss_fl
     }
 }
 
+/* The option argv[i] names (--name or --name=value): a program's own (*opt) or a flag of the
+ * configuration (*flag). @return 0, or GSS_EXIT_USAGE for an unknown one (printed). */
+static int find_option(const char *prog, const char *arg, const gss_cli_option_t *extra, size_t n_extra,
+                       const flag_t t[N_FLAGS], char name[64], const gss_cli_option_t **opt, const flag_t **flag)
+{
+    const char *eq = strchr(arg, '=');
+    const size_t name_len = (eq != NULL) ? (size_t)(eq - arg) : strlen(arg);
+    size_t k;
+    *opt = NULL;
+    *flag = NULL;
+    if (name_len >= 64U) {
+        fprintf(stderr, "%s: unknown option '%s' (see --help)\n", prog, arg);
+        return GSS_EXIT_USAGE;
+    }
+    memcpy(name, arg, name_len);
+    name[name_len] = '\0';
+    for (k = 0U; k < n_extra; ++k) {
+        if (strcmp(name, extra[k].name) == 0) {
+            *opt = &extra[k];
+        }
+    }
+    for (k = 0U; k < (size_t)N_FLAGS; ++k) {
+        if (strcmp(name, t[k].flag) == 0) {
+            *flag = &t[k];
+        }
+    }
+    if ((*opt == NULL) && (*flag == NULL) && (strcmp(name, "--help") != 0) && (strcmp(name, "-h") != 0)) {
+        fprintf(stderr, "%s: unknown option '%s' (see --help)\n", prog, arg);
+        return GSS_EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* An option's value: after '=' or the next argument (*i moves on). NULL when missing (printed). */
+static const char *option_value(const char *prog, const char *name, int argc, char **argv, int *i)
+{
+    const char *eq = strchr(argv[*i], '=');
+    if (eq != NULL) {
+        return eq + 1;
+    }
+    if (*i + 1 < argc) {
+        ++*i;
+        return argv[*i];
+    }
+    fprintf(stderr, "%s: %s needs a value (see --help)\n", prog, name);
+    return NULL;
+}
+
 int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *cfg, const gss_cli_option_t *extra,
                   size_t n_extra, int *help)
 {
@@ -244,40 +327,19 @@ int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *
     flag_table(cfg, t);
     *help = 0;
     for (i = 1; i < argc; ++i) {
-        const char *arg = argv[i];
-        const char *eq = strchr(arg, '=');
-        const size_t name_len = (eq != NULL) ? (size_t)(eq - arg) : strlen(arg);
         const gss_cli_option_t *opt = NULL;
         const flag_t *flag = NULL;
         const char *value = NULL;
         char name[64];
-        size_t k;
-        if (name_len >= sizeof name) {
-            fprintf(stderr, "%s: unknown option '%s' (see --help)\n", prog, arg);
+        if (find_option(prog, argv[i], extra, n_extra, t, name, &opt, &flag) != 0) {
             return GSS_EXIT_USAGE;
         }
-        memcpy(name, arg, name_len);
-        name[name_len] = '\0';
         if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0) {
             *help = 1;
             return 0;
         }
-        for (k = 0U; k < n_extra; ++k) {
-            if (strcmp(name, extra[k].name) == 0) {
-                opt = &extra[k];
-            }
-        }
-        for (k = 0U; k < (size_t)N_FLAGS; ++k) {
-            if (strcmp(name, t[k].flag) == 0) {
-                flag = &t[k];
-            }
-        }
-        if (opt == NULL && flag == NULL) {
-            fprintf(stderr, "%s: unknown option '%s' (see --help)\n", prog, arg);
-            return GSS_EXIT_USAGE;
-        }
         if (opt != NULL && opt->is_switch) {
-            if (eq != NULL) {
+            if (strchr(argv[i], '=') != NULL) {
                 fprintf(stderr, "%s: %s takes no value\n", prog, name);
                 return GSS_EXIT_USAGE;
             }
@@ -286,12 +348,8 @@ int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *
             }
             continue;
         }
-        if (eq != NULL) {
-            value = eq + 1;
-        } else if (i + 1 < argc) {
-            value = argv[++i];
-        } else {
-            fprintf(stderr, "%s: %s needs a value (see --help)\n", prog, name);
+        value = option_value(prog, name, argc, argv, &i);
+        if (value == NULL) {
             return GSS_EXIT_USAGE;
         }
         if (opt != NULL) {
@@ -311,34 +369,85 @@ int gss_cli_parse(const char *prog, int argc, char **argv, gss_flight_config_t *
     return 0;
 }
 
-/* What each configuration code means, as flags and a rule. */
-static const struct {
-    gss_status_t st;
-    const char *flag;
-    const char *rule;
-} CONFIG_RULES[] = {
-    { GSS_ECFG_LAMBDA, "--lambda-deg", "must be within [-180, 180] deg" },
-    { GSS_ECFG_S, "--s", "each s_ii must be > 0" },
-    { GSS_ECFG_TAU, "--tau-s", "must be > 0" },
-    { GSS_ECFG_ALPHA, "--alpha", "must be within [0.8, 1.2]" },
-    { GSS_ECFG_PERIOD, "--period-s", "must be > 0" },
-    { GSS_ECFG_Q, "--q-kmps2", "must be > 0 (a zero bound has no ellipsoid)" },
-    { GSS_ECFG_UMAX, "--umax-kmps2", "must be > 0" },
-    { GSS_ECFG_NAV, "--nav-pos-err-km / --nav-vel-err-kmps", "must be > 0" },
-    { GSS_ECFG_REGION, "--max-dev-pos-km / --max-dev-vel-kmps",
-      "must be > 0, with the position region and its one-period reach below r_S / 2 (21,082 km)" },
-    { GSS_ECFG_FIX_AGE, "--max-fix-age-s",
-      "must be within [0, T] (one control period), and 0 under the box law (current fixes only)" },
-    { GSS_ECFG_CYCLES, "--max-propagated-cycles / --safe-exit-cycles", "must be within 1..1000 / >= 1" },
-    { GSS_ECFG_BOX,
-      "--box-lon-deg / --box-lat-deg / --epoch-jd-tt / --theta0-rad / --srp-k-km3ps2 / --lon-window-deg / --ecc-radius",
-      "box half-widths within [1e-4, 1] deg, epoch JD(TT) within 1900..2100, |theta0| <= 100 rad, SRP k >= 0, "
-      "window within [1e-5, 1] deg, eccentricity radius within [0, 0.01]" },
-};
-
-int gss_cli_report_load(const char *prog, gss_status_t st)
+/* A flag's value for a message: numbers to 10 digits. */
+static void message_value(const flag_t *f, const gss_flight_config_t *c, char *buf, size_t n)
 {
+    if (f->kind == FLAG_NUMBER) {
+        snprintf(buf, n, "%.10g", *f->number);
+    } else if (f->kind == FLAG_TRIPLE) {
+        snprintf(buf, n, "%.10g,%.10g,%.10g", f->number[0], f->number[1], f->number[2]);
+    } else {
+        flag_value(f, c, buf, n);
+    }
+}
+
+/* 1 when the flag's value in c is inside its declared range (the flight's own check). */
+static int in_range(const flag_t *f, const gss_flight_config_t *c)
+{
+    gss_status_t st = GSS_OK;
+    if (f->kind == FLAG_NUMBER) {
+        st = gss_param_check_NUMBER(GSS_OK, *f->number, f->lo, f->hi, f->lo_open, f->status);
+    } else if (f->kind == FLAG_TRIPLE) {
+        st = gss_param_check_TRIPLE(GSS_OK, f->number, f->lo, f->hi, f->lo_open, f->status);
+    } else if (f->kind == FLAG_COUNT) {
+        st = gss_param_check_COUNT(GSS_OK, *f->count, f->lo, f->hi, f->lo_open, f->status);
+    } else if (f->kind == FLAG_LAW) {
+        st = ((c->sk.law == GSS_LAW_PAPER) || (c->sk.law == GSS_LAW_BOX)) ? GSS_OK : f->status;
+    } else {
+        st = ((unsigned int)c->bound.rule < (unsigned int)GSS_BOUND_RULES) ? GSS_OK : f->status;
+    }
+    return (st == GSS_OK) ? 1 : 0;
+}
+
+/* Why a configuration status: the first flag of that status whose value is outside its range
+ * ("FLAG: must be RANGE, got VALUE"), else the rules beyond the ranges of its flags ("FLAG: must
+ * be RULE, got VALUE"; several joined by "; "). 0 when no flag has that status. */
+static int config_reason(gss_status_t st, const gss_flight_config_t *cfg, char *buf, size_t n)
+{
+    gss_flight_config_t c = *cfg;
+    flag_t t[N_FLAGS];
     size_t k;
+    size_t len = 0U;
+    int found = 0;
+    flag_table(&c, t);
+    buf[0] = '\0';
+    for (k = 0U; (k < (size_t)N_FLAGS) && (found == 0); ++k) {
+        if ((t[k].status == st) && (in_range(&t[k], &c) == 0)) {
+            char range[96];
+            char value[96];
+            range_text(&t[k], range, sizeof range);
+            message_value(&t[k], &c, value, sizeof value);
+            snprintf(buf, n, "%s: must be %s, got %s", t[k].flag, range, value);
+            found = 1;
+        }
+    }
+    for (k = 0U; (k < (size_t)N_FLAGS) && (found != 1); ++k) {
+        if ((t[k].status == st) && (t[k].rule[0] != '\0') && (len < n)) {
+            char value[96];
+            message_value(&t[k], &c, value, sizeof value);
+            snprintf(buf + len, n - len, "%s%s: must be %s, got %s", (len > 0U) ? "; or " : "", t[k].flag, t[k].rule,
+                     value);
+            len = strlen(buf);
+            found = (found == 0) ? 2 : 3;
+        }
+    }
+    if (found == 3) { /* several rules of one status: say that one of them is broken */
+        static const char lead[] = "one of the rules beyond the ranges is broken: ";
+        const size_t shift = sizeof lead - 1U;
+        size_t m = strlen(buf);
+        if (m + shift >= n) {
+            m = n - shift - 1U; /* cut the end off */
+        }
+        memmove(buf + shift, buf, m);
+        buf[m + shift] = '\0';
+        memcpy(buf, lead, shift);
+    }
+    return found;
+}
+
+int gss_cli_report_load(const char *prog, gss_status_t st, const gss_flight_config_t *blob_cfg)
+{
+    char reason[512];
     if (st == GSS_EDESIGN) {
         fprintf(stderr,
                 "%s: --design: not a design blob of gss-design %s: wrong size, magic, format or library version, "
@@ -347,26 +456,21 @@ int gss_cli_report_load(const char *prog, gss_status_t st)
                 prog, GSS_VERSION_STRING, gss_status_name(st));
         return GSS_EXIT_USAGE;
     }
-    for (k = 0U; k < sizeof CONFIG_RULES / sizeof CONFIG_RULES[0]; ++k) {
-        if (CONFIG_RULES[k].st == st) {
-            fprintf(stderr, "%s: --design: the design's configuration is out of range: %s: %s (status %s)\n", prog,
-                    CONFIG_RULES[k].flag, CONFIG_RULES[k].rule, gss_status_name(st));
-            return GSS_EXIT_USAGE;
-        }
+    if ((blob_cfg != NULL) && (config_reason(st, blob_cfg, reason, sizeof reason) != 0)) {
+        fprintf(stderr, "%s: --design: the design's configuration is out of range: %s (status %s)\n", prog, reason,
+                gss_status_name(st));
+        return GSS_EXIT_USAGE;
     }
     fprintf(stderr, "%s: --design: the design could not be loaded (status %s)\n", prog, gss_status_name(st));
     return GSS_EXIT_USAGE;
 }
 
-int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f)
+int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_config_t *cfg, const gss_flight_t *f)
 {
-    size_t k;
-    for (k = 0U; k < sizeof CONFIG_RULES / sizeof CONFIG_RULES[0]; ++k) {
-        if (CONFIG_RULES[k].st == st) {
-            fprintf(stderr, "%s: %s: %s (status %s)\n", prog, CONFIG_RULES[k].flag, CONFIG_RULES[k].rule,
-                    gss_status_name(st));
-            return GSS_EXIT_USAGE;
-        }
+    char reason[512];
+    if ((cfg != NULL) && (config_reason(st, cfg, reason, sizeof reason) != 0)) {
+        fprintf(stderr, "%s: %s (status %s)\n", prog, reason, gss_status_name(st));
+        return GSS_EXIT_USAGE;
     }
     if ((st == GSS_EUNSTABLE) && (f != NULL) && (f->ctrl.spectral_radius > 0.0)) {
         /* gss_ctrl_init computed rho(Phi) before rejecting the sampled loop */
@@ -477,6 +581,64 @@ static void json_string_list(FILE *out, const char *key, const char *const *name
     fprintf(out, "]");
 }
 
+/* A flag's value as JSON (a number, a list of three, a name). */
+static void json_value(FILE *out, const flag_t *f, const gss_flight_config_t *c)
+{
+    char value[96];
+    flag_value(f, c, value, sizeof value);
+    if (f->kind == FLAG_TRIPLE) {
+        fprintf(out, "[%.17g, %.17g, %.17g]", f->number[0], f->number[1], f->number[2]);
+    } else if ((f->kind == FLAG_RULE) || (f->kind == FLAG_LAW)) {
+        fprintf(out, "\"%s\"", value);
+    } else {
+        fprintf(out, "%s", value);
+    }
+}
+
+/* A JSON string of text without quotes or backslashes (the declarations have none; anything
+ * else is replaced by '?'). */
+static void json_text(FILE *out, const char *text)
+{
+    const char *p;
+    fputc('"', out);
+    for (p = text; *p != '\0'; ++p) {
+        fputc(((*p == '"') || (*p == '\\') || ((unsigned char)*p < 0x20U)) ? '?' : *p, out);
+    }
+    fputc('"', out);
+}
+
+/* "params": every flag's declaration (gss_params.h) with its default. */
+static void json_params(FILE *out, const flag_t t[N_FLAGS], const gss_flight_config_t *c)
+{
+    static const char *const KINDS[] = { "number", "triple", "count", "rule", "law" };
+    size_t k;
+    fprintf(out, "\"params\": [");
+    for (k = 0U; k < (size_t)N_FLAGS; ++k) {
+        const flag_t *f = &t[k];
+        fprintf(out, "%s{\"flag\": \"%s\", \"field\": \"%s\", \"kind\": \"%s\", \"unit\": ", (k == 0U) ? "" : ", ",
+                f->flag + 2, f->field, KINDS[f->kind]);
+        json_text(out, f->unit);
+        fprintf(out, ", \"min\": %.17g, \"max\": ", f->lo);
+        if (f->hi >= DBL_MAX) {
+            fprintf(out, "null");
+        } else {
+            fprintf(out, "%.17g", f->hi);
+        }
+        fprintf(out,
+                ", \"min_open\": %s, \"status\": \"%s\", \"law\": \"%s\", \"help\": ", f->lo_open ? "true" : "false",
+                gss_status_name(f->status), f->box_law_only ? "box" : "any");
+        json_text(out, f->help);
+        fprintf(out, ", \"rule\": ");
+        json_text(out, f->rule);
+        fprintf(out, ", \"scenario\": ");
+        json_text(out, f->scenario);
+        fprintf(out, ", \"default\": ");
+        json_value(out, f, c);
+        fprintf(out, "}");
+    }
+    fprintf(out, "]");
+}
+
 void gss_cli_print_names_json(FILE *out)
 {
     gss_flight_config_t c;
@@ -501,16 +663,10 @@ void gss_cli_print_names_json(FILE *out)
     fprintf(out, ", \"max_propagated_cycles_limit\": %u, \"alpha_range\": [%.17g, %.17g], \"defaults\": {",
             GSS_FLIGHT_MAX_PROPAGATED, GSS_ALPHA_MIN, GSS_ALPHA_MAX);
     for (k = 0U; k < (size_t)N_FLAGS; ++k) {
-        char value[96];
-        flag_value(&t[k], &c, value, sizeof value);
-        if (t[k].kind == FLAG_TRIPLE) {
-            fprintf(out, "%s\"%s\": [%.17g, %.17g, %.17g]", (k == 0U) ? "" : ", ", t[k].flag + 2, t[k].number[0],
-                    t[k].number[1], t[k].number[2]);
-        } else if ((t[k].kind == FLAG_RULE) || (t[k].kind == FLAG_LAW)) {
-            fprintf(out, "%s\"%s\": \"%s\"", (k == 0U) ? "" : ", ", t[k].flag + 2, value);
-        } else {
-            fprintf(out, "%s\"%s\": %s", (k == 0U) ? "" : ", ", t[k].flag + 2, value);
-        }
+        fprintf(out, "%s\"%s\": ", (k == 0U) ? "" : ", ", t[k].flag + 2);
+        json_value(out, &t[k], &c);
     }
-    fprintf(out, "}}\n");
+    fprintf(out, "}, ");
+    json_params(out, t, &c);
+    fprintf(out, "}\n");
 }

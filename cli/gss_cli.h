@@ -43,14 +43,16 @@ int gss_cli_number(const char *prog, const char *flag, const char *text, double 
  *  error. @return 1 on success. */
 int gss_cli_count(const char *prog, const char *flag, const char *text, unsigned int *out);
 
-/** Print why gss_flight_init failed, naming the flag where a field is at fault; f (may be NULL)
- *  is the flight state init left, for the spectral radius of an unstable sampled loop.
+/** Print why gss_flight_init failed, naming the flag where a field is at fault: the first flag of
+ *  the status whose value in cfg is outside its declared range, else the rules beyond the ranges
+ *  of the status's flags (gss_params.h); f (may be NULL) is the flight state init left, for the
+ *  spectral radius of an unstable sampled loop.
  *  @return the exit status: GSS_EXIT_USAGE for a configuration code, else GSS_EXIT_REJECTED. */
-int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_t *f);
+int gss_cli_report_init(const char *prog, gss_status_t st, const gss_flight_config_t *cfg, const gss_flight_t *f);
 
 /** Print why gss_flight_design_load refused a blob (naming --design; a configuration code is
- *  the blob's, not the command line's). @return GSS_EXIT_USAGE. */
-int gss_cli_report_load(const char *prog, gss_status_t st);
+ *  the blob's, blob_cfg, not the command line's; may be NULL). @return GSS_EXIT_USAGE. */
+int gss_cli_report_load(const char *prog, gss_status_t st, const gss_flight_config_t *blob_cfg);
 
 /** A loaded design's configuration against the command line's: every flag must have the same
  *  value (numbers exactly). Prints the first that differs. @return 0 or GSS_EXIT_USAGE. */
@@ -64,7 +66,9 @@ int gss_cli_read_design(const char *prog, const char *path, uint8_t *blob, size_
 const char *gss_cli_rule_name(gss_bound_rule_t rule);
 
 /** The names of the C side as one JSON object on out: status names by value, modes, the
- *  degradation flags, bound rules, output names, the flags with their defaults, the version.
+ *  degradation flags, bound rules, output names, the flags with their defaults, every flag's
+ *  declaration ("params": field, kind, unit, range, status, law, help, rule, scenario key,
+ *  default; gss_params.h), the version.
  *  Python reads this (generated at build time) instead of copying the names. */
 void gss_cli_print_names_json(FILE *out);
 

@@ -20,16 +20,15 @@
 int main(void)
 {
     static gss_matfun_work_t work; /* init-time scratch (14,840 B): static, not on the stack */
-    static gss_flight_t flight;    /* the whole flight state (8,320 B on x86-64), caller-owned */
+    static gss_flight_t flight;    /* the whole flight state (9,504 B on x86-64), caller-owned */
     gss_flight_config_t cfg;
     gss_flight_input_t in;
     gss_flight_output_t out;
     double box[GSS_BOUND_OUTPUTS];
     double box_tight[GSS_BOUND_OUTPUTS];
-    gss_vec6_t z = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
+    gss_vec6_t z;
     gss_status_t st;
     long k;
-    size_t i;
 
     printf("flight_loop: flight software %s (header %s)\n", gss_version(), GSS_VERSION_STRING);
     gss_flight_config_default(&cfg);
@@ -40,21 +39,10 @@ int main(void)
         return 1;
     }
     (void)gss_flight_box(&flight, box, box_tight);
-    /* 2 km along the east direction (-sin L, cos L, 0) and 1 km north. */
-    z.v[0] = -2.0 * flight.ctrl.model.r_station_km.v[1] / flight.ctrl.model.r_s_km;
-    z.v[1] = 2.0 * flight.ctrl.model.r_station_km.v[0] / flight.ctrl.model.r_s_km;
-    z.v[2] = 1.0;
+    toy_start(&flight, &z);
     memset(&in, 0, sizeof in);
     for (k = 0; k < CYCLES; ++k) {
-        in.step = k;
-        in.t_s = (double)k * cfg.ctrl.period_s;
-        in.fix_t_s = in.t_s;
-        for (i = 0U; i < 3U; ++i) {
-            in.r_km.v[i] = flight.ctrl.model.r_station_km.v[i] + z.v[i];
-            in.v_kmps.v[i] = z.v[3U + i];
-        }
-        in.valid = 1;
-        in.thrust_inhibited = 0;
+        toy_fix(&flight, k, &z, &in);
         st = gss_flight_step(&flight, &in, &out);
         if ((st != GSS_OK) && (st != GSS_ERANGE)) {
             fprintf(stderr, "flight_loop: cycle %ld: %s\n", k, gss_status_name(st));
@@ -72,8 +60,5 @@ int main(void)
            flight.q_eff_kmps2, box[GSS_OUT_LON], box[GSS_OUT_LAT], box[GSS_OUT_RADIUS]);
     printf("flight_loop: after %ld cycles: mode %d, bound %s, |longitude error| %.3e deg\n", CYCLES, (int)out.mode,
            out.bound_valid ? "guaranteed" : "not guaranteed", out.bounds.center[GSS_OUT_LON]);
-    return (out.bound_valid && (out.mode == GSS_MODE_NOMINAL) && (out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]) &&
-            (-out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]))
-               ? 0
-               : 1;
+    return (toy_done(&out, box) != 0) ? 0 : 1;
 }

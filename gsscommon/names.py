@@ -1,6 +1,8 @@
 """The C side's names and defaults, read from what the C code emits (`gss-design --names`, written
 to build/gss_names.json by `make`): status names by value, flight modes, degradation flags, bound
-rules, output names, and every flag's default. Nothing here is copied from the C sources."""
+rules, output names, every flag's default and every flag's declaration (fsw/include/gss_params.h:
+field, kind, unit, range, status, law, help, rule, scenario key). Nothing here is copied from the
+C sources."""
 from __future__ import annotations
 
 import functools
@@ -43,3 +45,34 @@ def degraded_flag_names(bits: int) -> list[str]:
 def default(flag: str):
     """The default of a shared flag, e.g. default("period-s") (gss_flight_config_default)."""
     return names()["defaults"][flag]
+
+
+def params() -> list[dict]:
+    """Every configuration parameter's declaration (gss_params.h), in the flags' order: flag,
+    field, kind (number, triple, count, rule, law), unit, min, max (None: unbounded), min_open,
+    status, law ("any" or "box"), help, rule, scenario (the scenario key that sets it, or ""),
+    default."""
+    return names()["params"]
+
+
+def param(flag: str) -> dict:
+    """The declaration of one flag (without "--"), e.g. param("q-kmps2")."""
+    for p in params():
+        if p["flag"] == flag:
+            return p
+    raise KeyError(f"no flight parameter --{flag}")
+
+
+def scenario_params(table: str) -> list[dict]:
+    """The parameters a scenario's [table] sets (their scenario key is "table.key")."""
+    return [p for p in params() if p["scenario"].startswith(table + ".")]
+
+
+def flag_text(value) -> str:
+    """A parameter's value on a command line: numbers exactly (repr), a triple comma-separated,
+    a name as it is."""
+    if isinstance(value, (list, tuple)):
+        return ",".join(repr(float(x)) for x in value)
+    if isinstance(value, str):
+        return value
+    return repr(value)

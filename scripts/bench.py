@@ -160,9 +160,8 @@ def board_costs() -> dict:
     return rows
 
 
-def report_md(r: dict) -> str:
-    b = r["board"]
-    n = b["design_bytes"]
+def _md_head(r: dict) -> list[str]:
+    """The host's instructions per call and the SIL throughput."""
     lines = ["# Benchmarks", "",
              "Host x86-64, gcc -O2, instructions counted by valgrind callgrind as the difference",
              f"between {N2} and {N1} iterations (setup cancels): `make bench`.", "",
@@ -191,6 +190,11 @@ def report_md(r: dict) -> str:
                      f"({lo:,.0f}–{hi:,.0f}) | "
                      f"{us['publish']:.0f} | {us['overlapped']:.0f} | {us['wait']:.0f} | {us['plant']:.0f} | "
                      f"{us['other']:.0f} |")
+    return lines
+
+
+def _md_economy(r: dict) -> list[str]:
+    lines = []
     e = r["economy"]
     lines += ["", "## Box law: station_keeping_1y (a year at 45 deg E, every force, umax 1e-7 km/s^2)", "",
               f"dV {e['delta_v_mps_per_year']:.2f} m/s per year against the physical minimum "
@@ -202,6 +206,11 @@ def report_md(r: dict) -> str:
               f"One flight cycle on cortex-m7 (make cross, -O2): {e['cortex_m7_cycle_code_bytes']} B of code, "
               f"{e['cortex_m7_cycle_stack_bytes']} B of stack (budget {e['budget']['code_bytes']} B, "
               f"{e['budget']['stack_bytes']} B)."]
+    return lines
+
+
+def _md_plant(r: dict) -> list[str]:
+    lines = []
     pa = r["plant_accuracy"]
     lines += ["", f"## Plant accuracy and speed alone ({pa['days']:g} days of free drift, every force)", "",
               "| run | max / final distance from the reference (km) | simulated s / wall s |", "|---|---|---|"]
@@ -213,6 +222,14 @@ def report_md(r: dict) -> str:
     lines += [f"| analytic Sun/Moon instead of DE421 (acceleration error: max {acc['max']:.1e}, "
               f"rms {acc['rms']:.1e} km/s^2) | {a['max']:.2e} / {a['final']:.2e} | |", "",
               "## Lyapunov synthesis on Condor-E (seed 002)", ""]
+    return lines
+
+
+def _md_rest(r: dict) -> list[str]:
+    """The Lyapunov synthesis, the campaigns, the PIL and the board, the tightness."""
+    b = r["board"]
+    n = b["design_bytes"]
+    lines = []
     d = r["lyapunov_condor"]
     lines += [f"Both methods on the same {d['trajectories']} trajectories x {d['N']} times (sampling "
               f"{d['sampling_s']:.2f} s), wall-clock, same process:", "",
@@ -243,7 +260,13 @@ def report_md(r: dict) -> str:
     for t in r["tightness"]:
         cells = " | ".join(f"{t[k]:.4g}" for k in ("x", "y", "z", "longitude", "latitude", "radius"))
         lines.append(f"| {t['period_s']:g} | {t['method']} | {cells} |")
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+
+
+def report_md(r: dict) -> str:
+    return "\n".join([*_md_head(r), *_md_economy(r), *_md_plant(r), *_md_rest(r)]) + "\n"
 
 
 def main() -> int:

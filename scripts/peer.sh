@@ -16,6 +16,6 @@ out=build/report/plant
 mkdir -p "$out"
 netns=(unshare -n)
 [ "$(id -u)" -eq 0 ] || netns=(unshare -r -n)
-"${netns[@]}" "$venv/bin/python" tools/peer_basilisk.py --spk "$spk" --kernels build/peer/kernels \
+"${netns[@]}" env PYTHONPATH="$PWD" "$venv/bin/python" -m tools.peer_basilisk --spk "$spk" --kernels build/peer/kernels \
     --days "$days" --out "$out/basilisk.csv"
 .venv/bin/python -m tools.plant_accuracy --days "$days" --peer "$out/basilisk.csv" --out "$out"

@@ -114,15 +114,33 @@ def unit_of(field: str) -> str:
     return suffix if suffix in UNITS and "_" in field.rsplit(".", 1)[-1] else ""
 
 
+def _read_toml(path: Path, what: str) -> dict:
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise CampaignError(f"{path}: no such {what}") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise CampaignError(f"{path}: {exc}") from None
+
+
+def _check_vary(camp: CampaignFile) -> None:
+    """Each varied key is a scenario field (table.field, or a top-level one worth varying) in its unit."""
+    known = scn.schema().model_fields
+    for key, d in camp.vary.items():
+        table, _, field = key.partition(".")
+        if field or key not in ("epoch", "duration_days"):
+            model = known.get(table).annotation if table in known and field else None
+            if model is None or not (isinstance(model, type) and field in model.model_fields):
+                raise CampaignError(f"vary.{key}: not a scenario field (give table.field, e.g. control.alpha, or "
+                                    f"epoch)")
+        if d.unit != unit_of(key):
+            raise CampaignError(f"vary.{key}: unit {d.unit!r}, but the field is in {unit_of(key) or 'no unit'!r}")
+
+
 def load_campaign(path: str | Path) -> tuple[CampaignFile, dict, Path]:
     """The campaign, its base scenario's tables, and the base's path; CampaignError names the field."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise CampaignError(f"{path}: no such campaign file") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise CampaignError(f"{path}: {exc}") from None
+    data = _read_toml(path, "campaign file")
     try:
         camp = CampaignFile.model_validate(data)
     except ValidationError as exc:
@@ -137,18 +155,7 @@ def load_campaign(path: str | Path) -> tuple[CampaignFile, dict, Path]:
         base_data = tomllib.loads(base.read_text())
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise CampaignError(f"base: cannot read the scenario {camp.base} ({exc})") from None
-    for key, d in camp.vary.items():
-        table, _, field = key.partition(".")
-        known = scn.ScenarioFile.model_fields
-        if not field and key in ("epoch", "duration_days"):  # the top-level fields worth varying
-            pass
-        else:
-            model = known.get(table).annotation if table in known and field else None
-            if model is None or not (isinstance(model, type) and field in model.model_fields):
-                raise CampaignError(f"vary.{key}: not a scenario field (give table.field, e.g. control.alpha, or "
-                                    f"epoch)")
-        if d.unit != unit_of(key):
-            raise CampaignError(f"vary.{key}: unit {d.unit!r}, but the field is in {unit_of(key) or 'no unit'!r}")
+    _check_vary(camp)
     try:
         scn.from_dict(base_data, base)
     except scn.ScenarioError as exc:
@@ -288,10 +295,10 @@ def write_outputs(out: Path, camp: CampaignFile, results: list[dict], meta: dict
     df = pd.DataFrame(rows)
     df.to_parquet(out / "runs.parquet", index=False)
     (out / "campaign.json").write_text(json.dumps(meta, indent=1) + "\n")
-    campaign_report.write(out, camp, df, results, meta)
+    campaign_report.write(out, camp, df, results, meta, streams=RUN_STREAMS)
 
 
-def main(argv=None) -> int:
+def parse_args(argv):
     ap = argparse.ArgumentParser(prog="python -m sil.campaign", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--campaign", required=True, help="campaign file (sil/campaigns/*.toml)")
@@ -302,42 +309,43 @@ def main(argv=None) -> int:
     ap.add_argument("--only", type=int, metavar="RUN_ID", help="run this one run only (its parameters are the "
                                                                "campaign's run RUN_ID)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
-    args = ap.parse_args(argv)
-    try:
-        camp, base_data, base = load_campaign(args.campaign)
-    except CampaignError as exc:
-        print(f"sil.campaign: {args.campaign}: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+    return ap.parse_args(argv)
+
+
+def check_args(args, camp: CampaignFile) -> tuple[int, Path]:
+    """The worker count and the output folder (its runs/ made, its definition stamped); CampaignError
+    names the flag."""
     workers = args.workers if args.workers is not None else len(os.sched_getaffinity(0))
     if not 1 <= workers <= 256:
-        print(f"sil.campaign: --workers: in 1..256, got {workers}", file=sys.stderr)
-        return EXIT_USAGE
+        raise CampaignError(f"--workers: in 1..256, got {workers}")
     if args.only is not None and not 0 <= args.only < camp.runs:
-        print(f"sil.campaign: --only: a run id in 0..{camp.runs - 1}, got {args.only}", file=sys.stderr)
-        return EXIT_USAGE
+        raise CampaignError(f"--only: a run id in 0..{camp.runs - 1}, got {args.only}")
     if args.scheduler and not args.scheduler.startswith(("tcp://", "tls://", "inproc://")):
-        print(f"sil.campaign: --scheduler: an address tcp://HOST:PORT, got {args.scheduler!r}", file=sys.stderr)
-        return EXIT_USAGE
+        raise CampaignError(f"--scheduler: an address tcp://HOST:PORT, got {args.scheduler!r}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
-        print(f"sil.campaign: --out {out}: is a file", file=sys.stderr)
-        return EXIT_USAGE
-    ids = [args.only] if args.only is not None else list(range(camp.runs))
-    # every run's scenario validated before anything starts: a draw out of range is a failed run
-    todo, results, failed_now = [], [], []
-    runs_dir = out / "runs"
+        raise CampaignError(f"--out {out}: is a file")
     try:
-        runs_dir.mkdir(parents=True, exist_ok=True)
+        (out / "runs").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        print(f"sil.campaign: --out {out}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_USAGE
+        raise CampaignError(f"--out {out}: {exc.strerror or exc}") from None
+    return workers, out
+
+
+def stamp_definition(out: Path, camp: CampaignFile, base_data: dict) -> None:
+    """The campaign's definition beside its runs: a re-run into another campaign's folder is refused."""
     stamp = json.dumps({"campaign": camp.model_dump(), "base": base_data}, sort_keys=True, default=str)
     ident = out / "campaign_definition.json"
     if ident.exists() and ident.read_text() != stamp:
-        print(f"sil.campaign: --out {out}: holds another campaign's runs (its definition differs); choose another "
-              f"folder", file=sys.stderr)
-        return EXIT_USAGE
+        raise CampaignError(f"--out {out}: holds another campaign's runs (its definition differs); choose another "
+                            f"folder")
     ident.write_text(stamp)
+
+
+def plan_runs(camp: CampaignFile, base_data: dict, base: Path, ids: list[int], runs_dir: Path):
+    """Every run's scenario validated before anything starts: (to do, results kept or failed now,
+    the ids failed now). A draw out of range is a failed run; a run done before is kept."""
+    todo, results, failed_now = [], [], []
     for k in ids:
         params = run_parameters(camp, k)
         done = runs_dir / f"{k:05d}.json"
@@ -355,81 +363,138 @@ def main(argv=None) -> int:
             failed_now.append(k)
             continue
         todo.append((k, params, data))
-    skipped = len(results) - len(failed_now)
-    t0 = time.monotonic()
-    startup = 0.0
-    stop = {"sig": None}
+    return todo, results, failed_now
 
-    def on_signal(signum, _frame):
-        stop["sig"] = signum
-    address = args.scheduler
-    n_workers = workers
-    if todo:
-        from distributed import wait
-        client, cluster = start_client(workers, args.scheduler)
-        startup = time.monotonic() - t0
-        t0 = time.monotonic()  # the runs' wall time from here: the cluster's start is reported apart
-        address = client.scheduler.address
-        n_workers = len(client.scheduler_info()["workers"])
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, on_signal)
+
+class Execution:
+    """The campaign's runs on the cluster: submitted, collected as they finish (each written to
+    runs/ at once, so a re-run resumes), stopped at a signal."""
+
+    def __init__(self, camp: CampaignFile, runs_dir: Path, quiet: bool):
+        self.camp, self.runs_dir, self.quiet = camp, runs_dir, quiet
+        self.sig = None
+        self.startup = 0.0
+        self.address = None
+        self.n_workers = 0
+
+    def on_signal(self, signum, _frame):
+        self.sig = signum
+
+    def take(self, fut, k: int, params: dict) -> dict | None:
+        """A finished run's result (None: interrupted, a resume redoes it)."""
         try:
-            futures = {client.submit(run_task, k, data, key=f"{camp.name}-{k:05d}", pure=False): (k, params)
-                       for k, params, data in todo}
-            pending = set(futures)
-            done_n = 0
-            while pending and stop["sig"] is None:
-                try:  # wake up every second: a signal (or lost workers) must not leave the client waiting
-                    finished, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
-                except TimeoutError:
+            r = fut.result(timeout=RESULT_TIMEOUT_S)
+        except Exception as exc:  # noqa: BLE001 (a worker lost: recorded, the campaign goes on)
+            r = {"run_id": k, "error": f"task: {exc.__class__.__name__}: {exc}"[:500], "summary": {},
+                 "series": {}, "task_wall_s": None}
+        r["params"] = params
+        if r.get("exit_status") in (130, 143):  # the run itself was interrupted (Ctrl-C reaches the local
+            self.sig = self.sig or signal.SIGINT  # workers' runs): a resume redoes it
+            return None
+        (self.runs_dir / f"{k:05d}.json").write_text(json.dumps(r))
+        return r
+
+    def collect(self, futures: dict, results: list, t0: float) -> None:
+        from distributed import wait
+        pending = set(futures)
+        done_n = 0
+        while pending and self.sig is None:
+            try:  # wake up every second: a signal (or lost workers) must not leave the client waiting
+                finished, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            for fut in finished:
+                if self.sig is not None:  # the local workers may be gone with the signal: a result held
+                    break  # by a dead worker is recomputed, never delivered; a resume redoes the run
+                done_n += 1
+                r = self.take(fut, *futures[fut])
+                if r is None:
                     continue
-                for fut in finished:
-                    k, params = futures[fut]
-                    if stop["sig"] is not None:  # the local workers may be gone with the signal: a result
-                        break  # held by a dead worker is recomputed, never delivered; a resume redoes the run
-                    try:
-                        r = fut.result(timeout=RESULT_TIMEOUT_S)
-                    except Exception as exc:  # noqa: BLE001 (a worker lost: recorded, the campaign goes on)
-                        r = {"run_id": k, "error": f"task: {exc.__class__.__name__}: {exc}"[:500], "summary": {},
-                             "series": {}, "task_wall_s": None}
-                    r["params"] = params
-                    done_n += 1
-                    if r.get("exit_status") in (130, 143):  # the run itself was interrupted (Ctrl-C reaches
-                        stop["sig"] = stop["sig"] or signal.SIGINT  # the local workers' runs): a resume redoes it
-                        continue
-                    (runs_dir / f"{k:05d}.json").write_text(json.dumps(r))
-                    results.append(r)
-                    if not args.quiet:
-                        el = time.monotonic() - t0
-                        eta = el / done_n * (len(todo) - done_n)
-                        progress(f"campaign {camp.name}", done_n, len(todo), f"ETA {eta:.0f} s")
+                results.append(r)
+                if not self.quiet:
+                    eta = (time.monotonic() - t0) / done_n * (len(futures) - done_n)
+                    progress(f"campaign {self.camp.name}", done_n, len(futures), f"ETA {eta:.0f} s")
+
+    def run(self, todo: list, results: list, workers: int, scheduler: str | None) -> float:
+        """Run the runs to do; returns the start of the runs' wall time (after the cluster's start)."""
+        t0 = time.monotonic()
+        self.address, self.n_workers = scheduler, workers
+        if not todo:
+            return t0
+        client, cluster = start_client(workers, scheduler)
+        self.startup = time.monotonic() - t0
+        t0 = time.monotonic()  # the runs' wall time from here: the cluster's start is reported apart
+        self.address = client.scheduler.address
+        self.n_workers = len(client.scheduler_info()["workers"])
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self.on_signal)
+        try:
+            futures = {client.submit(run_task, k, data, key=f"{self.camp.name}-{k:05d}", pure=False): (k, params)
+                       for k, params, data in todo}
+            self.collect(futures, results, t0)
         finally:
             client.close(timeout=10)
             if cluster is not None:
                 cluster.close(timeout=10)
-    wall = time.monotonic() - t0
+        return t0
+
+
+def _ratio(a: float | None, b: float | None) -> float | None:
+    """a / b, None when either is None or b is not > 0."""
+    return a / b if a is not None and b is not None and b > 0 else None
+
+
+def campaign_meta(camp: CampaignFile, ex: Execution, ids, todo, results, skipped: int, wall: float) -> dict:
+    """campaign.json: what ran, on what, how long, and the engine's cost per run."""
     failures = [r["run_id"] for r in results if r["error"]]
     executed = [r for r in results if r["run_id"] in {k for k, _, _ in todo}]
+    n = len(executed)
     sil_wall = sum((r.get("sil_process_s") or 0.0) for r in executed)
     task_wall = sum((r.get("task_wall_s") or 0.0) for r in executed)
+
+    def per_run(x: float) -> float | None:
+        return x / n if n else None
+
     # the engine's cost: worker time not spent inside sil.run (scheduling, transfer, idle ends)
-    engine = (wall * n_workers - sil_wall) / len(executed) if executed else None
-    meta = {"engine": "dask", "scheduler": address or "local", "workers": n_workers, "runs": camp.runs,
-            "selected": len(ids), "done": len(results), "executed": len(executed), "skipped": skipped,
-            "failures": len(failures), "failed_runs": failures, "wall_s": wall, "cluster_start_s": startup,
-            "runs_per_hour": 3600.0 * len(executed) / wall if executed and wall > 0 else None,
+    engine = per_run(wall * ex.n_workers - sil_wall)
+    return {"engine": "dask", "scheduler": ex.address or "local", "workers": ex.n_workers, "runs": camp.runs,
+            "selected": len(ids), "done": len(results), "executed": n, "skipped": skipped,
+            "failures": len(failures), "failed_runs": failures, "wall_s": wall, "cluster_start_s": ex.startup,
+            "runs_per_hour": _ratio(3600.0 * n, wall if n else 0.0),
             "sil_process_s": sil_wall, "task_wall_s": task_wall,
-            "task_overhead_per_run_s": (task_wall - sil_wall) / len(executed) if executed else None,
-            "engine_overhead_per_run_s": engine,
-            "engine_overhead_fraction": engine / (sil_wall / len(executed)) if executed and sil_wall > 0 else None,
-            "complete": len(results) == len(ids), "interrupted": None if stop["sig"] is None else
-            signal.Signals(stop["sig"]).name, "seed": camp.seed, "base": camp.base}
+            "task_overhead_per_run_s": per_run(task_wall - sil_wall), "engine_overhead_per_run_s": engine,
+            "engine_overhead_fraction": _ratio(engine, per_run(sil_wall)),
+            "complete": len(results) == len(ids),
+            "interrupted": signal.Signals(ex.sig).name if ex.sig is not None else None,
+            "seed": camp.seed, "base": camp.base}
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        camp, base_data, base = load_campaign(args.campaign)
+    except CampaignError as exc:
+        print(f"sil.campaign: {args.campaign}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        workers, out = check_args(args, camp)
+        stamp_definition(out, camp, base_data)
+    except CampaignError as exc:
+        print(f"sil.campaign: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    ids = [args.only] if args.only is not None else list(range(camp.runs))
+    todo, results, failed_now = plan_runs(camp, base_data, base, ids, out / "runs")
+    skipped = len(results) - len(failed_now)
+    ex = Execution(camp, out / "runs", args.quiet)
+    t0 = ex.run(todo, results, workers, args.scheduler)
+    wall = time.monotonic() - t0
+    meta = campaign_meta(camp, ex, ids, todo, results, skipped, wall)
     write_outputs(out, camp, results, meta)
-    print(f"sil.campaign: {camp.name}: {len(results)} of {len(ids)} runs ({len(executed)} now, {skipped} kept), "
-          f"{len(failures)} failed, {wall:.0f} s on {n_workers} workers -> {out}")
-    if stop["sig"] is not None:
-        return 128 + stop["sig"]
-    return EXIT_OK if not failures else EXIT_REJECTED
+    print(f"sil.campaign: {camp.name}: {len(results)} of {len(ids)} runs ({meta['executed']} now, {skipped} kept), "
+          f"{meta['failures']} failed, {wall:.0f} s on {ex.n_workers} workers -> {out}")
+    if ex.sig is not None:
+        return 128 + ex.sig
+    return EXIT_OK if not meta["failures"] else EXIT_REJECTED
 
 
 if __name__ == "__main__":

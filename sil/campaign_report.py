@@ -8,8 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from sil.campaign import RUN_STREAMS
-
 # (column, label, worst is the largest?)
 FIGURES = (("delta_v_mps_per_year", "dV (m/s per year)", True),
            ("delta_v_ratio", "dV / the physical minimum over the same days (box law)", True),
@@ -36,38 +34,50 @@ def percentile_table(df) -> list[str]:
     return lines
 
 
-def write(out: Path, camp, df, results: list[dict], meta: dict) -> None:
-    if "guaranteed_steps" in df and "steps" in df:
-        df["guaranteed_fraction"] = df["guaranteed_steps"] / df["steps"].where(df["steps"] > 0)
-    ok = df[df["error"].isna()] if "error" in df else df
+def header_lines(camp, meta: dict) -> list[str]:
+    """What ran, on what engine, how long; INCOMPLETE when it is."""
+    days = f", {camp.duration_days:g} days each" if camp.duration_days else ""
+    rate = f", {meta['runs_per_hour']:.0f} runs per hour" if meta["runs_per_hour"] else ""
+    engine = (f"; engine overhead {meta['engine_overhead_per_run_s']:.2f} s per run "
+              f"({100 * meta['engine_overhead_fraction']:.1f} % of a run's sil.run time)"
+              if meta.get("engine_overhead_fraction") is not None else "")
     lines = [f"# Campaign {camp.name}", "", camp.description, "",
              f"* {meta['done']} of {meta['selected']} runs done ({meta['executed']} in this invocation, "
              f"{meta['skipped']} kept from an earlier one), {meta['failures']} failed; base scenario `{camp.base}`, "
-             f"seed {camp.seed}" + (f", {camp.duration_days:g} days each" if camp.duration_days else "") + ".",
+             f"seed {camp.seed}{days}.",
              f"* Engine: Dask distributed, scheduler {meta['scheduler']}, {meta['workers']} workers; "
-             f"wall {meta['wall_s']:.1f} s" + (f", {meta['runs_per_hour']:.0f} runs per hour" if meta["runs_per_hour"]
-                                              else "") +
-             (f"; engine overhead {meta['engine_overhead_per_run_s']:.2f} s per run "
-              f"({100 * meta['engine_overhead_fraction']:.1f} % of a run's sil.run time)"
-              if meta.get("engine_overhead_fraction") is not None else "") + ".",
-             ""]
+             f"wall {meta['wall_s']:.1f} s{rate}{engine}.", ""]
     if not meta["complete"]:
-        lines[1:1] = ["", f"**INCOMPLETE**: {meta['done']} of {meta['selected']} runs"
-                      + (f" (stopped by {meta['interrupted']}; a re-run into this folder resumes)"
-                         if meta.get("interrupted") else "") + "."]
+        why = f" (stopped by {meta['interrupted']}; a re-run into this folder resumes)" if meta.get("interrupted") else ""
+        lines[1:1] = ["", f"**INCOMPLETE**: {meta['done']} of {meta['selected']} runs{why}."]
+    return lines
+
+
+def worst_lines(ok, vary: list[str]) -> list[str]:
+    """The five runs with the most dV, with their varied inputs."""
+    if "delta_v_mps_per_year" not in ok or not len(ok):
+        return []
+    worst = ok.sort_values("delta_v_mps_per_year", ascending=False).head(5)
+    lines = ["## The runs with the most dV", "",
+             "| run | dV m/s/yr | max lon deg | max lat deg | max level | " +
+             " | ".join(v[3:] for v in vary) + " |", "|---|---|---|---|---|" + "---|" * len(vary)]
+    for _, r in worst.iterrows():
+        lines.append(f"| {int(r['run_id'])} | {r['delta_v_mps_per_year']:.4g} | {_g(r.get('max_longitude_error_deg'))} "
+                     f"| {_g(r.get('max_latitude_error_deg'))} | {_g(r.get('max_ellipsoid_level'))} | "
+                     + " | ".join(_cell(r[v]) for v in vary) + " |")
+    return lines + [""]
+
+
+def write(out: Path, camp, df, results: list[dict], meta: dict, streams: tuple[str, ...] = ()) -> None:
+    """report.md and campaign.png of a campaign; streams: the per-run seed fields (not varied inputs)."""
+    if "guaranteed_steps" in df and "steps" in df:
+        df["guaranteed_fraction"] = df["guaranteed_steps"] / df["steps"].where(df["steps"] > 0)
+    ok = df[df["error"].isna()] if "error" in df else df
+    lines = header_lines(camp, meta)
     lines += ["## Distribution over the completed runs", ""] + percentile_table(ok) + [""]
     # the varied inputs (the per-run seeds are in runs.parquet, not worth a column here)
-    vary = sorted(k for k in df.columns if k.startswith("in.") and k[3:] not in RUN_STREAMS)
-    if "delta_v_mps_per_year" in ok and len(ok):
-        worst = ok.sort_values("delta_v_mps_per_year", ascending=False).head(5)
-        lines += ["## The runs with the most dV", "",
-                  "| run | dV m/s/yr | max lon deg | max lat deg | max level | " +
-                  " | ".join(v[3:] for v in vary) + " |", "|---|---|---|---|---|" + "---|" * len(vary)]
-        for _, r in worst.iterrows():
-            lines.append(f"| {int(r['run_id'])} | {r['delta_v_mps_per_year']:.4g} | {_g(r.get('max_longitude_error_deg'))} "
-                         f"| {_g(r.get('max_latitude_error_deg'))} | {_g(r.get('max_ellipsoid_level'))} | "
-                         + " | ".join(_cell(r[v]) for v in vary) + " |")
-        lines.append("")
+    vary = sorted(k for k in df.columns if k.startswith("in.") and k[3:] not in streams)
+    lines += worst_lines(ok, vary)
     failed = df[df["error"].notna()] if "error" in df else df.iloc[0:0]
     if len(failed):
         lines += ["## Failed runs", "", "| run | error |", "|---|---|"]

@@ -74,6 +74,27 @@ def init_label(s: dict) -> str:
     return "design load" if s.get("init_kind") == ["design load"] else "init"
 
 
+def _stats(x) -> dict | None:
+    x = np.asarray(x, dtype=float)
+    if not len(x):
+        return None
+    return {"messages": int(len(x)), "min": int(x.min()), "median": float(np.median(x)),
+            "p99": float(np.percentile(x, 99)), "max": int(x.max())}
+
+
+def message_figures(rows) -> dict:
+    """The messages by action, their instructions, and the stepped ones' instructions by mode."""
+    if not len(rows):
+        return {"actions": {}, "instructions_per_message": None, "instructions_per_step_by_mode": {}}
+    stepped = rows[rows["action"] == 1]
+    return {
+        "actions": {ACTION_NAMES.get(int(a), str(a)): int(np.sum(rows["action"] == a)) for a in np.unique(rows["action"])},
+        "instructions_per_message": _stats(rows["instructions"]),
+        "instructions_per_step_by_mode": {MODE_NAMES.get(int(m), str(m)): _stats(stepped["instructions"][stepped["mode"] == m])
+                                          for m in np.unique(stepped["mode"])} if len(stepped) else {},
+    }
+
+
 def summarize(out: Path) -> dict | None:
     """The board's figures of a PIL run: init per node start, instructions per message (every
     message; the stepped ones per mode), the stack's high-water mark."""
@@ -87,24 +108,13 @@ def summarize(out: Path) -> dict | None:
     init_stack = [int(x) for x in re.findall(r"instructions, stack (\d+) B", log)]
     sizes = re.search(r"gss_flight_t (\d+) B, work area (\d+) B", log)
 
-    def stats(x):
-        x = np.asarray(x, dtype=float)
-        if not len(x):
-            return None
-        return {"messages": int(len(x)), "min": int(x.min()), "median": float(np.median(x)),
-                "p99": float(np.percentile(x, 99)), "max": int(x.max())}
-    stepped = rows[rows["action"] == 1] if len(rows) else rows
     summary = {
         "board": BOARD,
         "node_starts": int(len(np.unique(rows["start"]))) if len(rows) else 0,
         "init_instructions": init,
         "init_kind": sorted({kind for kind, _ in starts}),
         "messages": int(len(rows)),
-        "actions": {ACTION_NAMES.get(int(a), str(a)): int(np.sum(rows["action"] == a)) for a in np.unique(rows["action"])}
-        if len(rows) else {},
-        "instructions_per_message": stats(rows["instructions"]) if len(rows) else None,
-        "instructions_per_step_by_mode": {MODE_NAMES.get(int(m), str(m)): stats(stepped["instructions"][stepped["mode"] == m])
-                                          for m in np.unique(stepped["mode"])} if len(stepped) else {},
+        **message_figures(rows),
         "stack_bytes_max": int(max([*rows["stack_bytes"].tolist(), *init_stack])) if len(rows) or init_stack else None,
         "explanation": "instructions the board executed for each state message (decode, CRC, flight step, "
                        "telemetry; not the UART transfer), counted by QEMU's -icount clock; init: "

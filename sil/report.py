@@ -48,7 +48,9 @@ class Recorder:
         self.lyap = np.zeros(n)
         self.mode = np.full(n, -1, dtype=int)        # -1: no reply this step
         self.degraded = np.zeros(n, dtype=int)
-        self.q_eff = 0.0
+        self.q_eff = 0.0  # q_eff, q and the thrust limit the flight flew (its last telemetry)
+        self.q = math.nan
+        self.umax = math.nan
         self.last_tel = None  # the last telemetry (a numpy record): the node's counters
         self._layout = lcm_layout.layout("telemetry_t")
         self._raw = bytearray(self.CHUNK * self._layout.size)
@@ -108,6 +110,8 @@ class Recorder:
         self.box = np.array(last["box_half_width"], dtype=float)
         self.box_tight = np.array(last["box_tight_half_width"], dtype=float)
         self.q_eff = float(last["q_effective_kmps2"])
+        self.q = float(last["q_kmps2"])
+        self.umax = float(last["umax_kmps2"])
         self.last_tel = last
 
     def finish(self) -> None:
@@ -208,100 +212,89 @@ def fault_summary(injected: dict, rec: Recorder) -> dict:
     }
 
 
-def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, node_status,
-                  injected: dict | None = None, final_out: Path | None = None) -> dict:
-    """The run's outputs into out (final_out: the folder's name once the run swaps it in)."""
-    rec.finish()
-    n = rec.n
-    t, r, v, u, f, z = (rec.trimmed(x) for x in ("t", "r", "v", "u", "f", "z"))
-    period = sc.control.period_s
-    header = ("t_s,x_km,y_km,z_km,vx_kmps,vy_kmps,vz_kmps,ux_kmps2,uy_kmps2,uz_kmps2,"
-              "f_norm_kmps2,lon_err_deg,lat_err_deg,lon_bound_deg,lat_bound_deg,ellipsoid_level,mode,guaranteed")
-    lon, lat, rad = geographic_errors(r, sc.control.lambda_deg) if n else (np.zeros(0),) * 3
-    fnorm = np.linalg.norm(f, axis=1)
-    level = rec.trimmed("level")
-    # mode: the flight mode of the step's reply (0 NOMINAL, 1 DEGRADED, 2 SAFE, -1 no reply);
-    # guaranteed: 1 on the steps whose telemetry reports a guaranteed bound
+def assumed_bound(sc, rec: Recorder) -> tuple[str, float]:
+    """The bound the flight's guarantee assumes of the f this runner measures, by name and value,
+    from the flight's telemetry: for the paper's law f is the plant's acceleration beyond the
+    linear model (the linearization error included, which q_eff covers), so q_eff; for the box
+    law f is the onboard model's residual, bounded by q itself (q_eff's other terms cover the
+    linearization about the reference and the navigation)."""
+    q = rec.q if math.isfinite(rec.q) else 0.0  # no telemetry: nothing was assumed
+    return ("q", q) if sc.control.law == "box" else ("q_eff", rec.q_eff)
+
+
+TRAJECTORY_HEADER = ("t_s,x_km,y_km,z_km,vx_kmps,vy_kmps,vz_kmps,ux_kmps2,uy_kmps2,uz_kmps2,"
+                     "f_norm_kmps2,lon_err_deg,lat_err_deg,lon_bound_deg,lat_bound_deg,ellipsoid_level,mode,guaranteed")
+
+
+def save_trajectory(out: Path, rec: Recorder, lon, lat, fnorm, level) -> None:
+    """trajectory.csv. mode: the flight mode of the step's reply (0 NOMINAL, 1 DEGRADED, 2 SAFE,
+    -1 no reply); guaranteed: 1 on the steps whose telemetry reports a guaranteed bound."""
+    t, r, v, u = (rec.trimmed(x) for x in ("t", "r", "v", "u"))
     data = np.column_stack([t, r, v, u, fnorm, lon, lat, rec.trimmed("half")[:, 6], rec.trimmed("half")[:, 7], level,
                             rec.trimmed("mode"), np.isfinite(level).astype(float)])
-    np.savetxt(out / "trajectory.csv", data, delimiter=",", header=header, comments="", fmt="%.12g")
-    q = sc.control.q_kmps2
-    # The disturbance's assumption: |f| <= q_eff for the paper's law (f there includes the
-    # linearization error, which q_eff covers); for the box law f is the onboard model's residual,
-    # bounded by q itself (q_eff's other terms cover the linearization and the navigation).
-    q_assumed = q if sc.control.law == "box" else rec.q_eff
-    valid = np.isfinite(level)
-    f_ok_so_far = np.cumprod(fnorm <= q_assumed) > 0 if n else np.zeros(0, dtype=bool)
-    outside = int(np.sum(level[valid] > 1.0))
-    outside_while_ok = int(np.sum((level > 1.0) & valid & f_ok_so_far))
-    # Every reported interval against the true outputs (the geographic ones exact, not linearized):
-    # |g - c| <= h on guaranteed steps, for the single ellipsoid and the tight family. 1e-9
-    # relative is the rounding of the reported numbers (the flight inflates its shapes for its own).
+    np.savetxt(out / "trajectory.csv", data, delimiter=",", header=TRAJECTORY_HEADER, comments="", fmt="%.12g")
+
+
+def interval_check(rec: Recorder, plant, lon, lat, rad, valid) -> tuple[dict, dict]:
+    """Every reported interval against the true outputs (the geographic ones exact, not
+    linearized): |g - c| <= h on guaranteed steps, for the single ellipsoid and the tight family.
+    1e-9 relative is the rounding of the reported numbers (the flight inflates its shapes for its
+    own). Returns (steps outside, the largest use of each output's interval) per family."""
     outside_intervals = {"single": 0, "tight": 0}
     max_interval_use = {"single": None, "tight": None}
-    if n and np.any(valid):
+    if rec.n and np.any(valid):
+        z = rec.trimmed("z")
         true_out = np.column_stack([z[:, :6], lon, lat, rad - np.linalg.norm(plant.r_station)])[valid]
         dev = np.abs(true_out - rec.trimmed("center")[valid])
         for fam, name in (("single", "half"), ("tight", "tight")):
             use = dev / rec.trimmed(name)[valid]
             outside_intervals[fam] = int(np.sum(np.any(use > 1.0 + 1e-9, axis=1)))
             max_interval_use[fam] = {o: float(x) for o, x in zip(OUT_NAMES, use.max(axis=0), strict=True)}
-    mode = rec.trimmed("mode")
-    deg = rec.trimmed("degraded")
-    modes = {name: int(np.sum(mode == i)) for i, name in enumerate(MODE_NAMES)}
-    modes["no_reply"] = int(np.sum(mode < 0))
-    degraded_flags = {name: int(np.sum((deg & bit) != 0)) for name, bit in DEG_FLAGS.items()}
-    dv = np.cumsum(np.linalg.norm(u, axis=1) * period) * 1000.0
-    xnorm = np.linalg.norm(z[:, :3], axis=1)
-    summary = {
-        "scenario": sc.name,
-        "description": sc.description,
-        "thrust_inhibited": bool(sc.control.zero_thrust),
-        "alpha": alpha,
-        "out": str(final_out if final_out is not None else out),
-        "complete": n == (injected or {}).get("steps_planned", n) and not errors,
-        "interrupted": (injected or {}).get("interrupted"),
-        "steps": n,
-        "steps_planned": (injected or {}).get("steps_planned", n),
-        "scenario_duration_days": sc.duration_days,
-        "simulated_s": float(n * period),
-        "wall_s": wall_s,
-        "throughput_sim_s_per_wall_s": float(n * period / wall_s) if wall_s > 0 else None,
-        "period_s": period,
-        "max_position_error_km": float(xnorm.max()) if n else None,
-        "final_position_error_km": float(xnorm[-1]) if n else None,
-        "max_longitude_error_deg": float(np.max(np.abs(lon))) if n else None,
-        "max_latitude_error_deg": float(np.max(np.abs(lat))) if n else None,
+    return outside_intervals, max_interval_use
+
+
+def motion_figures(sc, rec: Recorder, lon, lat, dv) -> dict:
+    """The run's length, speed, deviations and dV."""
+    n, period = rec.n, sc.control.period_s
+    xnorm = np.linalg.norm(rec.trimmed("z")[:, :3], axis=1)
+
+    def at_all(x):
+        return float(x) if n else None
+
+    return {
+        "max_position_error_km": at_all(xnorm.max() if n else 0.0),
+        "final_position_error_km": at_all(xnorm[-1] if n else 0.0),
+        "max_longitude_error_deg": at_all(np.max(np.abs(lon)) if n else 0.0),
+        "max_latitude_error_deg": at_all(np.max(np.abs(lat)) if n else 0.0),
         "delta_v_mps": float(dv[-1]) if n else 0.0,
         "delta_v_mps_per_year": float(dv[-1] / (n * period) * 365.25 * 86400.0) if n else 0.0,
         "saturated_steps": int(np.sum(rec.trimmed("saturated"))),
+    }
+
+
+def bound_figures(sc, rec: Recorder, plant, lon, lat, rad, fnorm, level) -> dict:
+    """The guarantee against the truth: the box, q and what the bound assumes, the steps outside."""
+    n = rec.n
+    q = rec.q if math.isfinite(rec.q) else None  # what the flight flew (its telemetry; None: no reply)
+    q_name, q_assumed = assumed_bound(sc, rec)
+    valid = np.isfinite(level)
+    f_ok_so_far = np.cumprod(fnorm <= q_assumed) > 0 if n else np.zeros(0, dtype=bool)
+    outside = int(np.sum(level[valid] > 1.0))
+    above = fnorm > q_assumed
+    outside_intervals, max_interval_use = interval_check(rec, plant, lon, lat, rad, valid)
+    return {
         "guaranteed_box": {name: float(x) for name, x in zip(OUT_NAMES, rec.box, strict=True)},
         "guaranteed_box_tight": {name: float(x) for name, x in zip(OUT_NAMES, rec.box_tight, strict=True)},
         "q_kmps2": q,
         "q_effective_kmps2": rec.q_eff,
         "max_f_kmps2": float(fnorm.max()) if n else None,
         "q_assumed_kmps2": q_assumed,
-        "steps_with_f_above_q": int(np.sum(fnorm > q_assumed)),
-        "first_step_f_above_q": int(np.argmax(fnorm > q_assumed)) if np.any(fnorm > q_assumed) else None,
+        "q_assumed_name": q_name,
+        "steps_with_f_above_q": int(np.sum(above)),
+        "first_step_f_above_q": int(np.argmax(above)) if np.any(above) else None,
         "max_ellipsoid_level": float(np.max(level[valid])) if np.any(valid) else None,
         "outside_onboard_ellipsoid": outside,
-        "outside_onboard_ellipsoid_while_f_le_q": outside_while_ok,
-        "node_counters": rec.counters,
-        "node_exit_status": node_status,
-        "plant_rhs_evaluations": plant.evaluations,
-        "plant_mode": plant.mode,
-        "transport": (injected or {}).get("transport"),
-        "flight_node": (injected or {}).get("flight_node", "host"),  # "pil": on the emulated board
-        # "onboard": designed at the node's start; "ground": gss-design's blob loaded (its CRC-32)
-        "design": (injected or {}).get("design", {"made": "onboard"}),
-        "forces": dataclasses.asdict(sc.forces),
-        "wall_split_s": (injected or {}).get("wall_split_s"),
-        "errors": errors,
-        "crashes": (injected or {}).get("crashes", 0),
-        "nonfinite_commands": (injected or {}).get("nonfinite_commands", 0),
-        "faults": fault_summary(injected or {}, rec),
-        "modes": modes,
-        "degraded_flags": degraded_flags,
+        "outside_onboard_ellipsoid_while_f_le_q": int(np.sum((level > 1.0) & valid & f_ok_so_far)),
         "guaranteed_steps": int(np.sum(valid)),
         "bound": {"guaranteed_steps": int(np.sum(valid)), "steps": n,
                   "true_state_outside_guaranteed_bound": outside,
@@ -310,34 +303,105 @@ def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, no
                   "explanation": "the true deviation is tested against the onboard ellipsoid only on steps "
                                  "whose telemetry says the bound is guaranteed (mode-aware)"},
     }
-    if sc.control.law == "box" and n > 1:
-        eco = economy(sc, u, lon, lat, rec, valid, summary["delta_v_mps_per_year"])
-        summary.update(eco)
-        plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, summary)  # (summary: its "complete")
+
+
+def rig_facts(sc, rec: Recorder, errors, plant, node_status, injected: dict) -> dict:
+    """How the run went on the rig: the node, the plant, the transport, faults and modes."""
+    mode = rec.trimmed("mode")
+    deg = rec.trimmed("degraded")
+    modes = {name: int(np.sum(mode == i)) for i, name in enumerate(MODE_NAMES)}
+    modes["no_reply"] = int(np.sum(mode < 0))
+    return {
+        "node_counters": rec.counters,
+        "node_exit_status": node_status,
+        "plant_rhs_evaluations": plant.evaluations,
+        "plant_mode": plant.mode,
+        "transport": injected.get("transport"),
+        "flight_node": injected.get("flight_node", "host"),  # "pil": on the emulated board
+        # "onboard": designed at the node's start; "ground": gss-design's blob loaded (its CRC-32)
+        "design": injected.get("design", {"made": "onboard"}),
+        "forces": dataclasses.asdict(sc.forces),
+        "wall_split_s": injected.get("wall_split_s"),
+        "errors": errors,
+        "crashes": injected.get("crashes", 0),
+        "nonfinite_commands": injected.get("nonfinite_commands", 0),
+        "faults": fault_summary(injected, rec),
+        "modes": modes,
+        "degraded_flags": {name: int(np.sum((deg & bit) != 0)) for name, bit in DEG_FLAGS.items()},
+    }
+
+
+def add_linear_prediction(out: Path, sc, alpha, rec: Recorder, summary: dict) -> None:
+    """Without perturbations the SIL is compared with the linear sampled loop (plot and figures)."""
+    t, z = rec.trimmed("t"), rec.trimmed("z")
+    z_lin, z_drv = linear_prediction(sc, alpha, rec)
+    res = np.linalg.norm(z[:, :3] - z_lin[:, :3], axis=1)
+    unexplained = np.linalg.norm(z[:, :3] - z_drv[:, :3], axis=1)
+    summary["linear_prediction"] = {
+        "max_residual_km": float(res.max()),
+        "max_residual_after_linearization_error_km": float(unexplained.max()),
+        "explanation": "residual = nonlinear SIL - linear sampled loop; the second figure is the "
+                       "residual left after driving the linear loop with the recorded linearization "
+                       "error f (held over each period)",
+    }
+    plot_linear(out, t, z, z_lin, z_drv)
+
+
+def add_pil(out: Path, summary: dict, pil_summary: dict, period: float) -> None:
+    from sil import pil
+    summary["pil"] = pil_summary
+    plotted = pil.plot(out, pil_summary, period)
+    if plotted and "plots" in summary:
+        summary["plots"]["pil_instructions"] = {"file": plotted, "what": "instructions per stepped state "
+                                                                         "message on the board, by mode"}
+
+
+def add_analyses(out: Path, sc, alpha, rec: Recorder, summary: dict, geo, dv, fnorm) -> None:
+    """The law's economy review (box law), the linear loop's prediction (no perturbations), the
+    plots; a run of more than one step."""
+    t, r, v, u, z = (rec.trimmed(x) for x in ("t", "r", "v", "u", "z"))
+    lon, lat = geo
+    level = rec.trimmed("level")
+    if sc.control.law == "box":
+        summary.update(economy(sc, u, lon, lat, rec, np.isfinite(level), summary["delta_v_mps_per_year"]))
+        plot_economy(out, sc, t, r, v, u, lon, lat, rec, np.isfinite(level), dv, summary)  # (its "complete")
+    if sc.forces.gravity_degree == 0 and not (sc.forces.sun or sc.forces.moon or sc.forces.srp):
+        add_linear_prediction(out, sc, alpha, rec, summary)
+    summary["plots"] = plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
+
+
+def write_outputs(out: Path, sc, alpha, rec: Recorder, errors, wall_s, plant, node_status,
+                  injected: dict | None = None, final_out: Path | None = None) -> dict:
+    """The run's outputs into out (final_out: the folder's name once the run swaps it in)."""
+    rec.finish()
+    injected = injected or {}
+    n = rec.n
+    r, u, f = (rec.trimmed(x) for x in ("r", "u", "f"))
+    period = sc.control.period_s
+    lon, lat, rad = geographic_errors(r, sc.control.lambda_deg) if n else (np.zeros(0),) * 3
+    fnorm = np.linalg.norm(f, axis=1)
+    level = rec.trimmed("level")
+    save_trajectory(out, rec, lon, lat, fnorm, level)
+    dv = np.cumsum(np.linalg.norm(u, axis=1) * period) * 1000.0
+    planned = injected.get("steps_planned", n)
+    summary = {
+        "scenario": sc.name, "description": sc.description, "thrust_inhibited": bool(sc.control.zero_thrust),
+        "alpha": alpha, "out": str(final_out if final_out is not None else out),
+        "complete": n == planned and not errors, "interrupted": injected.get("interrupted"),
+        "steps": n, "steps_planned": planned, "scenario_duration_days": sc.duration_days,
+        "simulated_s": float(n * period), "wall_s": wall_s,
+        "throughput_sim_s_per_wall_s": float(n * period / wall_s) if wall_s > 0 else None, "period_s": period,
+        **motion_figures(sc, rec, lon, lat, dv),
+        **bound_figures(sc, rec, plant, lon, lat, rad, fnorm, level),
+        **rig_facts(sc, rec, errors, plant, node_status, injected),
+    }
     if sc.control.zero_thrust:
         summary["note"] = ("free drift: the thrusters were inhibited, so the flight software flew no law "
                            "and reported no guaranteed bound")
-    if n > 1 and sc.forces.gravity_degree == 0 and not (sc.forces.sun or sc.forces.moon or sc.forces.srp):
-        z_lin, z_drv = linear_prediction(sc, alpha, rec)
-        res = np.linalg.norm(z[:, :3] - z_lin[:, :3], axis=1)
-        unexplained = np.linalg.norm(z[:, :3] - z_drv[:, :3], axis=1)
-        summary["linear_prediction"] = {
-            "max_residual_km": float(res.max()),
-            "max_residual_after_linearization_error_km": float(unexplained.max()),
-            "explanation": "residual = nonlinear SIL - linear sampled loop; the second figure is the "
-                           "residual left after driving the linear loop with the recorded linearization "
-                           "error f (held over each period)",
-        }
-        plot_linear(out, t, z, z_lin, z_drv)
     if n > 1:
-        summary["plots"] = plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
-    if injected and injected.get("pil"):
-        from sil import pil
-        summary["pil"] = injected["pil"]
-        plotted = pil.plot(out, summary["pil"], period)
-        if plotted and "plots" in summary:
-            summary["plots"]["pil_instructions"] = {"file": plotted, "what": "instructions per stepped state "
-                                                                             "message on the board, by mode"}
+        add_analyses(out, sc, alpha, rec, summary, (lon, lat), dv, fnorm)
+    if injected.get("pil"):
+        add_pil(out, summary, injected["pil"], period)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     write_report(out, summary)
     return summary
@@ -370,7 +434,7 @@ def synchronous_elements(t, r, v, theta0: float, lambda_deg: float, r_s: float):
 def economy(sc, u, lon, lat, rec, valid, dv_year: float) -> dict:
     """Delta-V (the summary's, dv_year) against the physical minimum over the same span, per
     axis, and the box flown and guaranteed."""
-    from tools.sk_minimum import minimum
+    from sil.sk_minimum import minimum
     days = float(len(u) * sc.control.period_s / 86400.0)
     mini = minimum(sc.control.lambda_deg, sc.epoch, max(days, 1.0), cr=sc.forces.cr,
                    area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg, ephemeris=sc.forces.ephemeris)
@@ -400,7 +464,7 @@ def economy(sc, u, lon, lat, rec, valid, dv_year: float) -> dict:
                                              "eccentricity_circle_radius", "method")},
         "delta_v_ratio": dv_year / mini["delta_v_min_mps_per_year"],
         "max_thrust_kmps2": float(np.max(np.linalg.norm(u, axis=1))),
-        "thrust_limit_kmps2": sc.control.umax_kmps2,
+        "thrust_limit_kmps2": rec.umax if math.isfinite(rec.umax) else None,
     }
 
 
@@ -457,8 +521,9 @@ def plot_economy(out, sc, t, r, v, u, lon, lat, rec, valid, dv, eco) -> None:
     for vec, name in ((np.array([math.cos(lam), math.sin(lam), 0.0]), "radial"),
                       (np.array([-math.sin(lam), math.cos(lam), 0.0]), "east"), (np.array([0.0, 0.0, 1.0]), "north")):
         ax.plot(days, (u @ vec) * 1e3, lw=0.4, label=name)
-    ax.axhline(sc.control.umax_kmps2 * 1e3, color="tab:red", ls=":", label="thrust limit")
-    ax.axhline(-sc.control.umax_kmps2 * 1e3, color="tab:red", ls=":")
+    if eco["thrust_limit_kmps2"] is not None:
+        ax.axhline(eco["thrust_limit_kmps2"] * 1e3, color="tab:red", ls=":", label="thrust limit (flown)")
+        ax.axhline(-eco["thrust_limit_kmps2"] * 1e3, color="tab:red", ls=":")
     ax.set_xlabel("time (days)")
     ax.set_ylabel("command (m/s^2)")
     ax.set_title("thrust per axis")
@@ -605,6 +670,30 @@ def symlog_ticks(thresh: float, top: float) -> list[float]:
     return sorted([-x for x in ticks if x > 0] + ticks)
 
 
+def plot_level_and_f(ax_level, ax_f, sc, rec, th, level, fnorm) -> None:
+    """The ellipsoid level on guaranteed steps (> 1: outside) and |f| against the bound's assumption."""
+    guaranteed = np.isfinite(level)
+    ax_level.semilogy(th, np.where(guaranteed, level, np.nan), color="black", lw=0.8,
+                      label="ellipsoid level on guaranteed steps")
+    bad = guaranteed & (level > 1.0)
+    ax_level.plot(th[bad], level[bad], "o", color="tab:red", ms=2.5, label=f"outside ({int(bad.sum())} steps)")
+    ax_level.axhline(1.0, color="tab:red", ls=":", lw=0.8)
+    ax_level.set_ylabel("(Z-c)' H^-1 (Z-c)")
+    ax_level.legend(fontsize=7, loc="lower right")
+    ax_level.grid(True, alpha=0.3)
+    qname, qa = assumed_bound(sc, rec)
+    ax_f.semilogy(th, np.where(fnorm > 0, fnorm, np.nan), color="tab:purple", lw=0.8,
+                  label="|f| (the acceleration the bound's model does not know)")
+    ax_f.axhline(qa, color="tab:red", ls=":", label=f"{qname} (the bound's assumption)")
+    above = fnorm > qa
+    if np.any(above):
+        ax_f.plot(th[above], fnorm[above], "o", color="tab:red", ms=2, label=f"above ({int(above.sum())} steps)")
+    ax_f.set_ylabel("km/s^2")
+    ax_f.set_xlabel("time (h)")
+    ax_f.grid(True, alpha=0.3)
+    ax_f.legend(fontsize=7, loc="lower right")
+
+
 def plot_geographic(out, sc, t, lon, lat, rec, fnorm, level, meta) -> None:
     """geographic_bounds.png: the true longitude and latitude errors against the onboard bounds
     (on guaranteed steps), the ellipsoid level (> 1: outside) and |f| against q."""
@@ -663,26 +752,8 @@ def plot_geographic(out, sc, t, lon, lat, rec, fnorm, level, meta) -> None:
         ax.grid(True, alpha=0.3)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=7, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 0.965))
-    lev = np.where(guaranteed, level, np.nan)
-    axes[2].semilogy(th, lev, color="black", lw=0.8, label="ellipsoid level on guaranteed steps")
-    bad = guaranteed & (level > 1.0)
-    axes[2].plot(th[bad], level[bad], "o", color="tab:red", ms=2.5, label=f"outside ({int(bad.sum())} steps)")
-    axes[2].axhline(1.0, color="tab:red", ls=":", lw=0.8)
-    axes[2].set_ylabel("(Z-c)' H^-1 (Z-c)")
-    axes[2].legend(fontsize=7, loc="lower right")
-    axes[2].grid(True, alpha=0.3)
+    plot_level_and_f(axes[2], axes[3], sc, rec, th, level, fnorm)
     shade(axes[2], False)
-    qa = sc.control.q_kmps2 if sc.control.law == "box" else rec.q_eff
-    axes[3].semilogy(th, np.where(fnorm > 0, fnorm, np.nan), color="tab:purple", lw=0.8,
-                     label="|f| (the acceleration the bound's model does not know)")
-    axes[3].axhline(qa, color="tab:red", ls=":", label=f"{'q' if sc.control.law == 'box' else 'q_eff'} (the bound's assumption)")
-    above = fnorm > qa
-    if np.any(above):
-        axes[3].plot(th[above], fnorm[above], "o", color="tab:red", ms=2, label=f"above ({int(above.sum())} steps)")
-    axes[3].set_ylabel("km/s^2")
-    axes[3].set_xlabel("time (h)")
-    axes[3].grid(True, alpha=0.3)
-    axes[3].legend(fontsize=7, loc="lower right")
     fig.suptitle(f"{sc.name}: true longitude / latitude errors against the onboard guaranteed bounds")
     fig.tight_layout(rect=(0, 0, 1, 0.925))
     fig.savefig(out / "geographic_bounds.png", dpi=110)
@@ -740,36 +811,31 @@ def incomplete_line(s: dict) -> list[str]:
             f"figure below covers the steps done only.", ""]
 
 
-def write_report(out: Path, s: dict) -> None:
-    if s["steps"] == 0:
-        (out / "report.md").write_text("\n".join([f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})", "",
-                                                  *incomplete_line(s),
-                                                  f"No step completed. Errors: {md_list(s['errors'])}."]) + "\n")
-        return
-    box = s["guaranteed_box"]
-    qname = "q" if s.get("law") == "box" else "q_eff"  # what the flight's bound assumes of |f|
+def violation_lines(s: dict, qname: str) -> list[str]:
+    """BOUND VIOLATED, and whether the bound's own assumption had failed first."""
+    if not s["outside_onboard_ellipsoid"]:
+        return []
+    why = (f"; the bound's assumption |f| <= {qname} failed first at step {s['first_step_f_above_q']}, "
+           f"so the 'guaranteed' figures below are the flight's claims, not guarantees"
+           if s.get("first_step_f_above_q") is not None else " although its assumption held: a defect of the bound")
+    return [f"**BOUND VIOLATED**: the true state left the onboard ellipsoid on {s['outside_onboard_ellipsoid']} "
+            f"steps the flight software reported as guaranteed" + why, ""]
+
+
+def scope_text(s: dict) -> str:
+    """The run's span when it is not the scenario's (--duration-days)."""
     sc_days = s.get("scenario_duration_days")
-    days = s["simulated_s"] / 86400
     planned_days = s.get("steps_planned", s["steps"]) * s["period_s"] / 86400
-    scope = (f" (This run: {planned_days:.3g} of the scenario's {sc_days:g} days, --duration-days.)"
-             if sc_days is not None and abs(planned_days - sc_days) > 0.5 * s["period_s"] / 86400 else "")
-    starts = s.get("faults", {}).get("restart", {}).get("node_starts", 1) if s.get("faults") else 1
-    violated = []
-    if s["outside_onboard_ellipsoid"]:
-        violated = [f"**BOUND VIOLATED**: the true state left the onboard ellipsoid on "
-                    f"{s['outside_onboard_ellipsoid']} steps the flight software reported as guaranteed"
-                    + (f"; the bound's assumption |f| <= {qname} failed first at step {s['first_step_f_above_q']}, "
-                       f"so the 'guaranteed' figures below are the flight's claims, not guarantees"
-                       if s.get("first_step_f_above_q") is not None else
-                       " although its assumption held: a defect of the bound"), ""]
-    lines = [
-        f"# {'PIL' if s.get('flight_node') == 'pil' else 'SIL'} run: {s['scenario']} (alpha = {s['alpha']:g})",
-        "",
-        *incomplete_line(s),
-        *violated,
-        *([(s["description"] + scope).strip(), ""] if (s["description"] + scope).strip() else []),
-        f"* {s['steps']} steps of {s['period_s']:g} s ({days:.3g} days) in {s['wall_s']:.1f} s wall "
-        f"({s['throughput_sim_s_per_wall_s'] or 0:.0f}x real time).",
+    if sc_days is None or abs(planned_days - sc_days) <= 0.5 * s["period_s"] / 86400:
+        return ""
+    return f" (This run: {planned_days:.3g} of the scenario's {sc_days:g} days, --duration-days.)"
+
+
+def run_lines(s: dict) -> list[str]:
+    """The run itself: its length and speed, the plant, the design, the motion, the dV."""
+    return [
+        f"* {s['steps']} steps of {s['period_s']:g} s ({s['simulated_s'] / 86400:.3g} days) in {s['wall_s']:.1f} s "
+        f"wall ({s['throughput_sim_s_per_wall_s'] or 0:.0f}x real time).",
         f"* Plant: {'compiled' if s['plant_mode'] == 'fast' else 'reference (scipy DOP853)'}, {forces_text(s['forces'])}, "
         f"every force at every integrator stage; lockstep over LCM {s['transport']}.",
         design_line(s),
@@ -777,22 +843,30 @@ def write_report(out: Path, s: dict) -> None:
         f"max longitude error {s['max_longitude_error_deg']:.3g} deg, latitude {s['max_latitude_error_deg']:.3g} deg.",
         f"* dV used {s['delta_v_mps']:.4g} m/s ({s['delta_v_mps_per_year']:.4g} m/s per year at this rate); "
         f"{s['saturated_steps']} saturated steps.",
-        ("* Steady-state box of the law (not flown here: thrusters inhibited, nothing guaranteed): "
-         if s.get("thrust_inhibited") else
-         "* Guaranteed steady-state box of the error about the reference (onboard): " if s.get("law") == "box" else
-         "* Guaranteed steady-state box (onboard): ") +
-        f"x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
+    ]
+
+
+def bound_lines(s: dict, qname: str) -> list[str]:
+    """The guarantee: the box, the assumption on f, the truth against the sets, modes and counters."""
+    box = s["guaranteed_box"]
+    starts = s.get("faults", {}).get("restart", {}).get("node_starts", 1) if s.get("faults") else 1
+    what = ("* Steady-state box of the law (not flown here: thrusters inhibited, nothing guaranteed): "
+            if s.get("thrust_inhibited") else
+            "* Guaranteed steady-state box of the error about the reference (onboard): " if s.get("law") == "box" else
+            "* Guaranteed steady-state box (onboard): ")
+    held = ("the assumption held up to step " + str(s['first_step_f_above_q'])
+            if s.get('first_step_f_above_q') is not None else "it held throughout")
+    q_eff = (f", q_eff = {md_num(s['q_effective_kmps2'])} with the navigation and linearization terms)."
+             if qname == "q_eff" else ").")
+    return [
+        what + f"x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
         f"longitude {box['longitude']:.3g} deg, latitude {box['latitude']:.3g} deg, radius {box['radius']:.4g} km.",
         f"* Unmodelled acceleration: max |f| = {md_num(s['max_f_kmps2'])} km/s^2 against {qname} = "
-        f"{s['q_assumed_kmps2']:.3g} ({s['steps_with_f_above_q']} steps above {qname}; the scenario's q = "
-        f"{s['q_kmps2']:.3g}" + (f", q_eff = {s['q_effective_kmps2']:.3g} with the navigation and "
-                                 f"linearization terms)." if qname == "q_eff" else ")."),
+        f"{md_num(s['q_assumed_kmps2'])} ({s['steps_with_f_above_q']} steps above {qname}; the flight's q = "
+        f"{md_num(s['q_kmps2'])}" + q_eff,
         f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} of "
         f"{s['guaranteed_steps']} guaranteed steps; {s['outside_onboard_ellipsoid_while_f_le_q']} of them while "
-        f"|f| <= {qname} had held on every step so far (" + (
-            "the assumption held up to step " + str(s['first_step_f_above_q'])
-            if s.get('first_step_f_above_q') is not None else "it held throughout") +
-        f"); max level {md_num(s['max_ellipsoid_level'], '.4g')}.",
+        f"|f| <= {qname} had held on every step so far ({held}); max level {md_num(s['max_ellipsoid_level'], '.4g')}.",
         f"* True state outside a guaranteed interval (true longitude, latitude, radius; single ellipsoid / "
         f"tight family): {s['bound']['true_state_outside_guaranteed_intervals']['single']} / "
         f"{s['bound']['true_state_outside_guaranteed_intervals']['tight']} steps.",
@@ -802,24 +876,29 @@ def write_report(out: Path, s: dict) -> None:
         f"{md_pairs(s['node_counters'])}. Errors: {md_list(s['errors'])}; crashes {s['crashes']}, "
         f"non-finite commands {s['nonfinite_commands']}.",
     ]
-    if s.get("law") == "box":
-        gb = s["guaranteed_box_deg"]
-        lines += [
-            f"* Box law: dV {s['delta_v_mps_per_year']:.2f} m/s per year against the physical minimum "
-            f"{s['delta_v_min_mps_per_year']:.2f} (north-south {s['delta_v_min']['north_south_mps_per_year']:.2f} + "
-            f"east-west {s['delta_v_min']['east_west_mps_per_year']:.2f}): **{s['delta_v_ratio']:.3f} x**; per axis "
-            + ", ".join(f"{k} {x:.2f}" for k, x in s["delta_v_axes_mps_per_year"].items()) + " m/s per year.",
-            f"* Allocated box +-{s['box_allocated_deg']['longitude']:g} deg x +-{s['box_allocated_deg']['latitude']:g} "
-            f"deg; true state inside it all the run: {'yes' if s['inside_allocated_box'] else 'NO'}; guaranteed box "
-            f"(reference's excursion + residual bound): longitude {gb.get('longitude', float('nan')):.4f}, "
-            f"latitude {gb.get('latitude', float('nan')):.4f} deg.",
-            f"* Largest command {s['max_thrust_kmps2']:.3g} km/s^2 (limit {s['thrust_limit_kmps2']:.3g}).",
-        ]
-    if s.get("pil"):
-        from sil import pil
-        pil_lines = pil.report_lines(s["pil"])
-    else:
-        pil_lines = []
+
+
+def box_law_lines(s: dict) -> list[str]:
+    """The box law's economy: dV against the minimum, the allocated and guaranteed boxes."""
+    if s.get("law") != "box":
+        return []
+    gb = s["guaranteed_box_deg"]
+    return [
+        f"* Box law: dV {s['delta_v_mps_per_year']:.2f} m/s per year against the physical minimum "
+        f"{s['delta_v_min_mps_per_year']:.2f} (north-south {s['delta_v_min']['north_south_mps_per_year']:.2f} + "
+        f"east-west {s['delta_v_min']['east_west_mps_per_year']:.2f}): **{s['delta_v_ratio']:.3f} x**; per axis "
+        + ", ".join(f"{k} {x:.2f}" for k, x in s["delta_v_axes_mps_per_year"].items()) + " m/s per year.",
+        f"* Allocated box +-{s['box_allocated_deg']['longitude']:g} deg x +-{s['box_allocated_deg']['latitude']:g} "
+        f"deg; true state inside it all the run: {'yes' if s['inside_allocated_box'] else 'NO'}; guaranteed box "
+        f"(reference's excursion + residual bound): longitude {gb.get('longitude', float('nan')):.4f}, "
+        f"latitude {gb.get('latitude', float('nan')):.4f} deg.",
+        f"* Largest command {s['max_thrust_kmps2']:.3g} km/s^2 (limit flown {md_num(s['thrust_limit_kmps2'])}).",
+    ]
+
+
+def other_lines(s: dict) -> list[str]:
+    """Injected faults, the linear prediction, notes, the plots."""
+    lines = []
     if s["faults"]:
         lines.append("* Injected faults: " + "; ".join(
             f"{k} {v['injected']}" for k, v in s["faults"].items()) + " (summary.json says how each was handled).")
@@ -834,7 +913,23 @@ def write_report(out: Path, s: dict) -> None:
               + (", economy.png (dV against the minimum, the box, e and i vectors, thrust per axis)"
                  if s.get("law") == "box" else "")
               + (", modes.png (mode per step, ellipsoid level)." if s["modes"]["nominal"] != s["steps"] else ".")]
-    lines += pil_lines
+    if s.get("pil"):
+        from sil import pil
+        lines += pil.report_lines(s["pil"])
+    return lines
+
+
+def write_report(out: Path, s: dict) -> None:
+    if s["steps"] == 0:
+        (out / "report.md").write_text("\n".join([f"# SIL run: {s['scenario']} (alpha = {s['alpha']:g})", "",
+                                                  *incomplete_line(s),
+                                                  f"No step completed. Errors: {md_list(s['errors'])}."]) + "\n")
+        return
+    qname = s.get("q_assumed_name", "q_eff")  # what the flight's bound assumes of |f|
+    about = (s["description"] + scope_text(s)).strip()
+    lines = [f"# {'PIL' if s.get('flight_node') == 'pil' else 'SIL'} run: {s['scenario']} (alpha = {s['alpha']:g})",
+             "", *incomplete_line(s), *violation_lines(s, qname), *([about, ""] if about else []),
+             *run_lines(s), *bound_lines(s, qname), *box_law_lines(s), *other_lines(s)]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 
@@ -859,6 +954,11 @@ def write_sweep(out: Path, sc, summaries, final_out: Path | None = None, interru
                                                   "interrupted": None if complete else interrupted,
                                                   "runs_planned": len(sc.control.alphas), "runs": summaries},
                                                  indent=1))
+    plot_sweep(out, sc, summaries)
+
+
+def plot_sweep(out: Path, sc, summaries) -> None:
+    """alpha_sweep.png: each alpha's |X|, and each minus the one nearest alpha = 1."""
     plt = _plt()
     fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     runs = []

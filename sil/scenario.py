@@ -1,6 +1,7 @@
 """Scenario files (TOML) of the SIL: loading and validation with messages that name the field."""
 from __future__ import annotations
 
+import functools
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -8,7 +9,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from gsscommon import names
 from gsscommon.utc import parse_utc
@@ -19,65 +20,76 @@ class ScenarioError(ValueError):
     pass
 
 
-@dataclass
 class Control:
-    """The law and its disturbance bound; a field missing from the scenario takes the flight
-    software's default (gss-design --names, i.e. gss_flight_config_default)."""
-    lambda_deg: float
-    s_per_s: list
-    tau_s: float
-    alphas: list
-    period_s: float
-    q_kmps2: float
-    umax_kmps2: float
-    method: str
-    zero_thrust: bool = False
-    law: str = "paper"              # "paper" (about the station) or "box" (about the onboard reference)
-    box_lon_deg: float = 0.05       # the allocated box (law "box"), deg
-    box_lat_deg: float = 0.05
-    lon_window_deg: float | None = None  # the plan's mean-longitude window (None: the flight's default)
-    ecc_radius: float | None = None      # the plan's eccentricity circle (None: the flight's default)
+    """The law, its disturbance bound and the box: every flight parameter a scenario's [control]
+    sets (gss_params.h, scenario key "control.*"; gsscommon.names.scenario_params), each an
+    attribute of the key's name holding the file's value or the flight software's default
+    (gss-design --names), plus alphas (the runs' alpha values) and zero_thrust (gss-node's
+    --zero-thrust: the free-drift runs)."""
+
+    def __init__(self, values: dict, alphas: list[float], zero_thrust: bool = False):
+        for p in names.scenario_params("control"):
+            key = p["scenario"].split(".", 1)[1]
+            default = p["default"]
+            if p["kind"] == "number":
+                default = float(default)
+            elif p["kind"] == "triple":
+                default = [float(x) for x in default]
+            setattr(self, key, values.get(key, default))
+        self.alphas = alphas
+        self.zero_thrust = zero_thrust
 
     def node_flags(self, alpha: float) -> list[str]:
-        return ["--lambda-deg", repr(self.lambda_deg), "--s", ",".join(repr(x) for x in self.s_per_s),
-                "--tau-s", repr(self.tau_s), "--alpha", repr(alpha), "--period-s", repr(self.period_s),
-                "--q-kmps2", repr(self.q_kmps2), "--umax-kmps2", repr(self.umax_kmps2),
-                "--method", self.method] + (["--zero-thrust"] if self.zero_thrust else [])
+        """The flags of every control parameter both laws read, with its value (the file's or the
+        flight's default) and the run's alpha."""
+        out = []
+        for p in names.scenario_params("control"):
+            key = p["scenario"].split(".", 1)[1]
+            if p["law"] == "any" and p["kind"] != "law":
+                out += ["--" + p["flag"], names.flag_text(alpha if key == "alpha" else getattr(self, key))]
+        return out + (["--zero-thrust"] if self.zero_thrust else [])
 
     def law_flags(self, epoch: datetime, forces_cfg: ForceConfig) -> list[str]:
-        """The box law's flags: the box, and the onboard model's epoch and SRP constant (the
-        scenario's nominal C_R and A/m: what the flight software is told)."""
+        """The box law's flags (none under the paper's law): the law, the box and its plan's
+        parameters, the onboard model's epoch and SRP constant (the scenario's nominal C_R and A/m:
+        what the flight software is told)."""
         if self.law != "box":
             return []
         from sil import forces as f
         from sil.plant import Frame
+        out = ["--law", "box"]
+        for p in names.scenario_params("control"):
+            if p["law"] == "box":
+                out += ["--" + p["flag"], names.flag_text(getattr(self, p["scenario"].split(".", 1)[1]))]
         frame = Frame.at(epoch)
         srp_k = 1e-3 * f.P_SUN_NPM2 * forces_cfg.cr * forces_cfg.area_to_mass_m2pkg * f.AU_KM**2 \
             if forces_cfg.srp else 0.0
-        plan = [] if self.lon_window_deg is None else ["--lon-window-deg", repr(self.lon_window_deg)]
-        plan += [] if self.ecc_radius is None else ["--ecc-radius", repr(self.ecc_radius)]
-        return ["--law", "box", "--box-lon-deg", repr(self.box_lon_deg), "--box-lat-deg", repr(self.box_lat_deg),
-                "--epoch-jd-tt", repr(frame.jd0_tt), "--theta0-rad", repr(frame.theta0),
-                "--srp-k-km3ps2", repr(srp_k), *plan]
+        return out + ["--epoch-jd-tt", repr(frame.jd0_tt), "--theta0-rad", repr(frame.theta0),
+                      "--srp-k-km3ps2", repr(srp_k)]
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Control) and vars(self) == vars(other)
 
 
-@dataclass
 class Flight:
-    """Flight-step validation and mode settings (gss_flight_config_t); None: the node's default."""
-    max_dev_pos_km: float | None = None
-    max_dev_vel_kmps: float | None = None
-    max_fix_age_s: float | None = None
-    max_propagated_cycles: int | None = None
-    safe_exit_cycles: int | None = None
+    """Flight-step validation and mode settings a scenario's [flight] sets (gss_params.h, scenario
+    key "flight.*"): an attribute per key, None where the file gives none (the node's default)."""
+
+    def __init__(self, values: dict | None = None):
+        values = values or {}
+        for p in names.scenario_params("flight"):
+            key = p["scenario"].split(".", 1)[1]
+            setattr(self, key, values.get(key))
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Flight) and vars(self) == vars(other)
 
     def node_flags(self) -> list[str]:
         out = []
-        for key, flag in (("max_dev_pos_km", "--max-dev-pos-km"), ("max_dev_vel_kmps", "--max-dev-vel-kmps"),
-                          ("max_fix_age_s", "--max-fix-age-s"), ("max_propagated_cycles", "--max-propagated-cycles"),
-                          ("safe_exit_cycles", "--safe-exit-cycles")):
-            val = getattr(self, key)
+        for p in names.scenario_params("flight"):
+            val = getattr(self, p["scenario"].split(".", 1)[1])
             if val is not None:
-                out += [flag, repr(val)]
+                out += ["--" + p["flag"], names.flag_text(val)]
         return out
 
 
@@ -117,7 +129,7 @@ class Scenario:
     nav_seed: int = 7                # the navigation errors' random stream
     rtol: float = 1e-11
     plant_mode: str = "fast"          # "fast" (compiled) or "reference" (scipy DOP853, Python forces)
-    flight: Flight = field(default_factory=Flight)
+    flight: Flight = field(default_factory=lambda: Flight())
     faults: Faults = field(default_factory=Faults)
     path: Path | None = None
 
@@ -142,27 +154,32 @@ class _Table(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
 
-class ControlTable(_Table):
-    lambda_deg: Finite | None = None
-    s_per_s: Vector3 | None = None
-    tau_s: Positive | None = None
-    alpha: Finite | None = None
+def _param_type(p: dict):
+    """A parameter's type in the scenario file (its range is the flight software's to judge: the
+    runner asks it before the run, and its refusal names the field)."""
+    kind = p["kind"]
+    if kind == "triple":
+        return Vector3
+    if kind == "count":
+        return Annotated[int, Field(ge=0, le=2**32 - 1)]
+    if kind == "law":
+        return Literal["paper", "box"]
+    if kind == "rule":
+        return str  # one of the bound rules (from_dict names them)
+    return Finite
+
+
+def _param_fields(table: str) -> dict:
+    return {p["scenario"].split(".", 1)[1]: (_param_type(p) | None, None) for p in names.scenario_params(table)}
+
+
+class _ControlBase(_Table):
     alphas: Annotated[list[Finite], Field(min_length=1, max_length=32)] | None = None
-    period_s: Positive | None = None
-    # upper limits far above any GEO case, below where the flight's region arithmetic breaks
-    q_kmps2: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False)] | None = None
-    umax_kmps2: Annotated[float, Field(gt=0, le=1e-2, allow_inf_nan=False)] | None = None
-    method: str | None = None
     zero_thrust: bool = False
-    law: Literal["paper", "box"] = "paper"
-    box_lon_deg: Positive = 0.05
-    box_lat_deg: Positive = 0.05
-    lon_window_deg: Positive | None = None
-    ecc_radius: NonNeg | None = None
 
     @model_validator(mode="after")
     def _one_alpha_field(self):
-        if self.alpha is not None and self.alphas is not None:
+        if getattr(self, "alpha", None) is not None and self.alphas is not None:
             raise ValueError("give alpha or alphas, not both")
         return self
 
@@ -205,14 +222,6 @@ class IntegratorTable(_Table):
     mode: Literal[MODES] = "fast"
 
 
-class FlightTable(_Table):
-    max_dev_pos_km: Positive | None = None
-    max_dev_vel_kmps: Positive | None = None
-    max_fix_age_s: NonNeg | None = None
-    max_propagated_cycles: Annotated[int, Field(ge=1)] | None = None  # upper limit: the C side's
-    safe_exit_cycles: Annotated[int, Field(ge=1, le=1000000)] | None = None
-
-
 class FaultsTable(_Table):
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 1
     drop: Rate = 0.0
@@ -225,23 +234,26 @@ class FaultsTable(_Table):
     restart_node_at_steps: list[Annotated[int, Field(gt=0)]] = []
 
 
-class ScenarioFile(_Table):
-    name: Annotated[str, Field(pattern=NAME_PATTERN)] | None = None
-    description: str = ""
-    epoch: str | datetime = "2026-03-20T00:00:00+00:00"
-    duration_days: Annotated[float, Field(gt=0, le=36525.0, allow_inf_nan=False)] = 1.0  # at most a century
-    control: ControlTable = ControlTable()
-    initial: InitialTable = InitialTable()
-    forces: ForcesTable = ForcesTable()
-    navigation: NavigationTable = NavigationTable()
-    integrator: IntegratorTable = IntegratorTable()
-    flight: FlightTable = FlightTable()
-    faults: FaultsTable = FaultsTable()
+@functools.cache
+def schema() -> type[BaseModel]:
+    """The scenario file's model: [control] and [flight] from the flight parameters'
+    declarations (gss-design --names), the other tables declared here."""
+    control = create_model("ControlTable", __base__=_ControlBase, **_param_fields("control"))
+    flight = create_model("FlightTable", __base__=_Table, **_param_fields("flight"))
+    return create_model(
+        "ScenarioFile", __base__=_Table,
+        name=(Annotated[str, Field(pattern=NAME_PATTERN)] | None, None),
+        description=(str, ""),
+        epoch=(str | datetime, "2026-03-20T00:00:00+00:00"),
+        duration_days=(Annotated[float, Field(gt=0, le=36525.0, allow_inf_nan=False)], 1.0),  # at most a century
+        control=(control, control()), initial=(InitialTable, InitialTable()), forces=(ForcesTable, ForcesTable()),
+        navigation=(NavigationTable, NavigationTable()), integrator=(IntegratorTable, IntegratorTable()),
+        flight=(flight, flight()), faults=(FaultsTable, FaultsTable()))
 
 
 def _model_at(loc: tuple) -> type[BaseModel] | None:
     """The table model that holds the field at loc (for the list of known keys)."""
-    model = ScenarioFile
+    model = schema()
     for part in loc[:-1]:
         field_info = model.model_fields.get(str(part))
         ann = getattr(field_info, "annotation", None)
@@ -273,10 +285,10 @@ def _describe(err: dict) -> str:
     return f"{where}: {msg}, got {got!r}"
 
 
-def parse(data: dict, where: str = "") -> ScenarioFile:
+def parse(data: dict, where: str = "") -> BaseModel:
     """The scenario's tables validated against the schema; ScenarioError lists every bad field."""
     try:
-        return ScenarioFile.model_validate(data)
+        return schema().model_validate(data)
     except ValidationError as exc:
         lines = [_describe(e) for e in exc.errors()]
         raise ScenarioError(("\n".join(lines)) if not where else f"{where}: " + "\n".join(lines)) from None
@@ -297,6 +309,18 @@ def load(path: str | Path) -> Scenario:
     return from_dict(data, path)
 
 
+def _control(c: BaseModel) -> Control:
+    """[control]: the bound rule by name, the alphas (each its own folder), the law's parameters."""
+    rules = names.names()["bound_rules"]
+    if c.method is not None and c.method not in rules:
+        raise ScenarioError(f"control.method: expected one of {', '.join(rules)}, got {c.method!r}")
+    alphas = c.alphas if c.alphas is not None else [c.alpha if c.alpha is not None else names.default("alpha")]
+    folders = [f"alpha_{a:g}" for a in alphas]  # each alpha of a sweep has its own folder
+    if len(set(folders)) < len(folders):
+        raise ScenarioError(f"control.alphas: two values share a folder ({', '.join(folders)}), got {alphas!r}")
+    return Control(_given(c, "control"), alphas=[float(a) for a in alphas], zero_thrust=c.zero_thrust)
+
+
 def from_dict(data: dict, path: Path | None = None) -> Scenario:
     """A Scenario from a scenario file's tables (validated; the flight software's defaults filled)."""
     sf = parse(data)
@@ -308,29 +332,7 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
         epoch = parse_utc(str(sf.epoch))
     except ValueError:
         raise ScenarioError(f"scenario.epoch: not an ISO 8601 time, got {sf.epoch!r}") from None
-    d = names.names()["defaults"]
-    rules = names.names()["bound_rules"]
-    c = sf.control
-    if c.method is not None and c.method not in rules:
-        raise ScenarioError(f"control.method: expected one of {', '.join(rules)}, got {c.method!r}")
-    alphas = c.alphas if c.alphas is not None else [c.alpha if c.alpha is not None else d["alpha"]]
-    folders = [f"alpha_{a:g}" for a in alphas]  # each alpha of a sweep has its own folder
-    if len(set(folders)) < len(folders):
-        raise ScenarioError(f"control.alphas: two values share a folder ({', '.join(folders)}), got {alphas!r}")
-    control = Control(
-        lambda_deg=_default(c.lambda_deg, d["lambda-deg"]),
-        s_per_s=[float(x) for x in _default(c.s_per_s, d["s"])],
-        tau_s=_default(c.tau_s, d["tau-s"]),
-        alphas=[float(a) for a in alphas],
-        period_s=_default(c.period_s, d["period-s"]),
-        q_kmps2=_default(c.q_kmps2, d["q-kmps2"]),
-        umax_kmps2=_default(c.umax_kmps2, d["umax-kmps2"]),
-        method=c.method if c.method is not None else d["method"],
-        zero_thrust=c.zero_thrust, law=c.law,
-        box_lon_deg=float(c.box_lon_deg), box_lat_deg=float(c.box_lat_deg),
-        lon_window_deg=None if c.lon_window_deg is None else float(c.lon_window_deg),
-        ecc_radius=None if c.ecc_radius is None else float(c.ecc_radius),
-    )
+    control = _control(sf.control)
     f = sf.forces
     forces_cfg = ForceConfig(gravity_degree=f.gravity_degree,
                              gravity_order=f.gravity_degree if f.gravity_order is None else f.gravity_order,
@@ -340,13 +342,7 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
     if not nav.latency_s < control.period_s:
         raise ScenarioError(f"navigation.latency_s: less than one control period ({control.period_s:g} s), "
                             f"got {nav.latency_s!r}")
-    fl = sf.flight
-    limit = names.names()["max_propagated_cycles_limit"]
-    if fl.max_propagated_cycles is not None and fl.max_propagated_cycles > limit:
-        raise ScenarioError(f"flight.max_propagated_cycles: an integer in 1..{limit}, got {fl.max_propagated_cycles!r}")
-    flight = Flight(max_dev_pos_km=_opt(fl.max_dev_pos_km), max_dev_vel_kmps=_opt(fl.max_dev_vel_kmps),
-                    max_fix_age_s=_opt(fl.max_fix_age_s), max_propagated_cycles=fl.max_propagated_cycles,
-                    safe_exit_cycles=fl.safe_exit_cycles)
+    flight = Flight(_given(sf.flight, "flight"))
     ft = sf.faults
     faults = Faults(seed=ft.seed, delay_s=float(ft.delay_s), restart_node_at_steps=sorted(ft.restart_node_at_steps),
                     **{k: float(getattr(ft, k)) for k in Faults.KINDS})
@@ -360,9 +356,17 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
         flight=flight, faults=faults, path=path)
 
 
-def _default(val, default) -> float | list:
-    return float(val) if isinstance(val, (int, float)) else (default if val is None else val)
-
-
-def _opt(val) -> float | None:
-    return None if val is None else float(val)
+def _given(table: BaseModel, name: str) -> dict:
+    """The flight parameters a [table] of the file gives, key -> value (numbers as floats)."""
+    out = {}
+    for p in names.scenario_params(name):
+        key = p["scenario"].split(".", 1)[1]
+        val = getattr(table, key)
+        if val is None:
+            continue
+        if p["kind"] == "number":
+            val = float(val)
+        elif p["kind"] == "triple":
+            val = [float(x) for x in val]
+        out[key] = val
+    return out

@@ -91,6 +91,22 @@ def fmt(lo: float, hi: float) -> str:
     return f"{one(lo)} – {one(hi)}"
 
 
+def by_period_lines(ok: list[dict]) -> list[str]:
+    """The largest bound / exact over all outputs of each onboard method, by control period."""
+    periods = sorted({r["point"]["period_s"] for r in ok})
+    lines = ["", "Largest bound / exact over all outputs, by control period:", "",
+             "| method | " + " | ".join(f"T = {p:g} s" for p in periods) + " |",
+             "|---|" + "---|" * len(periods)]
+    for m in ("discrete_default", "discrete_tight", "discrete_scaled_trace"):
+        cells = []
+        for p in periods:
+            vals = [x for r in ok if r["point"]["period_s"] == p and m in r["ratios"]
+                    for g in GROUPS for x in r["ratios"][m][g]]
+            cells.append(f"{max(vals):.4g}" if vals else "—")
+        lines.append(f"| `{m}` | " + " | ".join(cells) + " |")
+    return lines
+
+
 def write_report(out: Path, results: list[dict], table: dict, command: str, wall_s: float) -> None:
     ok = [r for r in results if "ratios" in r]
     rej = [r for r in results if "rejected" in r]
@@ -112,17 +128,7 @@ def write_report(out: Path, results: list[dict], table: dict, command: str, wall
     for m in METHODS:
         cells = [fmt(*table[m][g]) if g in table[m] else "—" for g in GROUPS]
         lines.append(f"| `{m}` | " + " | ".join(cells) + " |")
-    periods = sorted({r["point"]["period_s"] for r in ok})
-    lines += ["", "Largest bound / exact over all outputs, by control period:", "",
-              "| method | " + " | ".join(f"T = {p:g} s" for p in periods) + " |",
-              "|---|" + "---|" * len(periods)]
-    for m in ("discrete_default", "discrete_tight", "discrete_scaled_trace"):
-        cells = []
-        for p in periods:
-            vals = [x for r in ok if r["point"]["period_s"] == p and m in r["ratios"]
-                    for g in GROUPS for x in r["ratios"][m][g]]
-            cells.append(f"{max(vals):.4g}" if vals else "—")
-        lines.append(f"| `{m}` | " + " | ".join(cells) + " |")
+    lines += by_period_lines(ok)
     if rej:
         lines += ["", "Rejected designs:", ""]
         lines += [f"* λ {r['point']['lambda_deg']:g}°, α {r['point']['alpha']:g}, s ×{r['point']['s_scale']:g}, "

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
+from gsscommon import names
 from gsscommon.model import OUTPUT_NAMES, OUTPUT_UNITS, exact_support, output_directions, run_design
 from gsscommon.progress import progress
 
@@ -33,7 +34,6 @@ PLOTTED = {  # method -> (colour, label); the paper's methods are far off-scale 
     "discrete_scaled_trace": ("tab:orange", "scaled trace"),
     "lyapunov_improved": ("tab:purple", "Lyapunov (improved)"),
 }
-DESIGN_FLAGS = ["lambda-deg", "s", "tau-s", "alpha", "period-s", "q-kmps2", "umax-kmps2", "method"]
 
 
 def values(block: dict) -> np.ndarray:
@@ -231,17 +231,52 @@ def write_tables(out: Path, design: dict) -> list[dict]:
     return rows
 
 
+def plot_projections(out: Path, design: dict, quick: bool, rng) -> None:
+    """The steady-state set's exact projections on three planes, with the onboard bounds and
+    simulated states (worst case per direction, constant and random disturbances)."""
+    cfg = design["config"]
+    a = np.array(design["model"]["A"])
+    phi = np.array(design["discrete"]["Phi"])
+    period = cfg["period_s"]
+    q = design["bounds"]["q_kmps2"]
+    rho = design["discrete"]["spectral_radius"]
+    n_steps = int(math.ceil(30.0 / -math.log(rho)))  # e^-30: at the steady state
+    g_sub = sub_interval_maps(a, period, 8)
+    ls = output_directions(cfg["lambda_deg"])
+    planes = {
+        "xy": (np.vstack([ls[0], ls[1]]), {"x": "x - x_S (km)", "y": "y - y_S (km)", "tight": ["x", "y"]}),
+        "xz": (np.vstack([ls[0], ls[2]]), {"x": "x - x_S (km)", "y": "z (km)", "tight": ["x", "z"]}),
+        "lonlat": (np.vstack([ls[6], ls[7]]), {"x": "longitude error (deg)", "y": "latitude error (deg)",
+                                               "tight": ["longitude", "latitude"]}),
+    }
+    n_worst = 8 if quick else 24
+    angles = np.linspace(0.0, 2.0 * math.pi, n_worst, endpoint=False)
+    worst_dirs = {key: [math.cos(t) * p[0] + math.sin(t) * p[1] for t in angles]
+                  for key, (p, _) in planes.items()}
+    cloud, worst = simulate_cloud(phi, g_sub, q, n_steps, worst_dirs, 40 if quick else 200,
+                                  20 if quick else 100, rng)
+    for i, (key, (p, labels)) in enumerate(planes.items()):
+        progress("exact projected limit sets", i, len(planes))
+        poly = exact_projection(a, phi, period, q, p, 36 if quick else 120)
+        plot_projection(out / f"projection_{key}.png",
+                        f"Steady-state set, {key} projection (T = {period:g} s, alpha = {cfg['alpha']:g})",
+                        labels, p, design, {"worst case": worst[key], **cloud}, poly)
+    progress("exact projected limit sets", len(planes), len(planes))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m tools.bounds_report", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, help="output directory (created)")
     parser.add_argument("--quick", action="store_true", help="fewer simulated trajectories and directions")
     parser.add_argument("--seed", type=int, default=1, help="random seed of the disturbance cloud [1]")
-    for flag in DESIGN_FLAGS:
-        parser.add_argument(f"--{flag}", dest=flag.replace("-", "_"), help="passed to gss-design")
+    design_flags = [p["flag"] for p in names.params()]  # every flight parameter (gss_params.h)
+    for p in names.params():
+        parser.add_argument(f"--{p['flag']}", dest=p["flag"].replace("-", "_"),
+                            help=f"passed to gss-design: {p['help']}" + (f" ({p['unit']})" if p["unit"] else ""))
     args = parser.parse_args(argv)
     flags = []
-    for flag in DESIGN_FLAGS:
+    for flag in design_flags:
         val = getattr(args, flag.replace("-", "_"))
         if val is not None:
             flags += [f"--{flag}", val]
@@ -254,35 +289,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows = write_tables(out, design)
 
-    cfg = design["config"]
-    a = np.array(design["model"]["A"])
-    phi = np.array(design["discrete"]["Phi"])
-    period = cfg["period_s"]
-    q = design["bounds"]["q_kmps2"]
-    rho = design["discrete"]["spectral_radius"]
-    n_steps = int(math.ceil(30.0 / -math.log(rho)))  # e^-30: at the steady state
-    g_sub = sub_interval_maps(a, period, 8)
-    rng = np.random.default_rng(args.seed)
-    ls = output_directions(cfg["lambda_deg"])
-    planes = {
-        "xy": (np.vstack([ls[0], ls[1]]), {"x": "x - x_S (km)", "y": "y - y_S (km)", "tight": ["x", "y"]}),
-        "xz": (np.vstack([ls[0], ls[2]]), {"x": "x - x_S (km)", "y": "z (km)", "tight": ["x", "z"]}),
-        "lonlat": (np.vstack([ls[6], ls[7]]), {"x": "longitude error (deg)", "y": "latitude error (deg)",
-                                               "tight": ["longitude", "latitude"]}),
-    }
-    n_worst = 8 if args.quick else 24
-    angles = np.linspace(0.0, 2.0 * math.pi, n_worst, endpoint=False)
-    worst_dirs = {key: [math.cos(t) * p[0] + math.sin(t) * p[1] for t in angles]
-                  for key, (p, _) in planes.items()}
-    cloud, worst = simulate_cloud(phi, g_sub, q, n_steps, worst_dirs, 40 if args.quick else 200,
-                                  20 if args.quick else 100, rng)
-    for i, (key, (p, labels)) in enumerate(planes.items()):
-        progress("exact projected limit sets", i, len(planes))
-        poly = exact_projection(a, phi, period, q, p, 36 if args.quick else 120)
-        plot_projection(out / f"projection_{key}.png",
-                        f"Steady-state set, {key} projection (T = {period:g} s, alpha = {cfg['alpha']:g})",
-                        labels, p, design, {"worst case": worst[key], **cloud}, poly)
-    progress("exact projected limit sets", len(planes), len(planes))
+    plot_projections(out, design, args.quick, np.random.default_rng(args.seed))
     worst = max(r["ratio"] for r in rows if r["method"] == "discrete_default" and r["unit"] != "km/s")
     print(f"bounds_report: wrote {out}/bounds.md, bounds.csv, bounds.json and 3 projections; "
           f"onboard default within {worst:.3f}x of the exact worst case on positions and geography")

@@ -70,7 +70,7 @@ def cross() -> str:
     b = r["budget"]
     lines = [f"`make cross` (build/cross/report.json). Budget on {b['target']}, one flight cycle "
              f"(`{b['entry']}` and everything it calls): ≤ {b['code_bytes']:,} B of code, "
-             f"≤ {b['stack_bytes']:,} B of stack.", "",
+             f"≤ {b['stack_bytes']:,} B of stack; the library ≤ {b['library_bytes']:,} B of flash (.text + .data).", "",
              "| target | one cycle: code B | one cycle: stack B | library .text B | .data + .bss B | symbols needed |",
              "|---|---|---|---|---|---|"]
     for t in r["targets"]:

@@ -53,7 +53,7 @@ def run_row(out: Path, name: str, lambda_deg: float, alpha: float, law: str, day
     s = json.loads((run / "summary.json").read_text())
     if law == "paper":
         from sil.scenario import load
-        from tools.sk_minimum import minimum
+        from sil.sk_minimum import minimum
         sc = load(toml)
         mini = minimum(lambda_deg, sc.epoch, max(days, 1.0))["delta_v_min_mps_per_year"]
         s["delta_v_min_mps_per_year"] = mini

@@ -28,6 +28,7 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
+from gsscommon import names
 from gsscommon.model import MU_KM3PS2, RATE_RADPS, geo_model, output_directions
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,11 +68,10 @@ class Case:
     seed: int = 1
 
     def flags(self) -> list[str]:
-        return ["--lambda-deg", repr(self.lambda_deg), "--s", ",".join(repr(x) for x in self.s),
-                "--tau-s", repr(self.tau_s), "--alpha", repr(self.alpha), "--period-s", repr(self.period_s),
-                "--q-kmps2", repr(self.q_kmps2), "--umax-kmps2", repr(self.umax_kmps2), "--method", self.method,
-                "--nav-pos-err-km", repr(self.nav_pos_err_km), "--nav-vel-err-kmps", repr(self.nav_vel_err_kmps),
-                "--max-dev-pos-km", repr(self.max_dev_pos_km), "--max-dev-vel-kmps", repr(self.max_dev_vel_kmps)]
+        """The node's flags of the fields above that are flight parameters (a field named as the
+        flag, with "_" for "-": gss_params.h's declarations, gsscommon.names)."""
+        return [arg for p in names.params() if hasattr(self, key := p["flag"].replace("-", "_"))
+                for arg in ("--" + p["flag"], names.flag_text(getattr(self, key)))]
 
 
 class PipeNode:
@@ -207,14 +207,11 @@ def audit(case: Case, node_flags: list[str] | None = None) -> dict:
         node.close()
 
 
-def _fly(case: Case, node: PipeNode, rng) -> dict:
+def _adversary_maps(case: Case, node: PipeNode, lin):
+    """The effect on Z of f on each sub-interval of a period, Gamma(T), and the adjoint row of each
+    period for the worst-case adversaries (None for the random one): z of cycle n-1 is reached
+    n-1-k periods after the f of period k, adj[k] = l^T Phi^(n-2-k)."""
     period = case.period_s
-    lin = LinearPlant(case.lambda_deg, period)
-    plant = NonlinearPlant(case.lambda_deg, period, node.r_station) if case.plant == "nonlinear" else lin
-    # The disturbance budget the flight software must cover: q plus the linearization term, all
-    # of it used by the adversary on the linear plant (the nonlinear plant makes its own).
-    q_dist = case.extra_q_factor * (case.q_kmps2 + (node.q_lin if case.plant == "linear" else 0.0))
-    # Adjoint maps for the worst-case adversaries: effect on Z_N of f on sub-interval j of period k.
     dt = period / N_SUB
     subs = []
     for j in range(N_SUB):
@@ -222,64 +219,81 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
         _, g = lin.maps(dt)
         subs.append(e_rest @ g)
     _, gamma_t = lin.maps(period)
-    l_rows = output_directions(case.lambda_deg)
     n = case.steps
     adj = [None] * n
     if case.adversary in WORST_OUTPUT:
-        # z of cycle n-1 is reached n-1-k periods after the f of period k: adj[k] = l^T Phi^(n-2-k).
-        m = l_rows[WORST_OUTPUT[case.adversary]].copy()
+        m = output_directions(case.lambda_deg)[WORST_OUTPUT[case.adversary]].copy()
         for k in range(n - 2, -1, -1):
             adj[k] = m
             m = m @ node.phi
+    return subs, gamma_t, adj
+
+
+class _Tally:
+    """What the audit counts over the cycles: the worst levels and interval uses, the guaranteed
+    cycles, the degradation flags."""
+
+    def __init__(self):
+        # level_predicted leaves out the cycles where a bound (re)starts from a fix, whose level
+        # is 1 by construction when the navigation error sits at the corner of its set.
+        self.worst = {"level": 0.0, "level_predicted": 0.0, "single": np.zeros(9), "tight": np.zeros(9)}
+        self.was_valid = False
+        self.guaranteed = 0
+        self.cycles = 0
+        self.flags = {"saturated": 0, "propagated": 0, "outside": 0, "inflated": 0}
+
+    def add(self, out: dict, z, r_station) -> None:
+        self.cycles += 1
+        self.flags["saturated"] += out["saturated"]
+        for name, bit in (("propagated", 1), ("inflated", 2), ("outside", 4)):
+            self.flags[name] += (out["degraded"] & bit) != 0
+        if out["bound_valid"]:
+            self.guaranteed += 1
+            level = _check(out, z, r_station, self.worst)
+            if self.was_valid:
+                self.worst["level_predicted"] = max(self.worst["level_predicted"], level)
+        self.was_valid = bool(out["bound_valid"])
+
+    def result(self, q_eff: float) -> dict:
+        worst = dict(self.worst, guaranteed=self.guaranteed, cycles=self.cycles, q_eff=q_eff, **self.flags)
+        worst["single"] = worst["single"].tolist()
+        worst["tight"] = worst["tight"].tolist()
+        return worst
+
+
+def _fly(case: Case, node: PipeNode, rng) -> dict:
+    period = case.period_s
+    lin = LinearPlant(case.lambda_deg, period)
+    plant = NonlinearPlant(case.lambda_deg, period, node.r_station) if case.plant == "nonlinear" else lin
+    # The disturbance budget the flight software must cover: q plus the linearization term, all
+    # of it used by the adversary on the linear plant (the nonlinear plant makes its own).
+    q_dist = case.extra_q_factor * (case.q_kmps2 + (node.q_lin if case.plant == "linear" else 0.0))
+    subs, gamma_t, adj = _adversary_maps(case, node, lin)
     z = np.array(case.z0, dtype=float)
     u = np.zeros(3)
     z_prev, f_prev = z, None  # the previous period's start and disturbance (used from k = 1)
-    # level_predicted leaves out the cycles where a bound (re)starts from a fix, whose level is 1
-    # by construction when the navigation error sits at the corner of its set.
-    worst = {"level": 0.0, "level_predicted": 0.0, "single": np.zeros(9), "tight": np.zeros(9)}
-    was_valid = False
-    guaranteed = 0
-    cycles = 0
-    flags = {"saturated": 0, "propagated": 0, "outside": 0, "inflated": 0}
-    for k in range(n):
+    tally = _Tally()
+    for k in range(case.steps):
         t = k * period
         # This period's disturbance (used both before the fix and after it: one f per sub-interval).
         if adj[k] is not None:
             f_subs = np.array([q_dist * _unit(sub.T @ adj[k]) for sub in subs])
         else:
             f_subs = np.array([q_dist * _unit(rng.normal(size=3)) for _ in range(N_SUB)])
-        missed = case.gap_every > 0 and k % case.gap_every == case.gap_every - 1
-        if not missed:
+        if not (case.gap_every > 0 and k % case.gap_every == case.gap_every - 1):  # not a missed cycle
             age = case.fix_age_frac * period if k > 0 else 0.0
             if case.fix_age_jitter:
                 age *= float(rng.uniform())
             # The fix is the true state `age` before this cycle: the previous period's motion.
             z_fix_true = z if age == 0.0 else plant.advance(z_prev, u, f_prev, period - age)
-            e = _nav_error(case, node, gamma_t, adj[k], rng)
-            zf = z_fix_true + e
+            zf = z_fix_true + _nav_error(case, node, gamma_t, adj[k], rng)
             invalid = case.invalid_every > 0 and k % case.invalid_every == case.invalid_every - 1
-            inhibited = 0 <= case.inhibit_from <= k
-            out = node.step(k, t, t - age, node.r_station + zf[:3], zf[3:], not invalid, inhibited)
+            out = node.step(k, t, t - age, node.r_station + zf[:3], zf[3:], not invalid, 0 <= case.inhibit_from <= k)
             u = out["u"]
-            cycles += 1
-            flags["saturated"] += out["saturated"]
-            for name, bit in (("propagated", 1), ("inflated", 2), ("outside", 4)):
-                flags[name] += (out["degraded"] & bit) != 0
-            if out["bound_valid"]:
-                guaranteed += 1
-                level = _check(out, z, node.r_station, worst)
-                if was_valid and not missed:
-                    worst["level_predicted"] = max(worst["level_predicted"], level)
-            was_valid = bool(out["bound_valid"])
+            tally.add(out, z, node.r_station)
         z_prev, f_prev = z, f_subs
         z = plant.advance(z, u, f_subs, period)
-    worst["guaranteed"] = guaranteed
-    worst.update(flags)
-    worst["cycles"] = cycles
-    worst["q_eff"] = node.q_eff
-    worst["single"] = worst["single"].tolist()
-    worst["tight"] = worst["tight"].tolist()
-    return worst
+    return tally.result(node.q_eff)
 
 
 def _nav_error(case: Case, node: PipeNode, gamma_t, adj_k, rng) -> np.ndarray:

@@ -1,7 +1,7 @@
 """An independent peer for the SIL plant: the same free drift in Basilisk (bsk 2.12.1, PyPI).
 
     make plant-peer            (a virtual environment of its own: build/peer-venv, requirements-peer.txt)
-    build/peer-venv/bin/python tools/peer_basilisk.py --spk de421.bsp [--days 30] [--out file.csv]
+    PYTHONPATH=. build/peer-venv/bin/python -m tools.peer_basilisk --spk de421.bsp [--days 30] [--out file.csv]
 
 Forces: EGM96 4x4 (Basilisk's SphericalHarmonicsGravityModel; the coefficients of sil/forces.py
 written to a file in Basilisk's format), Sun and Moon point masses from JPL DE421 through
@@ -34,9 +34,9 @@ from Basilisk.simulation import eclipse, gravityEffector, radiationPressure, spa
 from Basilisk.simulation.pointMassGravityModel import PointMassGravityModel
 from Basilisk.utilities import SimulationBaseClass, macros
 
+from sil.forces import EGM96_NORMALIZED  # the model's data, not its code (scripts/peer.sh: PYTHONPATH)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
-from sil.forces import EGM96_NORMALIZED  # noqa: E402  (the model's data, not its code)
 
 # TAI - UTC (IERS Bulletin C) and the TDB - TT constants of the SPICE leap-second kernel format.
 LEAP_SECONDS = ["1972-JAN-1", "1972-JUL-1", "1973-JAN-1", "1974-JAN-1", "1975-JAN-1", "1976-JAN-1", "1977-JAN-1",
@@ -251,6 +251,116 @@ def point_mass(name, gm_km3ps2, radius_m, msg):
     return body
 
 
+def make_spacecraft(r0_km, v0_kmps, integrator: str):
+    """The spacecraft hub (translation only) at the initial state, with its integrator."""
+    sc = spacecraft.Spacecraft()
+    sc.ModelTag = "geoSat"
+    sc.pointMassTranslationalOnly = True
+    sc.hub.mHub = MASS
+    sc.hub.r_CN_NInit = (r0_km * 1e3).tolist()
+    sc.hub.v_CN_NInit = (v0_kmps * 1e3).tolist()
+    if integrator == "rkf78":
+        integ = svIntegrators.svIntegratorRKF78(sc)
+        integ.relTol = 1e-14
+        integ.absTol = 1e-7   # m
+    elif integrator == "rk4":
+        integ = svIntegrators.svIntegratorRK4(sc)
+    else:
+        raise ValueError(integrator)
+    sc.setIntegrator(integ)
+    return sc
+
+
+def make_spice(lsk: str, spk: str):
+    """SPICE (Sun, Moon; geocentric, J2000 = ICRF, no aberration)."""
+    spice = spiceInterface.SpiceInterface(auto_configure_kernels=False)
+    spice.ModelTag = "spice"
+    spice.clearKernelPaths()
+    spice.addKernelPaths([lsk, spk])
+    spice.UTCCalInit = EPOCH_UTC
+    spice.zeroBase = "earth"
+    spice.referenceBase = "j2000"
+    spice.addPlanetNames(["sun", "moon"])
+    # Orientation of Sun/Moon is irrelevant (point masses); map them to J2000 so no PCK is needed.
+    spice.planetFrames = spiceInterface.StringVector(["J2000", "J2000"])
+    return spice
+
+
+def add_gravity(sc, feeder, grav_file: str, sun_msg, moon_msg) -> None:
+    """EGM96 4x4 about the Earth (its frame from the feeder), the Sun and the Moon as point masses."""
+    earth = gravityEffector.GravBodyData()
+    earth.planetName = "earth"
+    earth.mu = GM_EARTH * 1e9
+    earth.radEquator = R_EARTH * 1e3
+    earth.isCentralBody = True
+    earth.useSphericalHarmonicsGravityModel(grav_file, 4)
+    earth.planetBodyInMsg.subscribeTo(feeder.earthOutMsg)
+    sun = point_mass("sun", GM_SUN, 695000e3, sun_msg)
+    moon = point_mass("moon", GM_MOON, 1737.4e3, moon_msg)
+    sc.gravField.gravBodies = spacecraft.GravBodyVector([earth, sun, moon])
+
+
+def add_srp(sc, feeder):
+    """The conical eclipse (Basilisk's) and cannonball SRP; returns both."""
+    ecl = eclipse.Eclipse()
+    ecl.ModelTag = "eclipse"
+    ecl.sunInMsg.subscribeTo(feeder.sunMidMsg)
+    ecl.addPlanetToModel(feeder.earthOutMsg)
+    ecl.addSpacecraftToModel(feeder.scMidMsg)
+    srp = radiationPressure.RadiationPressure()
+    srp.ModelTag = "srp"
+    srp.setUseCannonballModel()
+    srp.area = srp_area_basilisk()
+    srp.coefficientReflection = C_R
+    srp.sunEphmInMsg.subscribeTo(feeder.sunMidMsg)
+    srp.sunEclipseInMsg.subscribeTo(ecl.eclipseOutMsgs[0])
+    sc.addDynamicEffector(srp)
+    return ecl, srp
+
+
+def eclipse_stats(ecl_rec, step_s: float) -> dict:
+    et = np.array(ecl_rec.times(), dtype=np.int64) * 1e-9
+    il = np.array(ecl_rec.illuminationFactor)
+    shadow = il < 1.0
+    entries = np.flatnonzero(shadow[1:] & ~shadow[:-1]) + 1
+    return dict(n_entries=len(entries), first_entry_s=(et[entries[0]] if len(entries) else None),
+                shadow_time_s=float(np.sum(1.0 - il[:-1]) * step_s) if len(il) > 1 else 0.0,
+                min_illum=float(il.min()) if len(il) else None)
+
+
+def recorded(rec):
+    """The sampled states: t (s), ICRF r, v (km, km/s) and Greenwich r (km), unique times."""
+    t_ns = np.array(rec.times(), dtype=np.int64)
+    r = np.array(rec.r_BN_N) / 1e3
+    v = np.array(rec.v_BN_N) / 1e3
+    # keep unique sample times (the recorder may log t=0 twice: Reset + first update)
+    _, idx = np.unique(t_ns, return_index=True)
+    t_ns, r, v = t_ns[idx], r[idx], v[idx]
+    t_s = t_ns * 1e-9
+    rg = np.array([icrf_to_g(t) @ ri for t, ri in zip(t_s, r, strict=True)])
+    return t_s, r, v, rg
+
+
+def write_csv(out: str, t_s, r, v, rg) -> None:
+    with open(out, "w") as f:
+        f.write("t_s,x_icrf_km,y_icrf_km,z_icrf_km,vx_icrf_kmps,vy_icrf_kmps,vz_icrf_kmps,x_g_km,y_g_km,z_g_km\n")
+        for k in range(len(t_s)):
+            vals = [t_s[k], *r[k], *v[k], *rg[k]]
+            f.write(",".join("%.17g" % x for x in vals) + "\n")
+
+
+def print_run(info: dict, integrator: str, step_s: float, mode: str, out) -> None:
+    print("epoch %s  theta0 = %.17g rad  P0 =\n%s" % (EPOCH_UTC, THETA0, np.array2string(P0, precision=17)))
+    print("initial ICRF r [km] = %.17g %.17g %.17g" % tuple(info["r0"]))
+    print("initial ICRF v [km/s] = %.17g %.17g %.17g" % tuple(info["v0"]))
+    print("SRP area given to Basilisk = %.17g m^2 (mass %g kg)" % (info["srp_area"], MASS))
+    print("integrator %s, task step %g s, mode %s" % (integrator, step_s, mode))
+    print("wall time %.2f s, %.1f simulated s per wall s, %d samples" % (info["wall_s"], info["throughput"], info["n"]))
+    print("eclipse (Basilisk illumination factor, sampled each task step): %s" % info["eclipse"])
+    if out:
+        print("wrote", out)
+
+
 def run(days, step_s, sample_s, spk, kernel_dir, mode="midpoint", integrator="rkf78", out=None, quiet=False):
     os.makedirs(kernel_dir, exist_ok=True)
     lsk = os.path.join(kernel_dir, "leapseconds.tls")
@@ -267,72 +377,17 @@ def run(days, step_s, sample_s, spk, kernel_dir, mode="midpoint", integrator="rk
         step_ns = int(round(step_s * 1e9))
     proc.addTask(sim.CreateNewTask("dynTask", step_ns))
 
-    # --- spacecraft
-    sc = spacecraft.Spacecraft()
-    sc.ModelTag = "geoSat"
-    sc.pointMassTranslationalOnly = True
-    sc.hub.mHub = MASS
-    sc.hub.r_CN_NInit = (r0_km * 1e3).tolist()
-    sc.hub.v_CN_NInit = (v0_kmps * 1e3).tolist()
-    if integrator == "rkf78":
-        integ = svIntegrators.svIntegratorRKF78(sc)
-        integ.relTol = 1e-14
-        integ.absTol = 1e-7   # m
-    elif integrator == "rk4":
-        integ = svIntegrators.svIntegratorRK4(sc)
-    else:
-        raise ValueError(integrator)
-    sc.setIntegrator(integ)
-
-    # --- SPICE (Sun, Moon; geocentric, J2000=ICRF, no aberration)
-    spice = spiceInterface.SpiceInterface(auto_configure_kernels=False)
-    spice.ModelTag = "spice"
-    spice.clearKernelPaths()
-    spice.addKernelPaths([lsk, spk])
-    spice.UTCCalInit = EPOCH_UTC
-    spice.zeroBase = "earth"
-    spice.referenceBase = "j2000"
-    spice.addPlanetNames(["sun", "moon"])
-    # Orientation of Sun/Moon is irrelevant (point masses); map them to J2000 so no PCK is needed.
-    spice.planetFrames = spiceInterface.StringVector(["J2000", "J2000"])
-    sunMsg = spice.planetStateOutMsgs[0]
-    moonMsg = spice.planetStateOutMsgs[1]
-
+    sc = make_spacecraft(r0_km, v0_kmps, integrator)
+    spice = make_spice(lsk, spk)
+    sun_msg = spice.planetStateOutMsgs[0]
+    moon_msg = spice.planetStateOutMsgs[1]
     # --- frame/midpoint feeder
     feeder = EarthFrameAndMidpointFeeder(step_s, mode)
     feeder.ModelTag = "earthFrameFeeder"
     feeder.scInMsg.subscribeTo(sc.scStateOutMsg)
-    feeder.sunInMsg.subscribeTo(sunMsg)
-
-    # --- gravity bodies
-    earth = gravityEffector.GravBodyData()
-    earth.planetName = "earth"
-    earth.mu = GM_EARTH * 1e9
-    earth.radEquator = R_EARTH * 1e3
-    earth.isCentralBody = True
-    earth.useSphericalHarmonicsGravityModel(grav_file, 4)
-    earth.planetBodyInMsg.subscribeTo(feeder.earthOutMsg)
-
-    sun = point_mass("sun", GM_SUN, 695000e3, sunMsg)
-    moon = point_mass("moon", GM_MOON, 1737.4e3, moonMsg)
-
-    sc.gravField.gravBodies = spacecraft.GravBodyVector([earth, sun, moon])
-
-    # --- eclipse (conical, Basilisk) and SRP (cannonball)
-    ecl = eclipse.Eclipse()
-    ecl.ModelTag = "eclipse"
-    ecl.sunInMsg.subscribeTo(feeder.sunMidMsg)
-    ecl.addPlanetToModel(feeder.earthOutMsg)
-    ecl.addSpacecraftToModel(feeder.scMidMsg)
-
-    srp = radiationPressure.RadiationPressure()
-    srp.ModelTag = "srp"
-    srp.setUseCannonballModel()
-    srp.area = srp_area_basilisk()
-    srp.coefficientReflection = C_R
-    srp.sunEphmInMsg.subscribeTo(feeder.sunMidMsg)
-    srp.sunEclipseInMsg.subscribeTo(ecl.eclipseOutMsgs[0])
-    sc.addDynamicEffector(srp)
+    feeder.sunInMsg.subscribeTo(sun_msg)
+    add_gravity(sc, feeder, grav_file, sun_msg, moon_msg)
+    ecl, srp = add_srp(sc, feeder)
 
     # Execution order inside one task call at time t (higher priority first):
     #   spacecraft integrates [t-h, t] with messages written at t-h, writes state(t);
@@ -346,8 +401,8 @@ def run(days, step_s, sample_s, spk, kernel_dir, mode="midpoint", integrator="rk
     sample_ns = int(round(sample_s * 1e9))
     rec = sc.scStateOutMsg.recorder(sample_ns)
     sim.AddModelToTask("dynTask", rec, 10)
-    eclRec = ecl.eclipseOutMsgs[0].recorder()   # every task step (eclipse statistics)
-    sim.AddModelToTask("dynTask", eclRec, 5)
+    ecl_rec = ecl.eclipseOutMsgs[0].recorder()   # every task step (eclipse statistics)
+    sim.AddModelToTask("dynTask", ecl_rec, 5)
 
     sim.InitializeSimulation()
     t_end_ns = int(round(days * 86400.0 * 1e9))
@@ -356,41 +411,13 @@ def run(days, step_s, sample_s, spk, kernel_dir, mode="midpoint", integrator="rk
     sim.ExecuteSimulation()
     wall = time.perf_counter() - w0
 
-    t_ns = np.array(rec.times(), dtype=np.int64)
-    r = np.array(rec.r_BN_N) / 1e3
-    v = np.array(rec.v_BN_N) / 1e3
-    # keep unique sample times (the recorder may log t=0 twice: Reset + first update)
-    _, idx = np.unique(t_ns, return_index=True)
-    t_ns, r, v = t_ns[idx], r[idx], v[idx]
-    t_s = t_ns * 1e-9
-    rg = np.array([icrf_to_g(t) @ ri for t, ri in zip(t_s, r, strict=True)])
-
+    t_s, r, v, rg = recorded(rec)
     info = dict(wall_s=wall, sim_s=days * 86400.0, throughput=days * 86400.0 / wall,
-                r0=r0_km, v0=v0_kmps, srp_area=srp.area, n=len(t_s),
-                )
-    et = np.array(eclRec.times(), dtype=np.int64) * 1e-9
-    il = np.array(eclRec.illuminationFactor)
-    shadow = il < 1.0
-    entries = np.flatnonzero(shadow[1:] & ~shadow[:-1]) + 1
-    info["eclipse"] = dict(n_entries=len(entries), first_entry_s=(et[entries[0]] if len(entries) else None),
-                           shadow_time_s=float(np.sum(1.0 - il[:-1]) * step_s) if len(il) > 1 else 0.0,
-                           min_illum=float(il.min()) if len(il) else None)
+                r0=r0_km, v0=v0_kmps, srp_area=srp.area, n=len(t_s), eclipse=eclipse_stats(ecl_rec, step_s))
     if out:
-        with open(out, "w") as f:
-            f.write("t_s,x_icrf_km,y_icrf_km,z_icrf_km,vx_icrf_kmps,vy_icrf_kmps,vz_icrf_kmps,x_g_km,y_g_km,z_g_km\n")
-            for k in range(len(t_s)):
-                vals = [t_s[k], *r[k], *v[k], *rg[k]]
-                f.write(",".join("%.17g" % x for x in vals) + "\n")
+        write_csv(out, t_s, r, v, rg)
     if not quiet:
-        print("epoch %s  theta0 = %.17g rad  P0 =\n%s" % (EPOCH_UTC, THETA0, np.array2string(P0, precision=17)))
-        print("initial ICRF r [km] = %.17g %.17g %.17g" % tuple(r0_km))
-        print("initial ICRF v [km/s] = %.17g %.17g %.17g" % tuple(v0_kmps))
-        print("SRP area given to Basilisk = %.17g m^2 (mass %g kg)" % (srp.area, MASS))
-        print("integrator %s, task step %g s, mode %s" % (integrator, step_s, mode))
-        print("wall time %.2f s, %.1f simulated s per wall s, %d samples" % (wall, info["throughput"], len(t_s)))
-        print("eclipse (Basilisk illumination factor, sampled each task step): %s" % info["eclipse"])
-        if out:
-            print("wrote", out)
+        print_run(info, integrator, step_s, mode, out)
     return t_s, r, v, rg, info
 
 

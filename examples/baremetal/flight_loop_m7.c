@@ -1,7 +1,7 @@
 /*
  * The flight loop of examples/flight_loop.c on a bare-metal Cortex-M7 (QEMU's mps2-an500, the
  * start-up code and board support of targets/mps2-an500): what an integrator writes around
- * libgssfsw.a on an onboard computer (docs/integration.md). No heap, no stdio, no libm, no
+ * libgssfsw.a on an onboard computer (docs/pil.md, "On a bare-metal microcontroller"). No heap, no stdio, no libm, no
  * libgcc: the library needs memcpy and memset only, taken here from newlib's libc.
  *
  * The same toy plant and 2,880 cycles as the host example. Every cycle's command and bounds go
@@ -59,7 +59,7 @@ int main(void)
     gss_flight_output_t out;
     double box[GSS_BOUND_OUTPUTS];
     double box_tight[GSS_BOUND_OUTPUTS];
-    gss_vec6_t z = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
+    gss_vec6_t z;
     gss_status_t st;
     uint32_t crc = 0xFFFFFFFFU;
 #ifndef GSS_EXAMPLE_HOST
@@ -68,7 +68,6 @@ int main(void)
     uint32_t max_cycle = 0U;
 #endif
     long k;
-    size_t i;
 
 #ifndef GSS_EXAMPLE_HOST
     board_init(); /* the start-up code has enabled the FPU before main: see startup.S */
@@ -89,21 +88,10 @@ int main(void)
         return 1;
     }
     (void)gss_flight_box(&flight, box, box_tight);
-    /* 2 km along the east direction (-sin L, cos L, 0) and 1 km north. */
-    z.v[0] = -2.0 * flight.ctrl.model.r_station_km.v[1] / flight.ctrl.model.r_s_km;
-    z.v[1] = 2.0 * flight.ctrl.model.r_station_km.v[0] / flight.ctrl.model.r_s_km;
-    z.v[2] = 1.0;
+    toy_start(&flight, &z);
     memset(&in, 0, sizeof in);
     for (k = 0; k < CYCLES; ++k) {
-        in.step = k;
-        in.t_s = (double)k * cfg.ctrl.period_s;
-        in.fix_t_s = in.t_s;
-        for (i = 0U; i < 3U; ++i) {
-            in.r_km.v[i] = flight.ctrl.model.r_station_km.v[i] + z.v[i];
-            in.v_kmps.v[i] = z.v[3U + i];
-        }
-        in.valid = 1;
-        in.thrust_inhibited = 0;
+        toy_fix(&flight, k, &z, &in);
 #ifndef GSS_EXAMPLE_HOST
         t0 = board_ticks();
 #endif
@@ -139,8 +127,5 @@ int main(void)
     out_u32((uint32_t)board_stack_used());
     out_text(" B\n");
 #endif
-    return (out.bound_valid && (out.mode == GSS_MODE_NOMINAL) && (out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]) &&
-            (-out.bounds.center[GSS_OUT_LON] < box[GSS_OUT_LON]))
-               ? 0
-               : 1;
+    return (toy_done(&out, box) != 0) ? 0 : 1;
 }

@@ -89,6 +89,7 @@
 #include <stdint.h>
 
 #include "gss_design_types.h"
+#include "gss_params.h"
 #include "gss_version.h"
 
 /** Flight modes (see the file comment for what each does and the transitions). */

@@ -1,6 +1,8 @@
 /* Decomposition control law and closed loops; see gss_control.h. */
 #include "gss_control.h"
 
+#include "gss_param_check.h"
+
 void gss_ctrl_config_default(gss_ctrl_config_t *cfg)
 {
     if (cfg == NULL) {
@@ -16,59 +18,43 @@ void gss_ctrl_config_default(gss_ctrl_config_t *cfg)
     cfg->umax_kmps2 = GSS_DEFAULT_UMAX_KMPS2;
 }
 
-static gss_status_t validate_law(const double s_per_s[3], double tau_s, double alpha)
-{
-    size_t i;
-    for (i = 0U; i < 3U; ++i) {
-        if (!gss_isfinite(s_per_s[i]) || !(s_per_s[i] > 0.0)) {
-            return GSS_ECFG_S;
-        }
-    }
-    if (!gss_isfinite(tau_s) || !(tau_s > 0.0)) {
-        return GSS_ECFG_TAU;
-    }
-    if (!gss_isfinite(alpha) || (alpha < GSS_ALPHA_MIN) || (alpha > GSS_ALPHA_MAX)) {
-        return GSS_ECFG_ALPHA;
-    }
-    return GSS_OK;
-}
-
 /* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_ctrl_config_validate(const gss_ctrl_config_t *cfg)
 {
-    gss_status_t st;
+    gss_status_t st = GSS_OK;
     if (cfg == NULL) {
         return GSS_EBADARG;
     }
-    if (!gss_isfinite(cfg->lambda_deg) || gss_fabs(cfg->lambda_deg) > 180.0) {
-        return GSS_ECFG_LAMBDA;
-    }
-    st = validate_law(cfg->s_per_s, cfg->tau_s, cfg->alpha);
-    if (st != GSS_OK) {
-        return st;
-    }
-    if (!gss_isfinite(cfg->period_s) || !(cfg->period_s > 0.0)) {
-        return GSS_ECFG_PERIOD;
-    }
-    if (!gss_isfinite(cfg->umax_kmps2) || !(cfg->umax_kmps2 > 0.0)) {
-        return GSS_ECFG_UMAX;
-    }
-    return GSS_OK;
+    GSS_PARAMS_CTRL(GSS_PARAM_CHECK, cfg) /* each field against its declaration (gss_params.h) */
+    return st;
 }
 
 /* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_ctrl_gains(const gss_geo_model_t *model, const double s_per_s[3], double tau_s, double alpha,
                             gss_mat36_t *k)
 {
-    gss_status_t st;
     size_t i;
     size_t j;
     if ((model == NULL) || (s_per_s == NULL) || (k == NULL)) {
         return GSS_EBADARG;
     }
-    st = validate_law(s_per_s, tau_s, alpha);
-    if (st != GSS_OK) {
-        return st;
+    {
+        /* the gains against their declarations (gss_params.h), as gss_ctrl_config_validate */
+        gss_status_t st = GSS_OK;
+        struct {
+            double s_per_s[3];
+            double tau_s;
+            double alpha;
+        } g;
+        for (i = 0U; i < 3U; ++i) {
+            g.s_per_s[i] = s_per_s[i];
+        }
+        g.tau_s = tau_s;
+        g.alpha = alpha;
+        GSS_PARAMS_GAINS(GSS_PARAM_CHECK, &g)
+        if (st != GSS_OK) {
+            return st;
+        }
     }
     /* Eq. (22): K = -[alpha A~ + S/(2 tau), alpha A_ + S + I/(2 tau)]. */
     for (i = 0U; i < 3U; ++i) {
@@ -96,15 +82,46 @@ void gss_ctrl_closed_loop(const gss_geo_model_t *model, const gss_mat36_t *k, gs
     }
 }
 
-gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_matfun_work_t *work)
+/* Every eigenvalue of A_C in the open left half-plane (eq. 23). @return GSS_OK, GSS_EUNSTABLE or
+ * the eigenvalue solver's status. */
+static gss_status_t continuous_stable(const gss_mat6_t *a_c, gss_matfun_work_t *work)
 {
     gss_matn_t a_cn;
     double re[GSS_MATN_MAX];
     double im[GSS_MATN_MAX];
+    size_t i;
     gss_status_t st;
+    gss_matn_from_mat6(a_c, &a_cn);
+    st = gss_eig(&a_cn, re, im, work);
+    for (i = 0U; (i < 6U) && (st == GSS_OK); ++i) {
+        if (!(re[i] < 0.0)) {
+            st = GSS_EUNSTABLE;
+        }
+    }
+    return st;
+}
+
+/* Phi = e^{AT} + Gamma B K; Gamma B = the last three columns of Gamma. */
+static void sampled_loop(gss_ctrl_t *ctrl)
+{
     size_t i;
     size_t j;
     size_t k;
+    ctrl->phi = ctrl->e_at;
+    for (i = 0U; i < 6U; ++i) {
+        for (j = 0U; j < 6U; ++j) {
+            double sum = 0.0;
+            for (k = 0U; k < 3U; ++k) {
+                sum += ctrl->int_e_as.m[i][k + 3U] * ctrl->k.m[k][j];
+            }
+            ctrl->phi.m[i][j] += sum;
+        }
+    }
+}
+
+gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_matfun_work_t *work)
+{
+    gss_status_t st;
     if ((ctrl == NULL) || (cfg == NULL) || (work == NULL)) {
         return GSS_EBADARG;
     }
@@ -123,31 +140,15 @@ gss_status_t gss_ctrl_init(gss_ctrl_t *ctrl, const gss_ctrl_config_t *cfg, gss_m
         return st;
     }
     gss_ctrl_closed_loop(&ctrl->model, &ctrl->k, &ctrl->a_c);
-    gss_matn_from_mat6(&ctrl->a_c, &a_cn);
-    st = gss_eig(&a_cn, re, im, work);
+    st = continuous_stable(&ctrl->a_c, work);
     if (st != GSS_OK) {
         return st;
-    }
-    for (i = 0U; i < 6U; ++i) {
-        if (!(re[i] < 0.0)) {
-            return GSS_EUNSTABLE;
-        }
     }
     st = gss_discretize(&ctrl->model.a, cfg->period_s, &ctrl->e_at, &ctrl->int_e_as, work);
     if (st != GSS_OK) {
         return st;
     }
-    /* Phi = e^{AT} + Gamma B K; Gamma B = the last three columns of Gamma. */
-    ctrl->phi = ctrl->e_at;
-    for (i = 0U; i < 6U; ++i) {
-        for (j = 0U; j < 6U; ++j) {
-            double sum = 0.0;
-            for (k = 0U; k < 3U; ++k) {
-                sum += ctrl->int_e_as.m[i][k + 3U] * ctrl->k.m[k][j];
-            }
-            ctrl->phi.m[i][j] += sum;
-        }
-    }
+    sampled_loop(ctrl);
     st = gss_spectral_radius6(&ctrl->phi, &ctrl->spectral_radius, work);
     if (st != GSS_OK) {
         return st;
@@ -164,13 +165,26 @@ gss_status_t gss_ctrl_command(const gss_ctrl_t *ctrl, const gss_vec6_t *z, gss_v
     return gss_ctrl_command_ff(ctrl, z, NULL, accel_cmd_kmps2, saturated);
 }
 
+/* u = ff + K z (ff may be NULL: K z). */
+static void feedback(const gss_ctrl_t *ctrl, const gss_vec6_t *z, const gss_vec3_t *ff_kmps2, gss_vec3_t *u)
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 3U; ++i) {
+        double sum = 0.0;
+        for (j = 0U; j < 6U; ++j) {
+            sum += ctrl->k.m[i][j] * z->v[j];
+        }
+        u->v[i] = (ff_kmps2 != NULL) ? (ff_kmps2->v[i] + sum) : sum;
+    }
+}
+
 gss_status_t gss_ctrl_command_ff(const gss_ctrl_t *ctrl, const gss_vec6_t *z, const gss_vec3_t *ff_kmps2,
                                  gss_vec3_t *accel_cmd_kmps2, int *saturated)
 {
     gss_vec3_t u;
     double norm;
     size_t i;
-    size_t j;
     if (accel_cmd_kmps2 != NULL) {
         for (i = 0U; i < 3U; ++i) {
             accel_cmd_kmps2->v[i] = 0.0;
@@ -185,15 +199,8 @@ gss_status_t gss_ctrl_command_ff(const gss_ctrl_t *ctrl, const gss_vec6_t *z, co
     if (!gss_all_finite(z->v, 6U)) {
         return GSS_ENONFINITE;
     }
-    for (i = 0U; i < 3U; ++i) {
-        double sum = 0.0;
-        for (j = 0U; j < 6U; ++j) {
-            sum += ctrl->k.m[i][j] * z->v[j];
-        }
-        u.v[i] = (ff_kmps2 != NULL) ? (ff_kmps2->v[i] + sum) : sum;
-    }
+    feedback(ctrl, z, ff_kmps2, &u);
     if (!gss_all_finite(u.v, 3U)) {
-
         return GSS_ENONFINITE; /* |z| near DBL_MAX overflowed */
     }
     norm = gss_vec3_norm(&u);

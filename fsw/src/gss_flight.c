@@ -12,6 +12,7 @@
 #include "gss_ellipsoid.h"
 #include "gss_fdir.h"
 #include "gss_law.h"
+#include "gss_param_check.h"
 #include "gss_sk.h"
 
 void gss_flight_config_default(gss_flight_config_t *cfg)
@@ -72,10 +73,6 @@ static void start_safe(gss_flight_t *f)
     f->ready = 1;
 }
 
-/* 1 when x is finite and > 0; when x is finite and in [lo, hi]. */
-static int positive(double x) { return (gss_isfinite(x) && (x > 0.0)) ? 1 : 0; }
-static int within(double x, double lo, double hi) { return (gss_isfinite(x) && (x >= lo) && (x <= hi)) ? 1 : 0; }
-
 /* cppcheck-suppress misra-c2012-8.7 ; D2 API used by ground tools and tests */
 gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
 {
@@ -84,23 +81,11 @@ gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
         return GSS_EBADARG;
     }
     st = gss_ctrl_config_validate(&cfg->ctrl);
-    if ((st == GSS_OK) && (positive(cfg->q_kmps2) == 0)) {
-        st = GSS_ECFG_Q;
+    GSS_PARAMS_FLIGHT(GSS_PARAM_CHECK, cfg) /* each field against its declaration (gss_params.h) */
+    if ((st == GSS_OK) && !(cfg->max_fix_age_s <= cfg->ctrl.period_s)) {
+        st = GSS_ECFG_FIX_AGE; /* at most one period (the fix-age series and q_age) */
     }
-    if ((st == GSS_OK) && ((positive(cfg->nav_pos_err_km) == 0) || (positive(cfg->nav_vel_err_kmps) == 0))) {
-        st = GSS_ECFG_NAV;
-    }
-    if ((st == GSS_OK) && ((positive(cfg->max_dev_pos_km) == 0) || (positive(cfg->max_dev_vel_kmps) == 0))) {
-        st = GSS_ECFG_REGION;
-    }
-    if ((st == GSS_OK) && (within(cfg->max_fix_age_s, 0.0, cfg->ctrl.period_s) == 0)) {
-        st = GSS_ECFG_FIX_AGE;
-    }
-    if ((st == GSS_OK) &&
-        ((cfg->max_propagated_cycles < 1U) || (cfg->max_propagated_cycles > GSS_FLIGHT_MAX_PROPAGATED) ||
-         (cfg->safe_exit_good_cycles < 1U))) {
-        st = GSS_ECFG_CYCLES;
-    }
+    GSS_PARAMS_MODES(GSS_PARAM_CHECK, cfg)
     if (st == GSS_OK) {
         st = gss_law_config_validate(cfg);
     }

@@ -63,7 +63,7 @@ gss_status_t gss_law_init(gss_flight_t *f)
 {
     gss_status_t st = GSS_OK;
     if (is_box(&f->cfg) != 0) {
-        st = gss_sk_init(&f->sk, &f->cfg.sk, f->cfg.ctrl.lambda_deg, f->cfg.ctrl.umax_kmps2);
+        st = gss_sk_init(&f->sk, &f->cfg.sk, &f->cfg.ctrl);
     } else {
         sk_unused(&f->sk);
     }

@@ -2,6 +2,7 @@
 #include "gss_orbit.h"
 
 #include "gss_geo.h"
+#include "gss_param_check.h"
 
 #define GSS_N1 (GSS_FIELD_MAX_DEGREE + 2U) /* V/W need degree + 1 */
 /* Coefficients of each of C and S, as a size. */
@@ -77,21 +78,32 @@ void gss_orbit_model_default(gss_orbit_model_t *m, double jd0_tt, double theta0_
     m->srp_k_km3ps2 = gss_orbit_srp_k(1.3, 0.02);
 }
 
+/* The field: finite coefficients with C_00 = 1, GM, radius and rate finite and > 0, a degree the
+ * model has. */
+static int field_ok(const gss_orbit_model_t *m)
+{
+    int ok = 0;
+    if (gss_all_finite(&m->c[0][0], GSS_FIELD_COEFFS) && gss_all_finite(&m->s[0][0], GSS_FIELD_COEFFS) &&
+        (m->degree <= GSS_FIELD_MAX_DEGREE) && (m->c[0][0] == 1.0)) {
+        if (gss_isfinite(m->gm_km3ps2) && (m->gm_km3ps2 > 0.0) && gss_isfinite(m->radius_km) && (m->radius_km > 0.0) &&
+            gss_isfinite(m->rate_radps) && (m->rate_radps > 0.0)) {
+            ok = 1;
+        }
+    }
+    return ok;
+}
+
 gss_status_t gss_orbit_model_validate(const gss_orbit_model_t *m)
 {
+    gss_status_t st = GSS_OK;
     if (m == NULL) {
         return GSS_EBADARG;
     }
-    if (!gss_all_finite(&m->c[0][0], GSS_FIELD_COEFFS) || !gss_all_finite(&m->s[0][0], GSS_FIELD_COEFFS) ||
-        !gss_isfinite(m->gm_km3ps2) || !(m->gm_km3ps2 > 0.0) || !gss_isfinite(m->radius_km) || !(m->radius_km > 0.0) ||
-        (m->degree > GSS_FIELD_MAX_DEGREE) || (m->c[0][0] != 1.0) || !gss_isfinite(m->rate_radps) ||
-        !(m->rate_radps > 0.0) || !gss_isfinite(m->theta0_rad) || !(gss_fabs(m->theta0_rad) <= 100.0) ||
-        !gss_isfinite(m->jd0_tt) || !(m->jd0_tt >= 2415020.0) || !(m->jd0_tt <= 2488070.0) ||
-        !gss_isfinite(m->srp_k_km3ps2) || !(m->srp_k_km3ps2 >= 0.0) || ((m->sun != 0) && (m->sun != 1)) ||
-        ((m->moon != 0) && (m->moon != 1))) {
-        return GSS_ECFG_BOX;
+    if ((field_ok(m) == 0) || ((m->sun != 0) && (m->sun != 1)) || ((m->moon != 0) && (m->moon != 1))) {
+        st = GSS_ECFG_BOX;
     }
-    return GSS_OK;
+    GSS_PARAMS_MODEL(GSS_PARAM_CHECK, m) /* the epoch, the Greenwich angle, SRP: their declarations */
+    return st;
 }
 
 /* Earth's field with its central term (M&G eq. 3.33, V/W recursion 3.30-3.31). */
@@ -165,7 +177,7 @@ static void gravity(const gss_orbit_model_t *m, const double r[3], double a[3])
     a[2] = k * az;
 }
 
-GSS_NOINLINE static double sin_deg(double deg)
+static double sin_deg(double deg)
 {
     double s;
     double c;
@@ -173,7 +185,7 @@ GSS_NOINLINE static double sin_deg(double deg)
     return s;
 }
 
-GSS_NOINLINE static double cos_deg(double deg)
+static double cos_deg(double deg)
 {
     double s;
     double c;
@@ -184,7 +196,7 @@ GSS_NOINLINE static double cos_deg(double deg)
 /* An angle in degrees brought into [0, 360): the series' arguments grow by ~4.8e5 deg per
  * century, beyond gss_sincos_deg's exact reduction only after ~2 centuries, but the smaller
  * argument keeps the combinations below accurate to ~1e-13 deg. */
-GSS_NOINLINE static double wrap_deg(double deg)
+static double wrap_deg(double deg)
 {
     const double turns = deg / 360.0;
     const long whole = (long)turns;
@@ -196,7 +208,7 @@ GSS_NOINLINE static double wrap_deg(double deg)
 }
 
 /* Ecliptic (J2000 obliquity) longitude, latitude (deg) and distance to equatorial, km. */
-GSS_NOINLINE static void ecliptic_to_equatorial(double lon_deg, double lat_deg, double dist, double out[3])
+static void ecliptic_to_equatorial(double lon_deg, double lat_deg, double dist, double out[3])
 {
     static const double obliquity_deg = 23.43929111;
     const double se = sin_deg(obliquity_deg);
@@ -227,7 +239,7 @@ typedef struct {
     double k[4];
 } gss_moon_term_t;
 
-GSS_NOINLINE static double moon_sum(const gss_moon_term_t *terms, size_t n, const double arg[4], int use_cos)
+static double moon_sum(const gss_moon_term_t *terms, size_t n, const double arg[4], int use_cos)
 {
     double sum = 0.0;
     size_t i;
@@ -304,7 +316,7 @@ void gss_orbit_bodies(const gss_orbit_model_t *m, double t_s, double sun_km[3], 
 
 static double dot3(const double a[3], const double b[3]) { return (a[0] * b[0]) + (a[1] * b[1]) + (a[2] * b[2]); }
 
-GSS_NOINLINE static void third_body(const double r[3], const double rb[3], double gm, double a[3])
+static void third_body(const double r[3], const double rb[3], double gm, double a[3])
 {
     const double d[3] = { rb[0] - r[0], rb[1] - r[1], rb[2] - r[2] };
     const double dd = dot3(d, d);
@@ -431,8 +443,8 @@ void gss_orbit_accel(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y
 }
 
 /* dy = (v, a(y)) with the bodies of the stage's time */
-GSS_NOINLINE static void derivative(const gss_orbit_model_t *m, const double sun[3], const double moon[3],
-                                    const gss_vec6_t *y, const gss_vec3_t *u, gss_vec6_t *dy)
+static void derivative(const gss_orbit_model_t *m, const double sun[3], const double moon[3], const gss_vec6_t *y,
+                       const gss_vec3_t *u, gss_vec6_t *dy)
 {
     gss_vec3_t a;
     size_t i;
@@ -444,7 +456,7 @@ GSS_NOINLINE static void derivative(const gss_orbit_model_t *m, const double sun
 }
 
 /* out = y + h k */
-GSS_NOINLINE static void axpy6(const gss_vec6_t *y, double h, const gss_vec6_t *k, gss_vec6_t *out)
+static void axpy6(const gss_vec6_t *y, double h, const gss_vec6_t *k, gss_vec6_t *out)
 {
     size_t i;
     for (i = 0U; i < 6U; ++i) {

@@ -1,7 +1,9 @@
 /* Box keeping: the reference and its plan; see gss_sk.h. */
 #include "gss_sk.h"
 
+#include "gss_control.h"
 #include "gss_geo.h"
+#include "gss_param_check.h"
 
 #define GSS_SK_PI 3.14159265358979323846
 #define GSS_SK_TWO_PI (2.0 * GSS_SK_PI)
@@ -63,12 +65,11 @@ gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg)
         return GSS_OK; /* nothing else is used */
     }
     st = gss_orbit_model_validate(&cfg->model);
+    GSS_PARAMS_BOX(GSS_PARAM_CHECK, cfg) /* the flags' fields against their declarations (gss_params.h) */
+    /* the plan's own tuning (no flag: ground-set defaults) */
     if ((st == GSS_OK) &&
-        ((in_range(cfg->box_lon_deg, 1e-4, 1.0) == 0) || (in_range(cfg->box_lat_deg, 1e-4, 1.0) == 0) ||
-         (in_range(cfg->plan_fraction, 0.01, 0.99) == 0) || (in_range(cfg->ecc_radius, 0.0, 1e-2) == 0) ||
-         (in_range(cfg->ecc_tolerance, 1e-7, 1e-2) == 0) || (in_range(cfg->lon_window_deg, 1e-5, 1.0) == 0) ||
-         (in_range(cfg->incl_cycle_days, 1.0, 365.0) == 0) || (in_range(cfg->incl_max_deg, 1e-4, 1.0) == 0) ||
-         (in_range(cfg->lon_accel_radps2, -1e-12, 1e-12) == 0))) {
+        ((in_range(cfg->ecc_tolerance, 1e-7, 1e-2) == 0) || (in_range(cfg->incl_cycle_days, 1.0, 365.0) == 0) ||
+         (in_range(cfg->incl_max_deg, 1e-4, 1.0) == 0) || (in_range(cfg->lon_accel_radps2, -1e-12, 1e-12) == 0))) {
         st = GSS_ECFG_BOX;
     }
     /* The plan's footprint must fit the box it is given: in longitude the eccentricity's daily
@@ -85,7 +86,7 @@ gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg)
 }
 
 /* x wrapped into [-pi, pi) */
-GSS_NOINLINE static double wrap_pi(double x)
+static double wrap_pi(double x)
 {
     const double turns = (x + GSS_SK_PI) / GSS_SK_TWO_PI;
     long whole = (long)turns;
@@ -101,7 +102,7 @@ GSS_NOINLINE static double wrap_pi(double x)
 }
 
 /* x wrapped into [0, 2 pi) */
-GSS_NOINLINE static double wrap_2pi(double x)
+static double wrap_2pi(double x)
 {
     double r = wrap_pi(x);
     if (r < 0.0) {
@@ -110,39 +111,36 @@ GSS_NOINLINE static double wrap_2pi(double x)
     return r;
 }
 
-GSS_NOINLINE static void sincos_rad(double x, double *s, double *c)
-{
-    (void)gss_sincos_deg(wrap_pi(x) * (180.0 / GSS_SK_PI), s, c);
-}
+static void sincos_rad(double x, double *s, double *c) { (void)gss_sincos_deg(wrap_pi(x) * (180.0 / GSS_SK_PI), s, c); }
 
-gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda_deg, double umax_kmps2)
+gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_ctrl_config_t *ctrl)
 {
     double s;
     double c;
     gss_status_t st;
-    if ((sk == NULL) || (cfg == NULL)) {
+    if ((sk == NULL) || (cfg == NULL) || (ctrl == NULL)) {
         return GSS_EBADARG;
     }
     sk->ready = 0;
     st = gss_sk_config_validate(cfg);
+    if (st == GSS_OK) {
+        st = gss_ctrl_config_validate(ctrl); /* the station and the thrust limit: their declarations */
+    }
     if (st != GSS_OK) {
         return st;
     }
-    if (!gss_isfinite(umax_kmps2) || !(umax_kmps2 > 0.0)) {
-        return GSS_ECFG_UMAX;
-    }
-    st = gss_orbit_station_radius(&cfg->model, lambda_deg, &sk->r_s_km);
+    st = gss_orbit_station_radius(&cfg->model, ctrl->lambda_deg, &sk->r_s_km);
     if (st != GSS_OK) {
         return st;
     }
-    st = gss_sincos_deg(lambda_deg, &s, &c);
+    st = gss_sincos_deg(ctrl->lambda_deg, &s, &c);
     if (st != GSS_OK) {
         return st;
     }
     sk->r_station_km[0] = sk->r_s_km * c;
     sk->r_station_km[1] = sk->r_s_km * s;
     sk->r_station_km[2] = 0.0;
-    sk->lambda_rad = lambda_deg * GSS_SK_DEG2RAD;
+    sk->lambda_rad = ctrl->lambda_deg * GSS_SK_DEG2RAD;
     sk->cos_lambda = c;
     sk->sin_lambda = s;
     if (cfg->lon_accel_radps2 != 0.0) {
@@ -164,7 +162,7 @@ gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda
         gss_orbit_accel(&field, 0.0, &y, NULL, &a, &p);
         sk->lon_accel_radps2 = (-3.0 * ((-s * a.v[0]) + (c * a.v[1]))) / sk->r_s_km;
     }
-    sk->plan_umax_kmps2 = cfg->plan_fraction * umax_kmps2;
+    sk->plan_umax_kmps2 = cfg->plan_fraction * ctrl->umax_kmps2;
     gss_sk_reset(sk);
     incl_year(sk, cfg); /* at init, not in a flight cycle: the year from the epoch */
     return GSS_OK;
@@ -266,12 +264,9 @@ void gss_sk_elements(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t_s,
 }
 
 /* Seconds until the right ascension u reaches u_target (the station turns at eps). */
-GSS_NOINLINE static double time_to(double u_now, double u_target, double eps)
-{
-    return wrap_2pi(u_target - u_now) / eps;
-}
+static double time_to(double u_now, double u_target, double eps) { return wrap_2pi(u_target - u_now) / eps; }
 
-GSS_NOINLINE static void latch(gss_sk_arc_t *arc, double t_c, double duration, double accel, unsigned int axis)
+static void latch(gss_sk_arc_t *arc, double t_c, double duration, double accel, unsigned int axis)
 {
     arc->t_start_s = t_c - (0.5 * duration);
     arc->t_end_s = t_c + (0.5 * duration);
@@ -311,8 +306,7 @@ static void incl_rate_model(const gss_sk_t *sk, const gss_sk_config_t *cfg, doub
 
 /* The natural inclination drift over [t0, t0 + span] by the rate model (trapezoids every
  * GSS_SK_INCL_STEP_S or less). */
-GSS_NOINLINE static void incl_drift(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t0, double span,
-                                    double drift[2])
+static void incl_drift(const gss_sk_t *sk, const gss_sk_config_t *cfg, double t0, double span, double drift[2])
 {
     const double steps = span / GSS_SK_INCL_STEP_S;
     const unsigned long n = (unsigned long)steps + 1UL;
@@ -368,6 +362,65 @@ static void incl_year(gss_sk_t *sk, const gss_sk_config_t *cfg)
  * the Sun's half-year swing, centred once at the first correction by the year's prediction.
  * Outside incl_max_deg a correction also nulls the cross component. A correction flies as arcs
  * at successive nodes until what is left is below one period of thrust. */
+/* A new correction's goal (once per cycle, or at once outside incl_max_deg): along g, -p / 2 of
+ * the coming cycle's parallel drift p; across g, the year's swing centred at the first correction,
+ * nulled outside incl_max_deg, untouched otherwise. */
+static void incl_set_goal(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_sk_elements_t *el, double cycle_s,
+                          double inc, double i_max)
+{
+    const double t = sk->ref_t_s;
+    const double *g = sk->incl_dir;
+    const double i_cross = (-el->inc[0] * g[1]) + (el->inc[1] * g[0]);
+    double drift[2];
+    double goal_par;
+    double goal_cross = i_cross;
+    incl_drift(sk, cfg, t, cycle_s, drift);
+    goal_par = -0.5 * ((drift[0] * g[0]) + (drift[1] * g[1]));
+    if (sk->incl_started == 0) {
+        goal_cross = -sk->incl_cross_centre; /* centre the year's swing across g */
+    } else if (inc > i_max) {
+        goal_cross = 0.0;
+    } else {
+        /* across g: untouched */
+    }
+    sk->incl_goal[0] = (goal_par * g[0]) - (goal_cross * g[1]);
+    sk->incl_goal[1] = (goal_par * g[1]) + (goal_cross * g[0]);
+    if (goal_cross != i_cross) {
+        sk->incl_cross_fixed = 1;
+    } else {
+        sk->incl_cross_fixed = 0;
+    }
+    sk->incl_last_t_s = t;
+    sk->incl_started = 1;
+    sk->incl_active = 1;
+}
+
+/* The correction's arc of dur s at the node where a_N moves i along di, committed when it starts
+ * within this period (the state then is the one the arc corrects); an arc whose start has passed
+ * waits for the other node. */
+static void incl_arc(gss_sk_t *sk, const gss_sk_elements_t *el, const double di[2], double dur, double period_s,
+                     double eps)
+{
+    const double a = sk->plan_umax_kmps2;
+    const double t = sk->ref_t_s;
+    /* a_N > 0 moves i along (sin u, -cos u): along di at u+ = atan2(di_x, -di_y) */
+    const double u_plus = gss_atan2(di[0], -di[1]);
+    const double dt_plus = time_to(el->u_rad, u_plus, eps);
+    const double dt_minus = time_to(el->u_rad, u_plus + GSS_SK_PI, eps);
+    double t_c;
+    double accel;
+    if (dt_plus <= dt_minus) {
+        t_c = t + dt_plus;
+        accel = a;
+    } else {
+        t_c = t + dt_minus;
+        accel = -a;
+    }
+    if (((t_c - (0.5 * dur)) >= t) && ((t_c - (0.5 * dur)) < (t + period_s))) {
+        latch(&sk->arc[GSS_SK_ARC_NS], t_c, dur, accel, 2U);
+    }
+}
+
 static void plan_north_south(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_sk_elements_t *el, double period_s)
 {
     const double eps = cfg->model.rate_radps;
@@ -381,36 +434,8 @@ static void plan_north_south(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss
     double di[2];
     double di_norm;
     double dur;
-    double u_plus;
-    double dt_plus;
-    double dt_minus;
-    double t_c;
-    double accel;
     if ((sk->incl_active == 0) && ((sk->incl_started == 0) || ((t - sk->incl_last_t_s) >= cycle_s) || (inc > i_max))) {
-        const double *g = sk->incl_dir;
-        const double i_cross = (-el->inc[0] * g[1]) + (el->inc[1] * g[0]);
-        double drift[2];
-        double goal_par;
-        double goal_cross = i_cross;
-        incl_drift(sk, cfg, t, cycle_s, drift);
-        goal_par = -0.5 * ((drift[0] * g[0]) + (drift[1] * g[1]));
-        if (sk->incl_started == 0) {
-            goal_cross = -sk->incl_cross_centre; /* centre the year's swing across g */
-        } else if (inc > i_max) {
-            goal_cross = 0.0;
-        } else {
-            /* across g: untouched */
-        }
-        sk->incl_goal[0] = (goal_par * g[0]) - (goal_cross * g[1]);
-        sk->incl_goal[1] = (goal_par * g[1]) + (goal_cross * g[0]);
-        if (goal_cross != i_cross) {
-            sk->incl_cross_fixed = 1;
-        } else {
-            sk->incl_cross_fixed = 0;
-        }
-        sk->incl_last_t_s = t;
-        sk->incl_started = 1;
-        sk->incl_active = 1;
+        incl_set_goal(sk, cfg, el, cycle_s, inc, i_max);
     }
     if (sk->incl_active == 0) {
         return;
@@ -432,27 +457,12 @@ static void plan_north_south(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss
         return;
     }
     dur = (dur < max_dur) ? dur : max_dur;
-    /* a_N > 0 moves i along (sin u, -cos u): along di at u+ = atan2(di_x, -di_y) */
-    u_plus = gss_atan2(di[0], -di[1]);
-    dt_plus = time_to(el->u_rad, u_plus, eps);
-    dt_minus = time_to(el->u_rad, u_plus + GSS_SK_PI, eps);
-    if (dt_plus <= dt_minus) {
-        t_c = t + dt_plus;
-        accel = a;
-    } else {
-        t_c = t + dt_minus;
-        accel = -a;
-    }
-    /* commit only when the arc starts within this period (the state then is the one the arc
-     * corrects); an arc whose start has passed waits for the other node */
-    if (((t_c - (0.5 * dur)) >= t) && ((t_c - (0.5 * dur)) < (t + period_s))) {
-        latch(&sk->arc[GSS_SK_ARC_NS], t_c, dur, accel, 2U);
-    }
+    incl_arc(sk, el, di, dur, period_s, eps);
 }
 
 /* The drift change dD' an arc centred tc from now must make so that the parabola of L' under
  * the acceleration turns at -w (0 when L' is already below -w there). */
-GSS_NOINLINE static double drift_change(double lp, double dp, double acc, double w, double tc)
+static double drift_change(double lp, double dp, double acc, double w, double tc)
 {
     const double l_c = lp + (dp * tc) + (0.5 * acc * tc * tc);
     const double d_c = dp + (acc * tc);
@@ -460,94 +470,127 @@ GSS_NOINLINE static double drift_change(double lp, double dp, double acc, double
     return target - d_c;
 }
 
+/* The eccentricity's error from its sun-pointing target circle at t. */
+static void ecc_error(const gss_sk_config_t *cfg, double t, const gss_sk_elements_t *el, double e_err[2])
+{
+    double sun[3];
+    double moon[3];
+    double s_a;
+    double c_a;
+    gss_orbit_bodies_inertial(&cfg->model, t, sun, moon); /* the Sun's right ascension: no rotation needed */
+    sincos_rad(gss_atan2(sun[1], sun[0]), &s_a, &c_a);
+    e_err[0] = el->ecc[0] - (cfg->ecc_radius * c_a);
+    e_err[1] = el->ecc[1] - (cfg->ecc_radius * s_a);
+}
+
+/* The east-west problem in L', D' of the header (A' = |A| > 0): L' and D', A', the window w, the
+ * sign of A, the plan's thrust limit and the speed. */
+typedef struct {
+    double lp;
+    double dp;
+    double acc;
+    double w;
+    double sgn;
+    double a;
+    double v;
+    double eps;
+} ew_t;
+
+/* A drift arc is due: L' ahead by the lead leaves the window at +w, or its parabola turns below
+ * -w, or L' is outside; soon: it leaves within the lead and the pair's quiet time. */
+static int drift_due(const ew_t *p, int *soon)
+{
+    const double ahead = p->lp + (p->dp * GSS_SK_LEAD_S) + (0.5 * p->acc * GSS_SK_LEAD_S * GSS_SK_LEAD_S);
+    const double turn = p->lp - ((p->dp * p->dp) / (2.0 * p->acc));
+    const double later = GSS_SK_LEAD_S + GSS_SK_PAIR_QUIET_S;
+    const double ahead_soon = p->lp + (p->dp * later) + (0.5 * p->acc * later * later);
+    int due = 0;
+    if (((p->dp > -1e-30) && (ahead >= p->w)) || ((p->dp < 0.0) && (turn < -p->w)) || (p->lp > p->w)) {
+        due = 1;
+    }
+    *soon = 0;
+    if (ahead_soon >= p->w) {
+        *soon = 1;
+    }
+    return due;
+}
+
+/* The drift arc: the tangential sign that lowers D' (the usual case) or raises it (an
+ * overshoot); a_T > 0 moves e along (cos u, sin u): the arc is centred where that is along
+ * -e_err, unless waiting for that point would leave the window. */
+static void drift_arc(gss_sk_t *sk, const gss_sk_elements_t *el, const ew_t *p, const double e_err[2], double period_s)
+{
+    const double u_e = gss_atan2(-e_err[1], -e_err[0]);
+    double dd = drift_change(p->lp, p->dp, p->acc, p->w, time_to(el->u_rad, u_e, p->eps));
+    const double sign_at = ((dd * p->sgn) < 0.0) ? 1.0 : -1.0; /* dD = sgn dD' = -3 a_T dt / r_S */
+    double dt_c = time_to(el->u_rad, (sign_at > 0.0) ? u_e : (u_e + GSS_SK_PI), p->eps);
+    const double l_c = p->lp + (p->dp * dt_c) + (0.5 * p->acc * dt_c * dt_c);
+    const double max_dur = (2.0 * GSS_SK_MAX_HALF_ARC_RAD) / p->eps;
+    double dur = 0.0;
+    size_t pass;
+    if ((l_c > (2.0 * p->w)) || (l_c < (-2.0 * p->w))) {
+        dt_c = 0.0; /* waiting for the eccentricity's point would leave the window: now */
+    }
+    for (pass = 0U; pass < 2U; ++pass) { /* the centre moves by half the arc */
+        dt_c = (dt_c > (0.5 * dur)) ? dt_c : (0.5 * dur);
+        dd = drift_change(p->lp, p->dp, p->acc, p->w, dt_c);
+        dur = (gss_fabs(dd) * sk->r_s_km) / (3.0 * p->a);
+        dur = (dur < max_dur) ? dur : max_dur;
+    }
+    dt_c = (dt_c > (0.5 * dur)) ? dt_c : (0.5 * dur); /* starts now at the earliest */
+    if ((dur >= (0.05 * period_s)) && ((dt_c - (0.5 * dur)) < period_s)) {
+        latch(&sk->arc[GSS_SK_ARC_EW1], sk->ref_t_s + dt_c, dur, (((dd * p->sgn) < 0.0) ? 1.0 : -1.0) * p->a, 1U);
+    }
+}
+
+/* Two arcs half a day apart, +a then -a (or -a then +a): each moves e by 2 a dur / V along
+ * -e_err; the drift changes cancel. Between the arcs the drift is off by 3 a dur / r_S for half
+ * a day: L moves by (3 pi / 4) de. A pair moves e by at most GSS_SK_PAIR_MAX_ECC (L by <= a
+ * quarter of the window), and its first arc is the one that moves L towards the centre. */
+static void ecc_pair(gss_sk_t *sk, const gss_sk_elements_t *el, const ew_t *p, const double e_err[2], double e_norm,
+                     double period_s)
+{
+    const double t = sk->ref_t_s;
+    const double u1 = gss_atan2(-e_err[1], -e_err[0]);
+    const double half_day = GSS_SK_PI / p->eps;
+    const double de_max = (0.25 * p->w) / (0.75 * GSS_SK_PI);
+    const double de = (e_norm < de_max) ? e_norm : de_max;
+    const double dur = (p->v * de) / (4.0 * p->a);
+    /* a first arc of +a lowers D (dD = -3 a dur / r_S): L' moves by -sgn */
+    const double first = ((p->sgn * p->lp) > 0.0) ? p->a : -p->a;
+    const double t_c = t + time_to(el->u_rad, (first > 0.0) ? u1 : (u1 + GSS_SK_PI), p->eps);
+    if ((dur >= period_s) && ((t_c - (0.5 * dur)) >= t) && ((t_c - (0.5 * dur)) < (t + period_s))) {
+        latch(&sk->arc[GSS_SK_ARC_EW1], t_c, dur, first, 1U);
+        latch(&sk->arc[GSS_SK_ARC_EW2], t_c + half_day, dur, -first, 1U);
+    }
+}
+
 /* East-west: the drift cycle and the eccentricity (see the header). */
 static void plan_east_west(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_sk_elements_t *el, double period_s)
 {
-    const gss_orbit_model_t *m = &cfg->model;
-    const double eps = m->rate_radps;
-    const double v = eps * sk->r_s_km;
-    const double a = sk->plan_umax_kmps2;
-    const double t = sk->ref_t_s;
-    const double sgn = (sk->lon_accel_radps2 < 0.0) ? -1.0 : 1.0;
-    const double acc = (gss_fabs(sk->lon_accel_radps2) > 1e-18) ? gss_fabs(sk->lon_accel_radps2) : 1e-18;
-    const double w = cfg->lon_window_deg * GSS_SK_DEG2RAD;
-    const double lp = sgn * el->mean_lon_rad; /* L', D' of the header: A' = |A| > 0 */
-    const double dp = sgn * el->drift_radps;
-    double sun[3];
-    double moon[3];
+    ew_t p;
     double e_err[2];
-    double alpha_sun;
-    double s_a;
-    double c_a;
-    int drift_due = 0;
-    int drift_soon = 0;
-    gss_orbit_bodies_inertial(m, t, sun, moon); /* the Sun's right ascension: no rotation needed */
-    alpha_sun = gss_atan2(sun[1], sun[0]);
-    sincos_rad(alpha_sun, &s_a, &c_a);
-    e_err[0] = el->ecc[0] - (cfg->ecc_radius * c_a);
-    e_err[1] = el->ecc[1] - (cfg->ecc_radius * s_a);
-    {
-        /* L' ahead by the lead: leaving the window at +w, or a parabola turning below -w */
-        const double ahead = lp + (dp * GSS_SK_LEAD_S) + (0.5 * acc * GSS_SK_LEAD_S * GSS_SK_LEAD_S);
-        const double turn = lp - ((dp * dp) / (2.0 * acc));
-        const double soon = GSS_SK_LEAD_S + GSS_SK_PAIR_QUIET_S;
-        const double ahead_soon = lp + (dp * soon) + (0.5 * acc * soon * soon);
-        if (((dp > -1e-30) && (ahead >= w)) || ((dp < 0.0) && (turn < -w)) || (lp > w)) {
-            drift_due = 1;
-        }
-        if (ahead_soon >= w) {
-            drift_soon = 1;
-        }
-    }
-    if (drift_due != 0) {
-        /* the tangential sign that lowers D' (the usual case) or raises it (an overshoot); a_T > 0
-         * moves e along (cos u, sin u): the arc is centred where that is along -e_err */
-        const double u_e = gss_atan2(-e_err[1], -e_err[0]);
-        double dd = drift_change(lp, dp, acc, w, time_to(el->u_rad, u_e, eps));
-        const double sign_at = ((dd * sgn) < 0.0) ? 1.0 : -1.0; /* dD = sgn dD' = -3 a_T dt / r_S */
-        double dt_c = time_to(el->u_rad, (sign_at > 0.0) ? u_e : (u_e + GSS_SK_PI), eps);
-        const double l_c = lp + (dp * dt_c) + (0.5 * acc * dt_c * dt_c);
-        double dur = 0.0;
-        size_t pass;
-        if ((l_c > (2.0 * w)) || (l_c < (-2.0 * w))) {
-            dt_c = 0.0; /* waiting for the eccentricity's point would leave the window: now */
-        }
-        for (pass = 0U; pass < 2U; ++pass) { /* the centre moves by half the arc */
-            dt_c = (dt_c > (0.5 * dur)) ? dt_c : (0.5 * dur);
-            dd = drift_change(lp, dp, acc, w, dt_c);
-            dur = (gss_fabs(dd) * sk->r_s_km) / (3.0 * a);
-            dur = (dur < ((2.0 * GSS_SK_MAX_HALF_ARC_RAD) / eps)) ? dur : ((2.0 * GSS_SK_MAX_HALF_ARC_RAD) / eps);
-        }
-        dt_c = (dt_c > (0.5 * dur)) ? dt_c : (0.5 * dur); /* starts now at the earliest */
-        if ((dur >= (0.05 * period_s)) && ((dt_c - (0.5 * dur)) < period_s)) {
-            latch(&sk->arc[GSS_SK_ARC_EW1], t + dt_c, dur, (((dd * sgn) < 0.0) ? 1.0 : -1.0) * a, 1U);
-        }
+    double e_norm;
+    int soon = 0;
+    p.eps = cfg->model.rate_radps;
+    p.v = p.eps * sk->r_s_km;
+    p.a = sk->plan_umax_kmps2;
+    p.sgn = (sk->lon_accel_radps2 < 0.0) ? -1.0 : 1.0;
+    p.acc = (gss_fabs(sk->lon_accel_radps2) > 1e-18) ? gss_fabs(sk->lon_accel_radps2) : 1e-18;
+    p.w = cfg->lon_window_deg * GSS_SK_DEG2RAD;
+    p.lp = p.sgn * el->mean_lon_rad;
+    p.dp = p.sgn * el->drift_radps;
+    ecc_error(cfg, sk->ref_t_s, el, e_err);
+    if (drift_due(&p, &soon) != 0) {
+        drift_arc(sk, el, &p, e_err, period_s);
         return;
     }
-    if (drift_soon != 0) {
+    if (soon != 0) {
         return; /* the coming drift arc will move e for free */
     }
-    {
-        const double e_norm = gss_sqrt((e_err[0] * e_err[0]) + (e_err[1] * e_err[1]));
-        if (e_norm > cfg->ecc_tolerance) {
-            /* two arcs half a day apart, +a then -a (or -a then +a): each moves e by
-             * 2 a dur / V along -e_err; the drift changes cancel */
-            /* Between the arcs the drift is off by 3 a dur / r_S for half a day: L moves by
-             * (3 pi / 4) de. A pair moves e by at most GSS_SK_PAIR_MAX_ECC (L by <= a quarter
-             * of the window), and its first arc is the one that moves L towards the centre. */
-            const double u1 = gss_atan2(-e_err[1], -e_err[0]);
-            const double half_day = GSS_SK_PI / eps;
-            const double de_max = (0.25 * w) / (0.75 * GSS_SK_PI);
-            const double de = (e_norm < de_max) ? e_norm : de_max;
-            const double dur = (v * de) / (4.0 * a);
-            /* a first arc of +a lowers D (dD = -3 a dur / r_S): L' moves by -sgn */
-            const double first = ((sgn * lp) > 0.0) ? a : -a;
-            const double t_c = t + time_to(el->u_rad, (first > 0.0) ? u1 : (u1 + GSS_SK_PI), eps);
-            if ((dur >= period_s) && ((t_c - (0.5 * dur)) >= t) && ((t_c - (0.5 * dur)) < (t + period_s))) {
-                latch(&sk->arc[GSS_SK_ARC_EW1], t_c, dur, first, 1U);
-                latch(&sk->arc[GSS_SK_ARC_EW2], t_c + half_day, dur, -first, 1U);
-            }
-        }
+    e_norm = gss_sqrt((e_err[0] * e_err[0]) + (e_err[1] * e_err[1]));
+    if (e_norm > cfg->ecc_tolerance) {
+        ecc_pair(sk, el, &p, e_err, e_norm, period_s);
     }
 }
 
@@ -569,6 +612,23 @@ static void predict_means(const gss_sk_t *sk, double t_s, gss_sk_elements_t *el)
     el->ecc[1] = sk->mean[3] + (sk->rate[3] * tau) + sk->thrust_effect[3];
     el->inc[0] = sk->mean[4] + (sk->rate[4] * tau) + sk->thrust_effect[4];
     el->inc[1] = sk->mean[5] + (sk->rate[5] * tau) + sk->thrust_effect[5];
+}
+
+/* The committed arcs' thrust over [t0, t1] as the overlap fraction of each (the period's ZOH
+ * command), added into local (radial, east, north). */
+static void arcs_over(const gss_sk_t *sk, double t0, double t1, double period_s, double local[3])
+{
+    size_t k;
+    for (k = 0U; k < GSS_SK_ARCS; ++k) {
+        const gss_sk_arc_t *arc = &sk->arc[k];
+        if (arc->active != 0) {
+            const double lo = (arc->t_start_s > t0) ? arc->t_start_s : t0;
+            const double hi = (arc->t_end_s < t1) ? arc->t_end_s : t1;
+            if (hi > lo) {
+                local[arc->axis] += arc->accel_kmps2 * ((hi - lo) / period_s);
+            }
+        }
+    }
 }
 
 void gss_sk_plan(gss_sk_t *sk, const gss_sk_config_t *cfg, double period_s)
@@ -596,16 +656,7 @@ void gss_sk_plan(gss_sk_t *sk, const gss_sk_config_t *cfg, double period_s)
             plan_east_west(sk, cfg, &el, period_s);
         }
     }
-    for (k = 0U; k < GSS_SK_ARCS; ++k) {
-        const gss_sk_arc_t *arc = &sk->arc[k];
-        if (arc->active != 0) {
-            const double lo = (arc->t_start_s > t0) ? arc->t_start_s : t0;
-            const double hi = (arc->t_end_s < t1) ? arc->t_end_s : t1;
-            if (hi > lo) {
-                local[arc->axis] += arc->accel_kmps2 * ((hi - lo) / period_s);
-            }
-        }
-    }
+    arcs_over(sk, t0, t1, period_s, local);
     norm = gss_sqrt((local[0] * local[0]) + (local[1] * local[1]) + (local[2] * local[2]));
     if (norm > sk->plan_umax_kmps2) {
         for (k = 0U; k < 3U; ++k) {

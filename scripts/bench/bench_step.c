@@ -21,32 +21,74 @@
 #include "gss_control.h"
 #include "gss_ellipsoid.h"
 
-int main(int argc, char **argv)
+static gss_matfun_work_t work;
+
+/* The box law's configuration of station_keeping_1y (the epoch 2026-03-20, TT). */
+static void box_config(gss_flight_config_t *fcfg)
 {
-    static gss_matfun_work_t work;
-    static gss_ctrl_t ctrl;
-    static gss_bound_design_t design;
+    fcfg->sk.law = GSS_LAW_BOX;
+    fcfg->sk.model.jd0_tt = 2461119.5 + (69.184 / 86400.0);
+    fcfg->sk.model.theta0_rad = 3.1; /* any Greenwich angle: the cost does not depend on it */
+    fcfg->ctrl.umax_kmps2 = 1e-7;
+    fcfg->q_kmps2 = 1.6e-10;
+    fcfg->max_fix_age_s = 0.0;
+    fcfg->max_dev_pos_km = 1.0;
+    fcfg->max_dev_vel_kmps = 1e-3;
+}
+
+/* n flight cycles of op (flight-step, flight-step-aged, flight-step-box): a fix 1 km off the
+ * station (NOMINAL), half a period old for -aged, the reference's own state for -box. */
+static int flight_cycles(const char *op, long n, double *checksum)
+{
     static gss_flight_t flight;
     gss_flight_config_t fcfg;
     gss_flight_input_t in;
     gss_flight_output_t fout;
+    const int box = (strcmp(op, "flight-step-box") == 0);
+    long k;
+    gss_flight_config_default(&fcfg);
+    if (box) {
+        box_config(&fcfg);
+    }
+    if (gss_flight_init(&flight, &fcfg, &work) != GSS_OK) {
+        fprintf(stderr, "bench_step: flight design failed\n");
+        return 1;
+    }
+    memset(&in, 0, sizeof in);
+    in.r_km = flight.ctrl.model.r_station_km;
+    in.r_km.v[0] += 1.0; /* 1 km off the station: inside the validity region, NOMINAL */
+    in.valid = 1;
+    in.thrust_inhibited = 0;
+    for (k = 0; k < n; ++k) {
+        in.step = k;
+        in.t_s = (double)k * fcfg.ctrl.period_s;
+        in.fix_t_s = in.t_s - ((strcmp(op, "flight-step-aged") == 0) ? 0.5 * fcfg.ctrl.period_s : 0.0);
+        if (box && (flight.sk.ready == 1)) {
+            size_t i;
+            for (i = 0U; i < 3U; ++i) {
+                in.r_km.v[i] = flight.sk.ref.v[i];
+                in.v_kmps.v[i] = flight.sk.ref.v[i + 3U];
+            }
+        }
+        (void)gss_flight_step(&flight, &in, &fout);
+        *checksum += fout.accel_cmd_kmps2.v[0];
+    }
+    return 0;
+}
+
+/* n calls of the law and the bound's parts (control, outputs, step, predict-*). */
+static int part_cycles(const char *op, long n, double *checksum)
+{
+    static gss_ctrl_t ctrl;
+    static gss_bound_design_t design;
     gss_ctrl_config_t cfg;
     gss_bound_config_t bcfg;
     gss_ellipsoid_t e;
     gss_bound_outputs_t out;
     gss_vec6_t z = { { 100.0, 200.0, 300.0, 0.0, 0.0, 0.0 } };
     gss_vec3_t u;
-    double checksum = 0.0;
-    long n;
     long k;
     int sat;
-    const char *op;
-    if (argc != 3) {
-        fprintf(stderr, "usage: bench_step OP N\n");
-        return 2;
-    }
-    op = argv[1];
-    n = strtol(argv[2], NULL, 10);
     gss_ctrl_config_default(&cfg);
     gss_bound_config_default(&bcfg);
     if (strcmp(op, "predict-paper") == 0) {
@@ -60,65 +102,44 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_step: design failed\n");
         return 1;
     }
-    gss_flight_config_default(&fcfg);
-    if (strcmp(op, "flight-step-box") == 0) {
-        fcfg.sk.law = GSS_LAW_BOX;
-        fcfg.sk.model.jd0_tt = 2461119.5 + (69.184 / 86400.0);
-        fcfg.sk.model.theta0_rad = 3.1; /* any Greenwich angle: the cost does not depend on it */
-        fcfg.ctrl.umax_kmps2 = 1e-7;
-        fcfg.q_kmps2 = 1.6e-10;
-        fcfg.max_fix_age_s = 0.0;
-        fcfg.max_dev_pos_km = 1.0;
-        fcfg.max_dev_vel_kmps = 1e-3;
-    }
-    if (gss_flight_init(&flight, &fcfg, &work) != GSS_OK) {
-        fprintf(stderr, "bench_step: flight design failed\n");
-        return 1;
-    }
-    memset(&in, 0, sizeof in);
-    in.r_km = flight.ctrl.model.r_station_km;
-    in.r_km.v[0] += 1.0; /* 1 km off the station: inside the validity region, NOMINAL */
-    in.valid = 1;
-    in.thrust_inhibited = 0;
     for (k = 0; k < n; ++k) {
         if (strcmp(op, "control") == 0) {
             (void)gss_ctrl_command(&ctrl, &z, &u, &sat);
-            checksum += u.v[0];
+            *checksum += u.v[0];
             z.v[0] += 1e-3;
         } else if (strcmp(op, "outputs") == 0) {
             (void)gss_ellipsoid_outputs(&e, &design, &out);
-            checksum += out.half_width[0];
-        } else if (strcmp(op, "flight-step-box") == 0) {
-            in.step = k;
-            in.t_s = (double)k * fcfg.ctrl.period_s;
-            in.fix_t_s = in.t_s;
-            if (flight.sk.ready == 1) {
-                size_t i;
-                for (i = 0U; i < 3U; ++i) {
-                    in.r_km.v[i] = flight.sk.ref.v[i];
-                    in.v_kmps.v[i] = flight.sk.ref.v[i + 3U];
-                }
-            }
-            (void)gss_flight_step(&flight, &in, &fout);
-            checksum += fout.accel_cmd_kmps2.v[0];
-        } else if ((strcmp(op, "flight-step") == 0) || (strcmp(op, "flight-step-aged") == 0)) {
-            in.step = k;
-            in.t_s = (double)k * fcfg.ctrl.period_s;
-            in.fix_t_s = in.t_s - ((op[11] == '-') ? 0.5 * fcfg.ctrl.period_s : 0.0);
-            (void)gss_flight_step(&flight, &in, &fout);
-            checksum += fout.accel_cmd_kmps2.v[0];
+            *checksum += out.half_width[0];
         } else if (strcmp(op, "step") == 0) {
             (void)gss_ctrl_command(&ctrl, &z, &u, &sat);
             (void)gss_ellipsoid_predict(&e, &design);
             (void)gss_ellipsoid_outputs(&e, &design, &out);
-            checksum += u.v[0] + out.half_width[0];
+            *checksum += u.v[0] + out.half_width[0];
+        } else if (gss_ellipsoid_predict(&e, &design) != GSS_OK) {
+            fprintf(stderr, "bench_step: predict failed\n");
+            return 1;
         } else {
-            if (gss_ellipsoid_predict(&e, &design) != GSS_OK) {
-                fprintf(stderr, "bench_step: predict failed\n");
-                return 1;
-            }
-            checksum += e.h.m[0][0];
+            *checksum += e.h.m[0][0];
         }
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    double checksum = 0.0;
+    long n;
+    const char *op;
+    int rc;
+    if (argc != 3) {
+        fprintf(stderr, "usage: bench_step OP N\n");
+        return 2;
+    }
+    op = argv[1];
+    n = strtol(argv[2], NULL, 10);
+    rc = (strncmp(op, "flight-step", 11U) == 0) ? flight_cycles(op, n, &checksum) : part_cycles(op, n, &checksum);
+    if (rc != 0) {
+        return rc;
     }
     printf("%s %ld checksum %.6e\n", op, n, checksum);
     return 0;

@@ -170,9 +170,66 @@ static void print_help(void)
            "Exit status: 0 after a signal, 1 design or LCM failure, 2 bad command line.\n");
 }
 
-int main(int argc, char **argv)
+/* The flight software from a design blob (--design) or designed at start. @return -1 when ready,
+ * else the exit status (printed). */
+static int start_flight(node_t *node, const gss_flight_config_t *cfg, const char *design_path, int zero_thrust)
 {
     static gss_matfun_work_t work;
+    gss_status_t st;
+    if (design_path != NULL) {
+        static uint8_t blob[GSS_FLIGHT_DESIGN_BYTES];
+        size_t len = 0U;
+        int rc = gss_cli_read_design("gss-node", design_path, blob, sizeof blob, &len);
+        if (rc != 0) {
+            return rc;
+        }
+        st = gss_node_core_load(&node->core, blob, len, zero_thrust);
+        if (st != GSS_OK) {
+            return gss_cli_report_load("gss-node", st, &node->core.flight.cfg);
+        }
+        rc = gss_cli_check_design("gss-node", cfg, &node->core.flight.cfg);
+        if (rc != 0) {
+            return rc;
+        }
+    } else {
+        st = gss_node_core_init(&node->core, cfg, &work, zero_thrust);
+    }
+    if (st != GSS_OK) {
+        return gss_cli_report_init("gss-node", st, cfg, &node->core.flight);
+    }
+    return -1;
+}
+
+/* One step per state message until a stop signal (0) or an LCM failure (1). */
+static int serve(node_t *node, const gss_flight_config_t *cfg, unsigned int spin_us, int verbose)
+{
+    node_spin_t spin = { spin_us, 0 };
+    node_lcm_catch_stop_signals();
+    lcm_subscribe(node->lcm, CH_STATE, on_state, node);
+    fprintf(stderr, "gss-node: ready (T = %g s, q_eff = %.3e km/s^2 of which linearization %.3e, bound rule %s)\n",
+            cfg->ctrl.period_s, node->core.flight.q_eff_kmps2, node->core.flight.q_lin_kmps2,
+            gss_cli_rule_name(cfg->bound.rule));
+    while (!node_lcm_stop_requested()) {
+        const int r = node_lcm_handle(node->lcm, &spin);
+        if (r < 0) {
+            if (!node_lcm_stop_requested()) { /* a signal interrupts the wait: that is a clean stop */
+                fprintf(stderr, "gss-node: LCM error\n");
+            }
+            break;
+        }
+        if (verbose && r > 0 && node->core.flight.steps % 1000UL == 0UL) {
+            fprintf(stderr, "gss-node: %lu steps\n", node->core.flight.steps);
+        }
+    }
+    fprintf(stderr, "gss-node: stopping after %lu steps (%d malformed, %d corrupt, %d duplicate, %d stale)\n",
+            node->core.flight.steps, (int)node->core.malformed, (int)node->core.corrupt, (int)node->core.duplicates,
+            (int)node->core.stale);
+    lcm_destroy(node->lcm);
+    return node_lcm_stop_requested() ? 0 : GSS_EXIT_REJECTED;
+}
+
+int main(int argc, char **argv)
+{
     static node_t node;
     gss_flight_config_t cfg;
     const char *url = "udpm://239.255.76.67:7667?ttl=0";
@@ -185,7 +242,6 @@ int main(int argc, char **argv)
     int allow_host_multicast = 0;
     int help = 0;
     int rc;
-    gss_status_t st;
     const gss_cli_option_t extra[] = {
         { "--lcm-url", 0, &url, NULL },        { "--verbose", 1, NULL, &verbose },
         { "--spin-us", 0, &spin_arg, NULL },   { "--zero-thrust", 1, NULL, &zero_thrust },
@@ -208,26 +264,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "gss-node: --spin-us: at most 1000000, got %u\n", spin_us);
         return GSS_EXIT_USAGE;
     }
-    if (design_path != NULL) {
-        static uint8_t blob[GSS_FLIGHT_DESIGN_BYTES];
-        size_t len = 0U;
-        rc = gss_cli_read_design("gss-node", design_path, blob, sizeof blob, &len);
-        if (rc != 0) {
-            return rc;
-        }
-        st = gss_node_core_load(&node.core, blob, len, zero_thrust);
-        if (st != GSS_OK) {
-            return gss_cli_report_load("gss-node", st);
-        }
-        rc = gss_cli_check_design("gss-node", &cfg, &node.core.flight.cfg);
-        if (rc != 0) {
-            return rc;
-        }
-    } else {
-        st = gss_node_core_init(&node.core, &cfg, &work, zero_thrust);
-    }
-    if (st != GSS_OK) {
-        return gss_cli_report_init("gss-node", st, &node.core.flight);
+    rc = start_flight(&node, &cfg, design_path, zero_thrust);
+    if (rc >= 0) {
+        return rc;
     }
     if (pipe_mode) {
         return run_pipe(&node.core, zero_thrust);
@@ -236,27 +275,5 @@ int main(int argc, char **argv)
     if (node.lcm == NULL) {
         return rc;
     }
-    node_lcm_catch_stop_signals();
-    lcm_subscribe(node.lcm, CH_STATE, on_state, &node);
-    fprintf(stderr, "gss-node: ready (T = %g s, q_eff = %.3e km/s^2 of which linearization %.3e, bound rule %s)\n",
-            cfg.ctrl.period_s, node.core.flight.q_eff_kmps2, node.core.flight.q_lin_kmps2,
-            gss_cli_rule_name(cfg.bound.rule));
-    node_spin_t spin = { spin_us, 0 };
-    while (!node_lcm_stop_requested()) {
-        const int r = node_lcm_handle(node.lcm, &spin);
-        if (r < 0) {
-            if (!node_lcm_stop_requested()) { /* a signal interrupts the wait: that is a clean stop */
-                fprintf(stderr, "gss-node: LCM error\n");
-            }
-            break;
-        }
-        if (verbose && r > 0 && node.core.flight.steps % 1000UL == 0UL) {
-            fprintf(stderr, "gss-node: %lu steps\n", node.core.flight.steps);
-        }
-    }
-    fprintf(stderr, "gss-node: stopping after %lu steps (%d malformed, %d corrupt, %d duplicate, %d stale)\n",
-            node.core.flight.steps, (int)node.core.malformed, (int)node.core.corrupt, (int)node.core.duplicates,
-            (int)node.core.stale);
-    lcm_destroy(node.lcm);
-    return node_lcm_stop_requested() ? 0 : GSS_EXIT_REJECTED;
+    return serve(&node, &cfg, spin_us, verbose);
 }

@@ -3,7 +3,7 @@
  * line, starts the PIL image (targets/mps2-an500) on QEMU's emulated Cortex-M7 board, hands it
  * the command line over the board's UART (a TCP socket on 127.0.0.1 that QEMU connects to) and
  * then relays, in the lockstep: each state message from LCM to the board, the board's command
- * and telemetry back to LCM, byte for byte (sil/node/pil_frame.h). The flight software runs
+ * and telemetry back to LCM, byte for byte (node/pil_frame.h). The flight software runs
  * only on the board; this program decodes nothing but the step numbers and modes it logs.
  *
  * Its own flags (the rest are gss-node's and go to the board):
@@ -117,25 +117,26 @@ static int next_frame(bridge_t *b, int timeout_ms, uint8_t *type, const uint8_t 
     }
 }
 
-static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+/* The board's DONE frame for one state message: its action, instructions and stack, counted and
+ * logged (--pil-cycles). */
+static void board_done(bridge_t *b, const uint8_t *p, long long step, int mode)
 {
-    bridge_t *b = (bridge_t *)user;
-    gss_state_t s;
-    long long step = -1;
+    const unsigned long action = pil_get_u32(p);
+    const unsigned long instr = pil_get_u32(p + 4);
+    const unsigned long stack = pil_get_u32(p + 8);
+    ++b->messages;
+    b->max_instructions = (instr > b->max_instructions) ? instr : b->max_instructions;
+    b->max_stack = (stack > b->max_stack) ? stack : b->max_stack;
+    if (b->cycles != NULL) {
+        fprintf(b->cycles, "%d,%lu,%lld,%lu,%d,%lu,%lu\n", (int)getpid(), b->messages, step, action, mode, instr,
+                stack);
+    }
+}
+
+/* The board's frames for one state message, relayed to LCM until its DONE (or its EXIT). */
+static void board_replies(bridge_t *b, long long step)
+{
     int mode = -1;
-    (void)channel;
-    if (b->failed || rbuf->data_size > PIL_FRAME_MAX) {
-        return;
-    }
-    if (gss_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) == (int)rbuf->data_size) {
-        step = (long long)s.step; /* for the cycle log only: the board checks everything */
-    }
-    if (send_frame(b, PIL_STATE, rbuf->data, rbuf->data_size) != 0) {
-        fprintf(stderr, PROG ": the board's UART link closed\n");
-        b->failed = 1;
-        return;
-    }
-    node_lcm_cork(b->tcp_fd, 1);
     for (;;) {
         uint8_t type = 0U;
         const uint8_t *p = NULL;
@@ -156,16 +157,7 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
         } else if (type == (uint8_t)PIL_TELEMETRY) {
             (void)lcm_publish(b->lcm, NODE_CH_TELEMETRY, p, (unsigned int)n);
         } else if (type == (uint8_t)PIL_DONE && n == PIL_DONE_BYTES) {
-            const unsigned long action = pil_get_u32(p);
-            const unsigned long instr = pil_get_u32(p + 4);
-            const unsigned long stack = pil_get_u32(p + 8);
-            ++b->messages;
-            b->max_instructions = (instr > b->max_instructions) ? instr : b->max_instructions;
-            b->max_stack = (stack > b->max_stack) ? stack : b->max_stack;
-            if (b->cycles != NULL) {
-                fprintf(b->cycles, "%d,%lu,%lld,%lu,%d,%lu,%lu\n", (int)getpid(), b->messages, step, action, mode,
-                        instr, stack);
-            }
+            board_done(b, p, step, mode);
             break;
         } else if (type == (uint8_t)PIL_EXIT) {
             fprintf(stderr, PROG ": the board's node stopped (status %u)\n", (unsigned)pil_get_u32(p));
@@ -173,6 +165,27 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
             break;
         }
     }
+}
+
+static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    bridge_t *b = (bridge_t *)user;
+    gss_state_t s;
+    long long step = -1;
+    (void)channel;
+    if (b->failed || rbuf->data_size > PIL_FRAME_MAX) {
+        return;
+    }
+    if (gss_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) == (int)rbuf->data_size) {
+        step = (long long)s.step; /* for the cycle log only: the board checks everything */
+    }
+    if (send_frame(b, PIL_STATE, rbuf->data, rbuf->data_size) != 0) {
+        fprintf(stderr, PROG ": the board's UART link closed\n");
+        b->failed = 1;
+        return;
+    }
+    node_lcm_cork(b->tcp_fd, 1);
+    board_replies(b, step);
     node_lcm_cork(b->tcp_fd, 0);
 }
 
@@ -269,125 +282,151 @@ static int send_design(bridge_t *b, const uint8_t *design, size_t len)
     return 0;
 }
 
-int main(int argc, char **argv)
-{
-    static bridge_t b;
-    static char args[PIL_FRAME_MAX];
-    static uint8_t design[GSS_FLIGHT_DESIGN_BYTES];
-    size_t design_len = 0U;
-    const char *design_path = NULL;
-    const char *image = NULL;
-    const char *qemu = "qemu-system-arm";
-    const char *cycles = NULL;
-    const char *url = "udpm://239.255.76.67:7667?ttl=0";
-    unsigned int spin_us = 0U;
-    int allow_host_multicast = 0;
-    size_t args_len = 0U;
-    int i;
-    int srv;
-    int port = 0;
-    int rc = GSS_EXIT_REJECTED;
-    uint8_t type = 0U;
-    const uint8_t *p = NULL;
-    size_t n = 0U;
+/* The bridge's own options, and gss-node's command line as the board takes it (NUL-separated). */
+typedef struct {
+    const char *design_path;
+    const char *image;
+    const char *qemu;
+    const char *cycles;
+    const char *url;
+    unsigned int spin_us;
+    int allow_host_multicast;
+    char args[PIL_FRAME_MAX];
+    size_t args_len;
+} bridge_opts_t;
 
+/* One of the bridge's own options (--pil-*): its value. @return 1 when argv[*i] was one, 0 when
+ * not, -1 when its value is missing. */
+static int own_option(int argc, char **argv, int *i, bridge_opts_t *o)
+{
+    const char *a = argv[*i];
+    const char **own = NULL;
+    if (strcmp(a, "--pil-image") == 0) {
+        own = &o->image;
+    } else if (strcmp(a, "--pil-qemu") == 0) {
+        own = &o->qemu;
+    } else if (strcmp(a, "--pil-cycles") == 0) {
+        own = &o->cycles;
+    }
+    if (own == NULL) {
+        return 0;
+    }
+    if (*i + 1 >= argc) {
+        fprintf(stderr, PROG ": %s: a value is needed\n", a);
+        return -1;
+    }
+    *own = argv[++*i];
+    return 1;
+}
+
+/* gss-node's options the bridge reads as well (it opens LCM for the board and sends the blob). */
+static int node_option(int argc, char **argv, int i, bridge_opts_t *o)
+{
+    const char *a = argv[i];
+    if (strcmp(a, "--lcm-url") == 0 && i + 1 < argc) {
+        o->url = argv[i + 1];
+    } else if (strcmp(a, "--spin-us") == 0 && i + 1 < argc &&
+               !gss_cli_count(PROG, "--spin-us", argv[i + 1], &o->spin_us)) {
+        return GSS_EXIT_USAGE;
+    } else if (strcmp(a, "--allow-host-multicast") == 0) {
+        o->allow_host_multicast = 1;
+    } else {
+        /* the board's own */
+    }
+    if (strcmp(a, "--design") == 0 && i + 1 < argc) {
+        o->design_path = argv[i + 1]; /* as gss_cli_parse: the last one given counts */
+    } else if (strncmp(a, "--design=", 9U) == 0) {
+        o->design_path = a + 9;
+    } else {
+        /* not the design */
+    }
+    return 0;
+}
+
+/* The command line. @return -1 to go on, else the exit status (0 after --help). */
+static int parse_args(int argc, char **argv, bridge_opts_t *o)
+{
+    int i;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
-        const char **own = NULL;
-        if (strcmp(a, "--pil-image") == 0) {
-            own = &image;
-        } else if (strcmp(a, "--pil-qemu") == 0) {
-            own = &qemu;
-        } else if (strcmp(a, "--pil-cycles") == 0) {
-            own = &cycles;
-        }
-        if (own != NULL) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, PROG ": %s: a value is needed\n", a);
+        const int own = own_option(argc, argv, &i, o);
+        if (own != 0) {
+            if (own < 0) {
                 return GSS_EXIT_USAGE;
             }
-            *own = argv[++i];
             continue;
         }
-        if (strcmp(a, "--lcm-url") == 0 && i + 1 < argc) {
-            url = argv[i + 1];
-        } else if (strcmp(a, "--spin-us") == 0 && i + 1 < argc &&
-                   !gss_cli_count(PROG, "--spin-us", argv[i + 1], &spin_us)) {
-            return GSS_EXIT_USAGE;
-        } else if (strcmp(a, "--allow-host-multicast") == 0) {
-            allow_host_multicast = 1;
-        } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             printf("Usage: " PROG " --pil-image FILE [--pil-qemu PATH] [--pil-cycles FILE] [gss-node's options]\n"
                    "The flight node on QEMU's emulated Cortex-M7 (mps2-an500): gss-node's options go to the\n"
                    "board; state, command and telemetry are relayed between LCM and the board's UART.\n"
                    "Exit status: 0 after a signal, 1 board or LCM failure, 2 bad command line.\n");
             return 0;
         }
-        if (strcmp(a, "--design") == 0 && i + 1 < argc) {
-            design_path = argv[i + 1]; /* as gss_cli_parse: the last one given counts */
-        } else if (strncmp(a, "--design=", 9U) == 0) {
-            design_path = a + 9;
+        if (node_option(argc, argv, i, o) != 0) {
+            return GSS_EXIT_USAGE;
         }
-        if (args_len + strlen(a) + 1U > sizeof args || argc > MAX_ARGV) {
+        if (o->args_len + strlen(a) + 1U > sizeof o->args || argc > MAX_ARGV) {
             fprintf(stderr, PROG ": the command line is longer than the board takes (%u bytes)\n", PIL_FRAME_MAX);
             return GSS_EXIT_USAGE;
         }
-        memcpy(args + args_len, a, strlen(a) + 1U);
-        args_len += strlen(a) + 1U;
+        memcpy(o->args + o->args_len, a, strlen(a) + 1U);
+        o->args_len += strlen(a) + 1U;
     }
-    /* the board has no files: the blob travels as PIL_DESIGN frames */
-    if (design_path != NULL) {
-        rc = gss_cli_read_design("gss-node", design_path, design, sizeof design, &design_len);
-        if (rc != 0) {
-            return rc;
-        }
-    }
-    if (image == NULL || access(image, R_OK) != 0) {
-        fprintf(stderr, PROG ": --pil-image: %s\n",
-                image == NULL ? "required (build/pil/gss-pil.elf)" : strerror(errno));
-        return GSS_EXIT_USAGE;
-    }
-    /* appended to: a restarted node (a new board) continues the file; the header once (the
-     * position of a file opened for appending is its end once something was written) */
-    if (cycles != NULL && (b.cycles = fopen(cycles, "a")) == NULL) {
+    return -1;
+}
+
+/* --pil-cycles: appended to (a restarted node, a new board, continues the file); the header
+ * once (the position of a file opened for appending is its end once something was written). */
+static int open_cycles(bridge_t *b, const char *cycles)
+{
+    if (cycles != NULL && (b->cycles = fopen(cycles, "a")) == NULL) {
         fprintf(stderr, PROG ": --pil-cycles %s: %s\n", cycles, strerror(errno));
         return GSS_EXIT_USAGE;
     }
-    if (b.cycles != NULL) {
-        (void)setvbuf(b.cycles, NULL, _IOLBF, 0U); /* a line per message: a killed node loses none */
+    if (b->cycles != NULL) {
+        (void)setvbuf(b->cycles, NULL, _IOLBF, 0U); /* a line per message: a killed node loses none */
     }
-    if (b.cycles != NULL && is_empty(cycles)) {
-        fprintf(b.cycles, "start,message,step,action,mode,instructions,stack_bytes\n");
+    if (b->cycles != NULL && is_empty(cycles)) {
+        fprintf(b->cycles, "start,message,step,action,mode,instructions,stack_bytes\n");
     }
-    node_lcm_catch_stop_signals();
-    b.tcp_fd = -1;
-    srv = listen_loopback(&port);
+    return 0;
+}
+
+/* Boot the board on QEMU and give it the design blob, if any, then the command line; the board
+ * answers READY after its init (or its load), or EXIT with gss-node's status. @return -1 when
+ * the board is ready, else the exit status (QEMU stopped). */
+static int boot_board(bridge_t *b, const bridge_opts_t *o, const uint8_t *design, size_t design_len)
+{
+    uint8_t type = 0U;
+    const uint8_t *p = NULL;
+    size_t n = 0U;
+    int port = 0;
+    const int srv = listen_loopback(&port);
     if (srv < 0) {
         fprintf(stderr, PROG ": cannot listen on 127.0.0.1: %s\n", strerror(errno));
         return GSS_EXIT_REJECTED;
     }
-    b.qemu = start_qemu(qemu, image, port);
-    b.board_fd = (b.qemu > 0) ? accept_board(srv, b.qemu) : -1;
+    b->qemu = start_qemu(o->qemu, o->image, port);
+    b->board_fd = (b->qemu > 0) ? accept_board(srv, b->qemu) : -1;
     (void)close(srv);
-    if (b.board_fd < 0) {
-        stop_qemu(b.qemu);
+    if (b->board_fd < 0) {
+        stop_qemu(b->qemu);
         return GSS_EXIT_REJECTED;
     }
-    /* the design blob, if any, then the command line; the board answers READY after its init
-     * (or its load), or EXIT with gss-node's status */
-    if (send_design(&b, design, design_len) != 0) {
+    if (send_design(b, design, design_len) != 0) {
         fprintf(stderr, PROG ": sending the design to the board failed\n");
-        stop_qemu(b.qemu);
+        stop_qemu(b->qemu);
         return GSS_EXIT_REJECTED;
     }
-    if (send_frame(&b, PIL_ARGS, args, args_len) != 0 || !next_frame(&b, BOARD_REPLY_TIMEOUT_MS, &type, &p, &n) ||
+    if (send_frame(b, PIL_ARGS, o->args, o->args_len) != 0 || !next_frame(b, BOARD_REPLY_TIMEOUT_MS, &type, &p, &n) ||
         (type != (uint8_t)PIL_READY && type != (uint8_t)PIL_EXIT)) {
         fprintf(stderr, PROG ": the board did not answer its command line\n");
-        stop_qemu(b.qemu);
+        stop_qemu(b->qemu);
         return GSS_EXIT_REJECTED;
     }
     if (type == (uint8_t)PIL_EXIT) {
-        stop_qemu(b.qemu);
+        stop_qemu(b->qemu);
         return (int)pil_get_u32(p);
     }
     if (n == PIL_READY_BYTES) {
@@ -397,25 +436,67 @@ int main(int argc, char **argv)
                 design_len > 0U ? "design load" : "init", init, (unsigned)pil_get_u32(p + 8),
                 (unsigned)pil_get_u32(p + 12), (unsigned)pil_get_u32(p + 16));
     }
-    b.lcm = node_lcm_open(PROG, url, allow_host_multicast, &b.tcp_fd, &rc);
+    return -1;
+}
+
+/* Relay LCM and the board until a stop signal or a failure. */
+static void relay(bridge_t *b, unsigned int spin_us)
+{
+    node_spin_t spin = { spin_us, 0 };
+    lcm_subscribe(b->lcm, NODE_CH_STATE, on_state, b);
+    fprintf(stderr, PROG ": ready (the flight software on the emulated Cortex-M7)\n");
+    while (!node_lcm_stop_requested() && !b->failed) {
+        if (node_lcm_handle(b->lcm, &spin) < 0) {
+            if (!node_lcm_stop_requested()) {
+                fprintf(stderr, PROG ": LCM error\n");
+                b->failed = 1;
+            }
+            break;
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    static bridge_t b;
+    static bridge_opts_t o;
+    static uint8_t design[GSS_FLIGHT_DESIGN_BYTES];
+    size_t design_len = 0U;
+    int rc;
+    o.qemu = "qemu-system-arm";
+    o.url = "udpm://239.255.76.67:7667?ttl=0";
+    rc = parse_args(argc, argv, &o);
+    if (rc >= 0) {
+        return rc;
+    }
+    /* the board has no files: the blob travels as PIL_DESIGN frames */
+    if (o.design_path != NULL) {
+        rc = gss_cli_read_design("gss-node", o.design_path, design, sizeof design, &design_len);
+        if (rc != 0) {
+            return rc;
+        }
+    }
+    if (o.image == NULL || access(o.image, R_OK) != 0) {
+        fprintf(stderr, PROG ": --pil-image: %s\n",
+                o.image == NULL ? "required (build/pil/gss-pil.elf)" : strerror(errno));
+        return GSS_EXIT_USAGE;
+    }
+    rc = open_cycles(&b, o.cycles);
+    if (rc != 0) {
+        return rc;
+    }
+    node_lcm_catch_stop_signals();
+    b.tcp_fd = -1;
+    rc = boot_board(&b, &o, design, design_len);
+    if (rc >= 0) {
+        return rc;
+    }
+    b.lcm = node_lcm_open(PROG, o.url, o.allow_host_multicast, &b.tcp_fd, &rc);
     if (b.lcm == NULL) {
         stop_qemu(b.qemu);
         return rc;
     }
-    lcm_subscribe(b.lcm, NODE_CH_STATE, on_state, &b);
-    fprintf(stderr, PROG ": ready (the flight software on the emulated Cortex-M7)\n");
-    {
-        node_spin_t spin = { spin_us, 0 };
-        while (!node_lcm_stop_requested() && !b.failed) {
-            if (node_lcm_handle(b.lcm, &spin) < 0) {
-                if (!node_lcm_stop_requested()) {
-                    fprintf(stderr, PROG ": LCM error\n");
-                    b.failed = 1;
-                }
-                break;
-            }
-        }
-    }
+    relay(&b, o.spin_us);
     fprintf(stderr, PROG ": stopping after %lu messages (max %lu instructions per message, stack %lu B)\n", b.messages,
             b.max_instructions, b.max_stack);
     lcm_destroy(b.lcm);

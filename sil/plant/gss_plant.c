@@ -500,28 +500,45 @@ static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void *user)
     return all_finite(yd, 6) ? 0 : 1; /* recoverable: the stepper retries with a smaller step */
 }
 
+/* The integrator at t0 from p->y: created with its tolerances and table the first time, re-
+ * initialized after. @return GSS_PLANT_OK or GSS_PLANT_ESOLVER. */
+static int start_stepper(gss_plant_t *p, double t0_s)
+{
+    if (p->mem != NULL) {
+        return ERKStepReInit(p->mem, rhs, t0_s, p->y) == ARK_SUCCESS ? GSS_PLANT_OK : GSS_PLANT_ESOLVER;
+    }
+    p->mem = ERKStepCreate(rhs, t0_s, p->y, p->ctx);
+    if (p->mem == NULL) {
+        return GSS_PLANT_ESOLVER;
+    }
+    memcpy(N_VGetArrayPointer(p->atol_v), p->atol, sizeof p->atol);
+    if (ERKStepSVtolerances(p->mem, p->rtol, p->atol_v) != ARK_SUCCESS ||
+        ERKStepSetTableNum(p->mem, ARKODE_DORMAND_PRINCE_7_4_5) != ARK_SUCCESS ||
+        ERKStepSetUserData(p->mem, p) != ARK_SUCCESS || ERKStepSetMaxNumSteps(p->mem, 100000) != ARK_SUCCESS) {
+        return GSS_PLANT_ESOLVER;
+    }
+    return GSS_PLANT_OK;
+}
+
+/* A step's arguments: the plant, finite times and state, a period > 0. */
+static int step_args_ok(const gss_plant_t *p, double t0_s, double dt_s, const double *y6, const double *u3)
+{
+    if (p == NULL || y6 == NULL || u3 == NULL) {
+        return 0;
+    }
+    return isfinite(t0_s) && dt_s > 0.0 && isfinite(dt_s) && all_finite(y6, 6) && all_finite(u3, 3);
+}
+
 int gss_plant_step(gss_plant_t *p, double t0_s, double dt_s, double *y6, const double *u3)
 {
-    if (p == NULL || y6 == NULL || u3 == NULL || !isfinite(t0_s) || !(dt_s > 0.0) || !isfinite(dt_s) ||
-        !all_finite(y6, 6) || !all_finite(u3, 3)) {
+    if (!step_args_ok(p, t0_s, dt_s, y6, u3)) {
         return GSS_PLANT_EARG;
     }
     double *y = N_VGetArrayPointer(p->y);
     memcpy(y, y6, 6 * sizeof(double));
     memcpy(p->u, u3, sizeof p->u);
     p->range_error = 0;
-    if (p->mem == NULL) {
-        p->mem = ERKStepCreate(rhs, t0_s, p->y, p->ctx);
-        if (p->mem == NULL) {
-            return GSS_PLANT_ESOLVER;
-        }
-        memcpy(N_VGetArrayPointer(p->atol_v), p->atol, sizeof p->atol);
-        if (ERKStepSVtolerances(p->mem, p->rtol, p->atol_v) != ARK_SUCCESS ||
-            ERKStepSetTableNum(p->mem, ARKODE_DORMAND_PRINCE_7_4_5) != ARK_SUCCESS ||
-            ERKStepSetUserData(p->mem, p) != ARK_SUCCESS || ERKStepSetMaxNumSteps(p->mem, 100000) != ARK_SUCCESS) {
-            return GSS_PLANT_ESOLVER;
-        }
-    } else if (ERKStepReInit(p->mem, rhs, t0_s, p->y) != ARK_SUCCESS) {
+    if (start_stepper(p, t0_s) != GSS_PLANT_OK) {
         return GSS_PLANT_ESOLVER;
     }
     const double t1 = t0_s + dt_s;

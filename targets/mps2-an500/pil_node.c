@@ -1,9 +1,9 @@
 /*
- * The PIL flight node: gss-node's work on the board. It reads frames (sil/node/pil_frame.h)
+ * The PIL flight node: gss-node's work on the board. It reads frames (node/pil_frame.h)
  * from UART0: first the node's command line, parsed by the same code as gss-node's
  * (cli/gss_cli.c), with --design the design blob before it (PIL_DESIGN frames: loaded instead of
  * designed on the board), then encoded state messages, each handled by the same node core as
- * gss-node's (sil/node/node_core.c: decode, CRC, flight step, telemetry); the encoded command
+ * gss-node's (node/node_core.c: decode, CRC, flight step, telemetry); the encoded command
  * and telemetry go back as frames, then a PIL_DONE frame with the instructions the handling
  * took (the board's timer under `qemu-system-arm -icount`). The host bridge
  * (sil/node/gss_pil_bridge.c) publishes them on LCM. Text the node writes to stdout / stderr
@@ -65,19 +65,46 @@ int pil_log_write(const char *text, int n)
     return n;
 }
 
-static int run(pil_rx_t *rx)
+/* The design blob's frames (if any), then the command line: argv points into args. @return argc;
+ * *design_len the blob's length (a longer blob than a design is refused by its length). */
+static int receive_command_line(pil_rx_t *rx, char args[PIL_FRAME_MAX + 1U], char *argv[MAX_ARGS + 1],
+                                size_t *design_len)
 {
-    static char args[PIL_FRAME_MAX + 1U];
-    char *argv[MAX_ARGS + 1];
-    int argc = 0;
     uint8_t type = 0U;
     const uint8_t *payload = NULL;
     size_t n = 0U;
     size_t i;
+    int argc = 0;
+    *design_len = 0U;
+    do {
+        receive(rx, &type, &payload, &n);
+        if (type == (uint8_t)PIL_DESIGN) {
+            if (*design_len + n <= sizeof design) {
+                memcpy(design + *design_len, payload, n);
+            }
+            *design_len += n;
+        }
+    } while (type != (uint8_t)PIL_ARGS);
+    memcpy(args, payload, n);
+    args[n] = '\0';
+    argv[argc++] = "gss-node";
+    for (i = 0U; (i < n) && (argc < MAX_ARGS); ++i) {
+        if ((i == 0U) || (args[i - 1U] == '\0')) {
+            argv[argc++] = &args[i];
+        }
+    }
+    argv[argc] = NULL;
+    return argc;
+}
+
+/* gss-node's start on the board: its command line, then the design loaded (made on the ground)
+ * or made here, its instructions and stack reported in the READY frame. @return -1 when ready,
+ * else gss-node's exit status. */
+static int start_node(int argc, char **argv, size_t design_len)
+{
     const char *url = NULL;
     const char *spin = NULL;
     const char *design_path = NULL;
-    size_t design_len = 0U;
     int verbose = 0;
     int zero_thrust = 0;
     int pipe_mode = 0;
@@ -97,26 +124,6 @@ static int run(pil_rx_t *rx)
         { "--pipe", 1, NULL, &pipe_mode },     { "--allow-host-multicast", 1, NULL, &allow_host_multicast },
         { "--design", 0, &design_path, NULL },
     };
-
-    do {
-        receive(rx, &type, &payload, &n);
-        if (type == (uint8_t)PIL_DESIGN) {
-            if (design_len + n <= sizeof design) {
-                memcpy(design + design_len, payload, n);
-            }
-            design_len += n; /* a longer blob is refused by its length */
-        }
-    } while (type != (uint8_t)PIL_ARGS);
-    memcpy(args, payload, n);
-    args[n] = '\0';
-    argv[argc++] = "gss-node";
-    for (i = 0U; (i < n) && (argc < MAX_ARGS); ++i) {
-        if ((i == 0U) || (args[i - 1U] == '\0')) {
-            argv[argc++] = &args[i];
-        }
-    }
-    argv[argc] = NULL;
-
     gss_flight_config_default(&cfg);
     rc = gss_cli_parse("gss-node", argc, argv, &cfg, extra, sizeof extra / sizeof extra[0], &help);
     if (rc != 0) {
@@ -135,8 +142,8 @@ static int run(pil_rx_t *rx)
     }
     init_instructions = board_ticks_to_instructions(board_ticks() - t0);
     if (st != GSS_OK) {
-        return (design_path != NULL) ? gss_cli_report_load("gss-node", st)
-                                     : gss_cli_report_init("gss-node", st, &core.flight);
+        return (design_path != NULL) ? gss_cli_report_load("gss-node", st, &core.flight.cfg)
+                                     : gss_cli_report_init("gss-node", st, &cfg, &core.flight);
     }
     if (design_path != NULL) {
         rc = gss_cli_check_design("gss-node", &cfg, &core.flight.cfg);
@@ -151,8 +158,17 @@ static int run(pil_rx_t *rx)
     pil_put_u32(ready + 16, (uint32_t)sizeof(gss_matfun_work_t));
     (void)fflush(stderr);
     send_frame(PIL_READY, ready, sizeof ready);
+    return -1;
+}
 
+/* One flight step per state frame: the command and telemetry back, then DONE with the step's
+ * instructions and the stack's high-water mark. */
+static void serve(pil_rx_t *rx)
+{
     for (;;) {
+        uint8_t type = 0U;
+        const uint8_t *payload = NULL;
+        size_t n = 0U;
         gss_command_t cmd;
         gss_telemetry_t tel;
         gss_node_action_t act;
@@ -184,6 +200,20 @@ static int run(pil_rx_t *rx)
         pil_put_u32(done + 8, (uint32_t)board_stack_used());
         send_frame(PIL_DONE, done, sizeof done);
     }
+}
+
+static int run(pil_rx_t *rx)
+{
+    static char args[PIL_FRAME_MAX + 1U];
+    char *argv[MAX_ARGS + 1];
+    size_t design_len = 0U;
+    const int argc = receive_command_line(rx, args, argv, &design_len);
+    const int rc = start_node(argc, argv, design_len);
+    if (rc >= 0) {
+        return rc;
+    }
+    serve(rx);
+    return 0; /* not reached: the board serves until QEMU stops */
 }
 
 int main(void);

@@ -1,5 +1,5 @@
 /*
- * libFuzzer harness for the flight node's decode-and-step path (sil/node/node_core.h).
+ * libFuzzer harness for the flight node's decode-and-step path (node/node_core.h).
  *
  * An input is a sequence of messages fed to one freshly designed node, each as
  *   [kind byte][length byte][length bytes]

@@ -120,3 +120,28 @@ def test_onboard_model_cli():
         bad = subprocess.run([sys.executable, "-m", "tools.onboard_model", *args], cwd=ROOT, capture_output=True,
                              text=True, timeout=60)
         assert bad.returncode == 2 and needle in bad.stderr
+
+
+def test_rk4_step_local_error_against_an_adaptive_integration(model):
+    """gss_orbit_rk4 (fsw/include/internal/gss_orbit.h): one 60 s step from a GEO state against
+    scipy's DOP853 on the same model's acceleration (rtol 1e-13; it agrees with Radau at 1e-12 and
+    with itself at rtol 1e-10 to 1e-15 km over such an arc: its own error is negligible). The
+    classical RK4's local error is O(h^5 |y^(5)|) ~ 60^5 eps^5 r_S ~ 4e-12 km at GEO (measured:
+    3.6e-12 km); 1e-10 km leaves a factor 25, and a first-order (Euler) step misses by ~1e-2 km."""
+    import ctypes
+
+    from scipy.integrate import solve_ivp
+    lib = library()
+    lib.gss_orbit_rk4.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                                  ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double)]
+    r_s = model.station_radius(45.0)
+    lam = math.radians(45.0)
+    for t0 in (0.0, 3.7 * 86400.0):
+        y = np.array([r_s * math.cos(lam), r_s * math.sin(lam), 5.0, 1e-4, -2e-4, 3e-4])
+        ref = solve_ivp(lambda t, s: np.concatenate([s[3:], model.accel(t, s[:3], s[3:])]), (t0, t0 + 60.0), y,
+                        method="DOP853", rtol=1e-13, atol=1e-12).y[:, -1]
+        got = np.ascontiguousarray(y.copy())
+        u = np.zeros(3)
+        lib.gss_orbit_rk4(ctypes.addressof(model.m), t0, 60.0, _dp(got), _dp(u))
+        err = np.linalg.norm(got[:3] - ref[:3])
+        assert 0.0 < err < 1e-10, err  # (exactly 0 would mean the two are not independent)

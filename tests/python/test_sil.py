@@ -146,8 +146,9 @@ def test_paper_modes(paper_run):
     ("[faults]\ndrop = 0.7\n", "faults.drop: Input should be less than or equal to 0.5"),
     ("[faults]\nrestart_node_at_steps = [-3]\n", "faults.restart_node_at_steps"),
     ("[faults]\nbogus = 1\n", "faults.bogus: unknown field"),
-    ("[flight]\nsafe_exit_cycles = 0\n", "flight.safe_exit_cycles: Input should be greater than or equal to 1"),
-    ("[flight]\nmax_dev_pos_km = -1\n", "flight.max_dev_pos_km: Input should be greater than 0"),
+    # the flight software judges the range (its declaration, gss_params.h); the message names the field
+    ("[flight]\nsafe_exit_cycles = 0\n", "flight.safe_exit_cycles [--safe-exit-cycles]: must be a whole number >= 1"),
+    ("[flight]\nmax_dev_pos_km = -1\n", "flight.max_dev_pos_km [--max-dev-pos-km]: must be > 0 km, got -1"),
     ('[forces]\nephemeris = "de440"\n', "forces.ephemeris"),
     ("[forces]\nsrpp = true\n", "forces.srpp: unknown field"),
     ('[integrator]\nmode = "rk4"\n', "integrator.mode"),
@@ -231,7 +232,7 @@ def test_free_drift_claims_no_guarantee(tmp_path):
 def test_node_refuses_host_multicast():
     """gss-node started directly with a udpm:// URL outside a private network namespace refuses
     before it opens LCM (no multicast from the host namespace)."""
-    from sil.run import in_private_netns
+    from sil.netns import in_private_netns
 
     if in_private_netns():
         pytest.skip("this namespace has only lo: the refusal does not apply")
@@ -254,7 +255,7 @@ def test_packed_state_equals_the_generated_encoder():
 
     from gss import state_t
 
-    from sil.run import encode_state
+    from sil.links import encode_state
 
     rng = np.random.default_rng(11)
     for k in (0, 1, 2**40 + 3):

@@ -1,4 +1,4 @@
-"""tools/sk_minimum.py: the station-keeping Delta-V minimum from the plant's forces, against a
+"""sil/sk_minimum.py: the station-keeping Delta-V minimum from the plant's forces, against a
 closed form (the 2,2 tesseral's longitude acceleration) and against the plant's own free drift
 (the inclination vector's change over a year)."""
 from __future__ import annotations
@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 from gsscommon.model import R_S_KM, RATE_RADPS
-from sil import forces
+from sil import forces, sk_minimum
 from sil.plant import ForceConfig, Plant
-from tools import sk_minimum
 
 EPOCH = datetime(2026, 3, 20, tzinfo=UTC)
 

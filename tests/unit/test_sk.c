@@ -6,6 +6,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "gss_control.h"
 #include "gss_flight.h"
 #include "gss_geo.h"
 #include "gss_sk.h"
@@ -43,6 +44,14 @@ static void test_atan2_against_libm(void)
     }
     TEST_ASSERT_EQUAL_DOUBLE(0.0, gss_atan2(0.0, 0.0));
     TEST_ASSERT_EQUAL_DOUBLE(0.0, gss_atan2(NAN, 1.0));
+}
+
+/* The tracking law's station (45 deg E) and the thrust limit of electric propulsion. */
+static void law_at_45(gss_ctrl_config_t *law)
+{
+    gss_ctrl_config_default(law);
+    law->lambda_deg = 45.0;
+    law->umax_kmps2 = 1e-7;
 }
 
 static void test_model_validation(void)
@@ -104,6 +113,7 @@ static void test_station_radius_j2(void)
 static void test_thrust_effect_matches_the_reference(void)
 {
     gss_sk_config_t cfg;
+    gss_ctrl_config_t law;
     gss_sk_elements_t e0;
     gss_sk_elements_t e1;
     gss_vec3_t r;
@@ -116,7 +126,8 @@ static void test_thrust_effect_matches_the_reference(void)
     cfg.model.moon = 0;
     cfg.model.srp_k_km3ps2 = 0.0;
     cfg.model.degree = 0U;
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_sk_init(&sk, &cfg, 45.0, 1e-7));
+    law_at_45(&law);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_sk_init(&sk, &cfg, &law));
     r.v[0] = sk.r_station_km[0];
     r.v[1] = sk.r_station_km[1];
     r.v[2] = 0.0;
@@ -151,6 +162,7 @@ static void test_thrust_effect_matches_the_reference(void)
 static void test_plan_keeps_the_reference_in_the_box(void)
 {
     gss_sk_config_t cfg;
+    gss_ctrl_config_t law;
     gss_sk_elements_t el;
     gss_vec3_t r;
     const gss_vec3_t v = { { 0.0, 0.0, 0.0 } };
@@ -166,7 +178,8 @@ static void test_plan_keeps_the_reference_in_the_box(void)
     int k;
     gss_sk_config_default(&cfg, JD0_TT, THETA0);
     cfg.law = GSS_LAW_BOX;
-    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_sk_init(&sk, &cfg, 45.0, 1e-7));
+    law_at_45(&law);
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_sk_init(&sk, &cfg, &law));
     /* the field's longitude acceleration at 45 deg E: 1.65e-3 deg/day^2 (the plant measures
      * 1.647e-3 with every force, docs/sil.md) */
     TEST_ASSERT_DOUBLE_WITHIN(0.05e-3, 1.65e-3, sk.lon_accel_radps2 * (180.0 / TEST_PI) * 86400.0 * 86400.0);

@@ -478,165 +478,204 @@ static int export_design(const char *path, const gss_flight_t *flight, const des
     return 0;
 }
 
-int main(int argc, char **argv)
-{
-    static gss_matfun_work_t work;
-    static gss_flight_t flight;
-    static bound_set_t sets;
-    gss_flight_config_t cfg;
+/* The command line's own options (the flight configuration's are gss_cli_parse's). */
+typedef struct {
+    int json;
+    int names;
+    int choose;
+    int version;
+    int help;
+    double predict_days;
+    const char *export_path;
+} design_opts_t;
+
+/* Everything the tool computes for one configuration. */
+typedef struct {
+    gss_matfun_work_t work;
+    gss_flight_t flight;
+    bound_set_t sets;
     double re_c[GSS_MATN_MAX];
     double im_c[GSS_MATN_MAX];
     double re_d[GSS_MATN_MAX];
     double im_d[GSS_MATN_MAX];
     double box[GSS_BOUND_OUTPUTS];
     double box_tight[GSS_BOUND_OUTPUTS];
-    int json = 0;
-    const char *predict_text = NULL;
-    double predict_days = 365.0;
     box_prediction_t pred;
-    int names = 0;
-    int choose = 0;
-    int version = 0;
-    const char *export_path = NULL;
-    design_export_t exported = { 0, 0U };
-    gss_status_t st;
     design_checks_t checks;
+    design_export_t exported;
+} design_run_t;
 
-    gss_flight_config_default(&cfg);
-    {
-        const gss_cli_option_t extra[] = {
-            { "--json", 1, NULL, &json },       { "--names", 1, NULL, &names },
-            { "--version", 1, NULL, &version }, { "--predict-days", 0, &predict_text, NULL },
-            { "--choose", 1, NULL, &choose },   { "--export-design", 0, &export_path, NULL }
-        };
-        int help = 0;
-        const int rc = gss_cli_parse("gss-design", argc, argv, &cfg, extra, 6U, &help);
-        if (rc != 0) {
-            int k;
-            for (k = 1; k < argc; ++k) { /* --json may not have been reached: look for it */
-                json = (strcmp(argv[k], "--json") == 0) ? 1 : json;
-            }
-            return json_failure(json, "bad_command_line", &cfg, rc);
+/* The command line into cfg and o. @return -1 to go on, else the exit status. */
+static int parse_options(int argc, char **argv, gss_flight_config_t *cfg, design_opts_t *o)
+{
+    const char *predict_text = NULL;
+    const gss_cli_option_t extra[] = {
+        { "--json", 1, NULL, &o->json },       { "--names", 1, NULL, &o->names },
+        { "--version", 1, NULL, &o->version }, { "--predict-days", 0, &predict_text, NULL },
+        { "--choose", 1, NULL, &o->choose },   { "--export-design", 0, &o->export_path, NULL }
+    };
+    const int rc = gss_cli_parse("gss-design", argc, argv, cfg, extra, 6U, &o->help);
+    if (rc != 0) {
+        int k;
+        for (k = 1; k < argc; ++k) { /* --json may not have been reached: look for it */
+            o->json = (strcmp(argv[k], "--json") == 0) ? 1 : o->json;
         }
-        if (predict_text != NULL) {
-            if (!gss_cli_number("gss-design", "--predict-days", predict_text, &predict_days)) {
-                return GSS_EXIT_USAGE;
-            }
-            if (!(predict_days >= 1.0) || !(predict_days <= 3660.0)) {
-                fprintf(stderr, "gss-design: --predict-days: in [1, 3660] days, got %s\n", predict_text);
-                return GSS_EXIT_USAGE;
-            }
+        return json_failure(o->json, "bad_command_line", cfg, rc);
+    }
+    if (predict_text != NULL) {
+        if (!gss_cli_number("gss-design", "--predict-days", predict_text, &o->predict_days)) {
+            return GSS_EXIT_USAGE;
         }
-        if (help) {
-            print_help(stdout);
-            return 0;
+        if (!(o->predict_days >= 1.0) || !(o->predict_days <= 3660.0)) {
+            fprintf(stderr, "gss-design: --predict-days: in [1, 3660] days, got %s\n", predict_text);
+            return GSS_EXIT_USAGE;
         }
     }
-    if (version) {
+    return -1;
+}
+
+/* Design with the flight's own init, the eigenvalues, the comparison bounds, the box law's
+ * prediction (or choice) and the checks. @return -1 on success, else the exit status (printed). */
+static int design(gss_flight_config_t *cfg, const design_opts_t *o, design_run_t *d)
+{
+    gss_status_t st = gss_flight_init(&d->flight, cfg, &d->work);
+    if (st == GSS_OK) {
+        st = gss_flight_box(&d->flight, d->box, d->box_tight);
+    }
+    if (st != GSS_OK) {
+        return json_failure(o->json, gss_status_name(st), cfg, gss_cli_report_init("gss-design", st, cfg, &d->flight));
+    }
+    if (!eigenvalues6(&d->flight.ctrl.a_c, d->re_c, d->im_c, &d->work) ||
+        !eigenvalues6(&d->flight.ctrl.phi, d->re_d, d->im_d, &d->work)) {
+        fprintf(stderr, "gss-design: eigenvalue computation failed\n");
+        return json_failure(o->json, "eigenvalues_failed", cfg, GSS_EXIT_REJECTED);
+    }
+    st = compute_bounds(&d->flight.ctrl, &d->flight.design, &d->sets, &d->work);
+    if (st != GSS_OK) {
+        design_check(&d->flight, d->box, 1, &d->checks);
+        fprintf(stderr, "gss-design: the comparison bounds failed (status %s)%s\n", gss_status_name(st),
+                d->checks.inside_region ? ""
+                                        : ": the design's bound is far outside the validity region "
+                                          "(--max-dev-pos-km); lower --q-kmps2");
+        return json_failure(o->json, d->checks.inside_region ? gss_status_name(st) : "outside_validity_region", cfg,
+                            GSS_EXIT_REJECTED);
+    }
+    if ((cfg->sk.law == GSS_LAW_BOX) && (o->choose != 0)) {
+        if (box_choose(cfg, o->predict_days, &d->flight, &d->work, &d->pred, d->box) == 0) {
+            fprintf(stderr, "gss-design: --choose: no eccentricity circle and window of the grid fits the box\n");
+            return json_failure(o->json, "no_box_design", cfg, GSS_EXIT_REJECTED);
+        }
+        *cfg = d->flight.cfg;
+    } else if (cfg->sk.law == GSS_LAW_BOX) {
+        box_predict(&d->flight, o->predict_days, &d->pred);
+    }
+    design_check(&d->flight, d->box, box_inside(&d->flight, &d->pred, d->box), &d->checks);
+    return -1;
+}
+
+/* The design as one JSON object on stdout. */
+static void print_json(const gss_flight_config_t *cfg, const design_opts_t *o, const design_run_t *d)
+{
+    const gss_ctrl_t *ctrl = &d->flight.ctrl;
+    size_t r;
+    printf("{\"status\": \"%s\", \"version\": \"%s\", ", d->checks.status, gss_version());
+    json_config(cfg);
+    printf(", ");
+    json_checks(&d->checks);
+    printf(", \"model\": {\"mu_km3ps2\": %.17g, \"rate_radps\": %.17g, \"r_s_km\": %.17g, "
+           "\"r_station_km\": ",
+           ctrl->model.mu_km3ps2, ctrl->model.rate_radps, ctrl->model.r_s_km);
+    json_row(ctrl->model.r_station_km.v, 3U);
+    printf(", ");
+    json_mat3("A_tilde", &ctrl->model.a_tilde);
+    printf(", ");
+    json_mat3("A_under", &ctrl->model.a_under);
+    printf(", ");
+    json_mat6("A", &ctrl->model.a);
+    printf("}, \"gains\": {\"K\": [");
+    for (r = 0U; r < 3U; ++r) {
+        if (r > 0U) {
+            printf(", ");
+        }
+        json_row(ctrl->k.m[r], 6U);
+    }
+    printf("]}, \"closed_loop\": {");
+    json_mat6("A_C", &ctrl->a_c);
+    printf(", ");
+    json_eig("eigenvalues", d->re_c, d->im_c);
+    /* P of eq. (29) with C = I: the flight's Lyapunov value uses it (units: km, km/s). */
+    printf(", ");
+    json_mat6("P_lyapunov_C_identity", &d->flight.lyap_p);
+    printf("}, \"discrete\": {\"period_s\": %.17g, ", cfg->ctrl.period_s);
+    json_mat6("Phi", &ctrl->phi);
+    printf(", ");
+    json_eig("eigenvalues", d->re_d, d->im_d);
+    printf(", \"spectral_radius\": %.17g}, ", ctrl->spectral_radius);
+    json_bounds(&d->flight, &d->sets, d->box, d->box_tight);
+    if (cfg->sk.law == GSS_LAW_BOX) {
+        printf(", ");
+        box_print_json(&d->flight, &d->pred, d->box);
+    }
+    if (d->exported.written) {
+        printf(", \"design_blob\": {\"path\": \"");
+        json_text(o->export_path);
+        printf("\", \"bytes\": %u, \"format\": %u, \"crc32\": \"0x%08lx\"}", GSS_FLIGHT_DESIGN_BYTES,
+               GSS_FLIGHT_DESIGN_FORMAT, (unsigned long)d->exported.crc);
+    }
+    printf("}\n");
+}
+
+/* The design as text on stdout. */
+static void print_design_text(const gss_flight_config_t *cfg, const design_opts_t *o, const design_run_t *d)
+{
+    print_text(&d->flight, &d->sets, d->box, d->box_tight, d->re_c, d->im_c);
+    if (cfg->sk.law == GSS_LAW_BOX) {
+        box_print_text(&d->flight, &d->pred, d->box);
+    }
+    text_checks(&d->checks);
+    if (d->exported.written) {
+        printf("Design blob: %s, %u bytes, CRC-32 0x%08lx (load: gss-node --design %s)\n", o->export_path,
+               GSS_FLIGHT_DESIGN_BYTES, (unsigned long)d->exported.crc, o->export_path);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    static design_run_t d;
+    design_opts_t o = { 0, 0, 0, 0, 0, 365.0, NULL };
+    gss_flight_config_t cfg;
+    int rc;
+    gss_flight_config_default(&cfg);
+    rc = parse_options(argc, argv, &cfg, &o);
+    if (rc >= 0) {
+        return rc;
+    }
+    if (o.help) {
+        print_help(stdout);
+        return 0;
+    }
+    if (o.version) {
         printf("gss-design %s\n", gss_version());
         return 0;
     }
-    if (names) {
+    if (o.names) {
         gss_cli_print_names_json(stdout);
         return 0;
     }
-    st = gss_flight_init(&flight, &cfg, &work);
-    if (st == GSS_OK) {
-        st = gss_flight_box(&flight, box, box_tight);
+    rc = design(&cfg, &o, &d);
+    if (rc >= 0) {
+        return rc;
     }
-    if (st != GSS_OK) {
-        return json_failure(json, gss_status_name(st), &cfg, gss_cli_report_init("gss-design", st, &flight));
-    }
-    if (!eigenvalues6(&flight.ctrl.a_c, re_c, im_c, &work) || !eigenvalues6(&flight.ctrl.phi, re_d, im_d, &work)) {
-        fprintf(stderr, "gss-design: eigenvalue computation failed\n");
-        return json_failure(json, "eigenvalues_failed", &cfg, GSS_EXIT_REJECTED);
-    }
-    st = compute_bounds(&flight.ctrl, &flight.design, &sets, &work);
-    if (st != GSS_OK) {
-        design_check(&flight, box, 1, &checks);
-        fprintf(stderr, "gss-design: the comparison bounds failed (status %s)%s\n", gss_status_name(st),
-                checks.inside_region ? ""
-                                     : ": the design's bound is far outside the validity region "
-                                       "(--max-dev-pos-km); lower --q-kmps2");
-        return json_failure(json, checks.inside_region ? gss_status_name(st) : "outside_validity_region", &cfg,
-                            GSS_EXIT_REJECTED);
-    }
-    if ((cfg.sk.law == GSS_LAW_BOX) && (choose != 0)) {
-        if (box_choose(&cfg, predict_days, &flight, &work, &pred, box) == 0) {
-            fprintf(stderr, "gss-design: --choose: no eccentricity circle and window of the grid fits the box\n");
-            return json_failure(json, "no_box_design", &cfg, GSS_EXIT_REJECTED);
-        }
-        cfg = flight.cfg;
-    } else if (cfg.sk.law == GSS_LAW_BOX) {
-        box_predict(&flight, predict_days, &pred);
-    }
-    design_check(&flight, box, box_inside(&flight, &pred, box), &checks);
-    if (export_path != NULL) {
-        const int rc = export_design(export_path, &flight, &checks, &exported);
+    if (o.export_path != NULL) {
+        rc = export_design(o.export_path, &d.flight, &d.checks, &d.exported);
         if (rc != 0) {
-            return json_failure(json, (rc == GSS_EXIT_USAGE) ? "export_failed" : checks.status, &cfg, rc);
+            return json_failure(o.json, (rc == GSS_EXIT_USAGE) ? "export_failed" : d.checks.status, &cfg, rc);
         }
     }
-    if (!json) {
-        print_text(&flight, &sets, box, box_tight, re_c, im_c);
-        if (cfg.sk.law == GSS_LAW_BOX) {
-            box_print_text(&flight, &pred, box);
-        }
-        text_checks(&checks);
-        if (exported.written) {
-            printf("Design blob: %s, %u bytes, CRC-32 0x%08lx (load: gss-node --design %s)\n", export_path,
-                   GSS_FLIGHT_DESIGN_BYTES, (unsigned long)exported.crc, export_path);
-        }
-        return (strcmp(checks.status, "ok") == 0) ? 0 : GSS_EXIT_REJECTED;
+    if (o.json) {
+        print_json(&cfg, &o, &d);
+    } else {
+        print_design_text(&cfg, &o, &d);
     }
-    {
-        const gss_ctrl_t *ctrl = &flight.ctrl;
-        size_t r;
-        printf("{\"status\": \"%s\", \"version\": \"%s\", ", checks.status, gss_version());
-        json_config(&cfg);
-        printf(", ");
-        json_checks(&checks);
-        printf(", \"model\": {\"mu_km3ps2\": %.17g, \"rate_radps\": %.17g, \"r_s_km\": %.17g, "
-               "\"r_station_km\": ",
-               ctrl->model.mu_km3ps2, ctrl->model.rate_radps, ctrl->model.r_s_km);
-        json_row(ctrl->model.r_station_km.v, 3U);
-        printf(", ");
-        json_mat3("A_tilde", &ctrl->model.a_tilde);
-        printf(", ");
-        json_mat3("A_under", &ctrl->model.a_under);
-        printf(", ");
-        json_mat6("A", &ctrl->model.a);
-        printf("}, \"gains\": {\"K\": [");
-        for (r = 0U; r < 3U; ++r) {
-            if (r > 0U) {
-                printf(", ");
-            }
-            json_row(ctrl->k.m[r], 6U);
-        }
-        printf("]}, \"closed_loop\": {");
-        json_mat6("A_C", &ctrl->a_c);
-        printf(", ");
-        json_eig("eigenvalues", re_c, im_c);
-        /* P of eq. (29) with C = I: the flight's Lyapunov value uses it (units: km, km/s). */
-        printf(", ");
-        json_mat6("P_lyapunov_C_identity", &flight.lyap_p);
-        printf("}, \"discrete\": {\"period_s\": %.17g, ", cfg.ctrl.period_s);
-        json_mat6("Phi", &ctrl->phi);
-        printf(", ");
-        json_eig("eigenvalues", re_d, im_d);
-        printf(", \"spectral_radius\": %.17g}, ", ctrl->spectral_radius);
-        json_bounds(&flight, &sets, box, box_tight);
-        if (cfg.sk.law == GSS_LAW_BOX) {
-            printf(", ");
-            box_print_json(&flight, &pred, box);
-        }
-        if (exported.written) {
-            printf(", \"design_blob\": {\"path\": \"");
-            json_text(export_path);
-            printf("\", \"bytes\": %u, \"format\": %u, \"crc32\": \"0x%08lx\"}", GSS_FLIGHT_DESIGN_BYTES,
-                   GSS_FLIGHT_DESIGN_FORMAT, (unsigned long)exported.crc);
-        }
-        printf("}\n");
-    }
-    return (strcmp(checks.status, "ok") == 0) ? 0 : GSS_EXIT_REJECTED;
+    return (strcmp(d.checks.status, "ok") == 0) ? 0 : GSS_EXIT_REJECTED;
 }

@@ -284,6 +284,32 @@ def geo_comparison(design, val_design, coeffs) -> dict:
             "synthesized_form_eigenvalues": np.linalg.eigvalsh(b).tolist()}
 
 
+def _plot_lyapunov_panel(ax, t, fresh_t, vals, fvals, name: str, highlight) -> None:
+    """v (its violations: v <= 0) or dv/dt (> 0) over the synthesis and fresh trajectories, and the
+    Table 3 trajectory's when there is one."""
+    bad, fbad = (vals <= 0.0, fvals <= 0.0) if name == "v" else (vals > 0.0, fvals > 0.0)
+    ax.plot(t, vals.T, color="0.75", lw=0.6)
+    ax.plot(fresh_t, fvals.T, color="tab:cyan", lw=0.6, alpha=0.6)
+    tt = np.broadcast_to(t, vals.shape)
+    ft = np.broadcast_to(fresh_t, fvals.shape)
+    ax.plot(np.concatenate([tt[bad], ft[fbad]]), np.concatenate([vals[bad], fvals[fbad]]), "o", color="tab:red",
+            ms=3, label=f"violations ({int(bad.sum())} synthesis, {int(fbad.sum())} fresh)")
+    ax.axhline(0.0, color="k", lw=0.5)
+    scale = np.nanmax(np.abs(np.concatenate([vals.ravel(), fvals.ravel()]))) if vals.size else 1.0
+    if scale > 0:  # decaying values span decades: linear near 0 (signs visible), log beyond
+        ax.set_yscale("symlog", linthresh=max(scale * 1e-6, 1e-300))
+    ax.set_ylabel(name)
+    ax.legend(fontsize=8, loc="best")
+    if highlight is not None:
+        hv = highlight[1] if name == "v" else highlight[2]
+        hbad = hv <= 0.0 if name == "v" else hv > 0.0
+        ax.plot(t, hv, color="tab:blue", lw=1.5)
+        if np.any(hbad):  # the reference trajectory is in neither set: its violations on their own
+            ax.plot(t[hbad], hv[hbad], "s", color="tab:red", mfc="none", ms=4,
+                    label=f"violations on the Table 3 trajectory ({int(hbad.sum())})")
+            ax.legend(fontsize=8, loc="best")
+
+
 def plot(args, prob, samples: Samples, fresh: Samples, coeffs, out) -> None:
     """Trajectories (synthesis grey, fresh blue-grey), v and dv/dt on linear-symmetric axes (so
     that v <= 0 and dv/dt > 0 appear), violating points in red."""
@@ -319,29 +345,8 @@ def plot(args, prob, samples: Samples, fresh: Samples, coeffs, out) -> None:
     axes[0].plot([], [], color="0.75", label="synthesis trajectories")
     axes[0].plot([], [], color="tab:cyan", label="fresh trajectories")
     axes[0].legend(fontsize=8)
-    for ax, vals, fvals, bad, fbad, name in (
-            (axes[k], v, fv, v <= 0.0, fv <= 0.0, "v"),
-            (axes[k + 1], vdot, fvdot, vdot > 0.0, fvdot > 0.0, "dv/dt (1/s)")):
-        ax.plot(t, vals.T, color="0.75", lw=0.6)
-        ax.plot(fresh.t, fvals.T, color="tab:cyan", lw=0.6, alpha=0.6)
-        tt = np.broadcast_to(t, vals.shape)
-        ft = np.broadcast_to(fresh.t, fvals.shape)
-        ax.plot(np.concatenate([tt[bad], ft[fbad]]), np.concatenate([vals[bad], fvals[fbad]]), "o", color="tab:red",
-                ms=3, label=f"violations ({int(bad.sum())} synthesis, {int(fbad.sum())} fresh)")
-        ax.axhline(0.0, color="k", lw=0.5)
-        scale = np.nanmax(np.abs(np.concatenate([vals.ravel(), fvals.ravel()]))) if vals.size else 1.0
-        if scale > 0:  # decaying values span decades: linear near 0 (signs visible), log beyond
-            ax.set_yscale("symlog", linthresh=max(scale * 1e-6, 1e-300))
-        ax.set_ylabel(name)
-        ax.legend(fontsize=8, loc="best")
-        if highlight is not None:
-            hv = highlight[1] if name == "v" else highlight[2]
-            hbad = hv <= 0.0 if name == "v" else hv > 0.0
-            ax.plot(t, hv, color="tab:blue", lw=1.5)
-            if np.any(hbad):  # the reference trajectory is in neither set: its violations on their own
-                ax.plot(t[hbad], hv[hbad], "s", color="tab:red", mfc="none", ms=4,
-                        label=f"violations on the Table 3 trajectory ({int(hbad.sum())})")
-                ax.legend(fontsize=8, loc="best")
+    for ax, vals, fvals, name in ((axes[k], v, fv, "v"), (axes[k + 1], vdot, fvdot, "dv/dt (1/s)")):
+        _plot_lyapunov_panel(ax, t, fresh.t, vals, fvals, name, highlight)
     for ax in axes[k + 2:]:
         ax.set_visible(False)
     for ax in axes[max(0, k):k + 2]:

@@ -70,27 +70,29 @@ class Problem:
         n = int(math.ceil(self.duration_s / self.dt_s - 1e-9))
         return self.dt_s * np.arange(n)
 
-    def validate(self) -> None:
-        def finite(name: str, value) -> None:
-            arr = np.asarray(value, dtype=float)
-            if not np.all(np.isfinite(arr)):
-                raise ProblemError(f"{self.name}: {name} must be finite, got {value!r}")
+    def _finite(self, name: str, value) -> None:
+        arr = np.asarray(value, dtype=float)
+        if not np.all(np.isfinite(arr)):
+            raise ProblemError(f"{self.name}: {name} must be finite, got {value!r}")
 
+    def _check_state(self) -> None:
         k = self.k
         if k < 1:
             raise ProblemError(f"{self.name}: state_names must not be empty")
         if len(self.state_units) != k:
             raise ProblemError(f"{self.name}: state_units has {len(self.state_units)} entries, "
                                f"state_names {k}")
-        finite("x_bar", self.x_bar)
+        self._finite("x_bar", self.x_bar)
         if len(self.x_bar) != k:
             raise ProblemError(f"{self.name}: x_bar has {len(self.x_bar)} entries, expected {k}")
         for i, xb in enumerate(self.x_bar):
             if not xb > 0.0:
                 raise ProblemError(f"{self.name}: x_bar[{i}] ({self.state_names[i]}) must be > 0, "
                                    f"got {xb!r}")
-        finite("duration_s", self.duration_s)
-        finite("dt_s", self.dt_s)
+
+    def _check_sampling(self) -> None:
+        self._finite("duration_s", self.duration_s)
+        self._finite("dt_s", self.dt_s)
         if not self.dt_s > 0.0:
             raise ProblemError(f"{self.name}: dt_s must be > 0, got {self.dt_s!r}")
         if not self.duration_s >= self.dt_s:
@@ -102,14 +104,19 @@ class Problem:
         if not isinstance(self.trajectories, (int, np.integer)) or self.trajectories < 1:
             raise ProblemError(f"{self.name}: trajectories must be an integer >= 1, got "
                                f"{self.trajectories!r}")
+
+    def _check_factors(self) -> None:
         if len(self.factors) < 1:
             raise ProblemError(f"{self.name}: factors must not be empty")
         for i, fac in enumerate(self.factors):
-            finite(f"factors[{i}] ({fac.name}) low", fac.low)
-            finite(f"factors[{i}] ({fac.name}) high", fac.high)
+            self._finite(f"factors[{i}] ({fac.name}) low", fac.low)
+            self._finite(f"factors[{i}] ({fac.name}) high", fac.high)
             if not fac.high > fac.low:
                 raise ProblemError(f"{self.name}: factors[{i}] ({fac.name}) has an empty range: "
                                    f"low {fac.low!r} >= high {fac.high!r}")
+
+    def _check_model(self) -> None:
+        k = self.k
         if self.integrator not in INTEGRATORS:
             raise ProblemError(f"{self.name}: integrator must be one of {', '.join(INTEGRATORS)}, "
                                f"got {self.integrator!r}")
@@ -120,15 +127,22 @@ class Problem:
                 raise ProblemError(f"{self.name}: pairs[{p}] = {(i, j)} is not i <= j < {k}")
         if len(set(self.monomials())) != len(self.monomials()):
             raise ProblemError(f"{self.name}: pairs has duplicates")
-        x0 = np.asarray(self.initial_state(np.array([0.5 * (f.low + f.high) for f in self.factors])),
-                        dtype=float)
+        mid = np.array([0.5 * (f.low + f.high) for f in self.factors])
+        x0 = np.asarray(self.initial_state(mid), dtype=float)
         if x0.shape != (k,):
             raise ProblemError(f"{self.name}: initial_state returns shape {x0.shape}, expected ({k},)")
-        finite("initial_state(mid-range factors)", x0)
-        f0 = np.asarray(self.rhs(0.0, x0, np.array([0.5 * (f.low + f.high) for f in self.factors])))
+        self._finite("initial_state(mid-range factors)", x0)
+        f0 = np.asarray(self.rhs(0.0, x0, mid))
         if f0.shape != (k,):
             raise ProblemError(f"{self.name}: rhs returns shape {f0.shape}, expected ({k},)")
-        finite("rhs(mid-range initial state)", f0)
+        self._finite("rhs(mid-range initial state)", f0)
+
+    def validate(self) -> None:
+        """Every field checked; ProblemError names the first one wrong."""
+        self._check_state()
+        self._check_sampling()
+        self._check_factors()
+        self._check_model()
 
 
 @dataclass

@@ -20,15 +20,6 @@
 
 #include "gss_design_types.h"
 
-/** Marks a small helper called from many places that must stay out of line: inlining it at
- *  each call site (-O2) would grow the flight cycle's code past its budget (make cross). Empty
- *  on compilers without the GNU attribute syntax. */
-#if defined(__GNUC__)
-#define GSS_NOINLINE __attribute__((noinline))
-#else
-#define GSS_NOINLINE
-#endif
-
 /* ---- scalar helpers (builtins: no libm on targets with a hardware sqrt) ---- */
 
 /** Square root; x must be >= 0 (callers check). */

@@ -72,7 +72,7 @@ void gss_orbit_accel(const gss_orbit_model_t *m, double t_s, const gss_vec6_t *y
 /**
  * One classical Runge-Kutta (RK4) step of length dt_s from (t_s, y) with u held; the Sun and
  * the Moon are evaluated at t, t + dt/2 and t + dt. Its local error at GEO with dt = 60 s is
- * ~1e-10 km (tests/unit/test_orbit.c measures it against an adaptive integration).
+ * ~4e-12 km (tests/python/test_onboard.py measures it against an adaptive integration).
  */
 void gss_orbit_rk4(const gss_orbit_model_t *m, double t_s, double dt_s, gss_vec6_t *y, const gss_vec3_t *u_kmps2);
 

@@ -56,7 +56,7 @@ typedef struct {
 } gss_sk_elements_t;
 
 /** Defaults: GSS_LAW_PAPER, the default onboard model at the epoch, box +-0.05 deg,
- *  plan_fraction 0.9, ecc_radius 2.8e-4, ecc_tolerance 5e-5, lon_window 0.01 deg,
+ *  plan_fraction 0.9, ecc_radius 2.6e-4, ecc_tolerance 3e-5, lon_window 0.006 deg,
  *  no inclination deadband, the field's longitude acceleration. */
 void gss_sk_config_default(gss_sk_config_t *cfg, double jd0_tt, double theta0_rad);
 
@@ -66,12 +66,13 @@ void gss_sk_config_default(gss_sk_config_t *cfg, double jd0_tt, double theta0_ra
 gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg);
 
 /**
- * Validate cfg; the station radius of the onboard field at lambda_deg; the longitude
+ * Validate cfg and ctrl (the law's station lambda_deg and thrust limit umax_kmps2: gss_ctrl_config_validate);
+ * the station radius of the onboard field at lambda_deg; the longitude
  * acceleration (from the field's east acceleration at the station, -3 a_E / r_S, unless
  * given); plan_umax. The reference is not flying until gss_sk_start.
  * @return GSS_OK; GSS_ECFG_BOX; GSS_ECFG_LAMBDA; GSS_ECFG_UMAX; GSS_ENOCONV; GSS_EBADARG.
  */
-gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, double lambda_deg, double umax_kmps2);
+gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_ctrl_config_t *ctrl);
 
 /** Stop the reference and clear its plan and arcs (what gss_sk_init leaves: not flying). */
 void gss_sk_reset(gss_sk_t *sk);

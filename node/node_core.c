@@ -59,6 +59,8 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
     }
     t->lyapunov_value = o->lyapunov_value;
     t->q_effective_kmps2 = f->q_eff_kmps2;
+    t->q_kmps2 = f->cfg.q_kmps2;
+    t->umax_kmps2 = f->cfg.ctrl.umax_kmps2;
     t->mode = (int8_t)o->mode;
     t->degraded = (int32_t)o->degraded;
     t->bound_valid = valid ? 1 : 0;
@@ -84,6 +86,49 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
     }
 }
 
+/* The state message's checks before a step: decodes, CRC, not a duplicate (answered again), not
+ * stale. @return GSS_NODE_STEPPED to step, else the action taken (counted). */
+static gss_node_action_t screen_state(gss_node_core_t *n, const uint8_t *data, size_t len, gss_state_t *s,
+                                      gss_command_t *cmd)
+{
+    if ((data == NULL) || (len < 12U) || (len > GSS_NODE_MAX_MESSAGE) ||
+        (gss_state_t_decode(data, 0, (int)len, s) != (int)len)) {
+        ++n->malformed;
+        return GSS_NODE_IGNORED;
+    }
+    if ((uint32_t)s->crc != gss_crc32(data, len - 4U)) {
+        ++n->corrupt;
+        return GSS_NODE_IGNORED;
+    }
+    if ((n->have_command != 0) && (s->step == n->last_step)) {
+        ++n->duplicates; /* lost reply or duplicated state: answer again, do not re-run */
+        *cmd = n->last_command;
+        return GSS_NODE_REPEAT;
+    }
+    if ((s->step < n->last_step) || (s->step < 0)) {
+        ++n->stale;
+        return GSS_NODE_IGNORED;
+    }
+    return GSS_NODE_STEPPED;
+}
+
+/* The step's command message (kept: a duplicate state is answered with it). */
+static void keep_command(gss_node_core_t *n, const gss_state_t *s, const gss_flight_output_t *o)
+{
+    size_t k;
+    memset(&n->last_command, 0, sizeof n->last_command);
+    n->last_command.step = s->step;
+    for (k = 0U; k < 3U; ++k) {
+        n->last_command.accel_kmps2[k] = o->accel_cmd_kmps2.v[k]; /* zero when inhibited */
+    }
+    n->last_command.mode = (int8_t)o->mode;
+    n->last_command.degraded = (int32_t)o->degraded;
+    n->last_command.saturated = o->saturated ? 1 : 0;
+    n->last_command.bound_valid = o->bound_valid ? 1 : 0;
+    n->last_command.status = (int32_t)o->status;
+    n->have_command = 1;
+}
+
 gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data, size_t len, gss_command_t *cmd,
                                         gss_telemetry_t *tel)
 {
@@ -91,23 +136,9 @@ gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data,
     gss_flight_input_t in;
     gss_flight_output_t o;
     size_t k;
-    if ((data == NULL) || (len < 12U) || (len > GSS_NODE_MAX_MESSAGE) ||
-        (gss_state_t_decode(data, 0, (int)len, &s) != (int)len)) {
-        ++n->malformed;
-        return GSS_NODE_IGNORED;
-    }
-    if ((uint32_t)s.crc != gss_crc32(data, len - 4U)) {
-        ++n->corrupt;
-        return GSS_NODE_IGNORED;
-    }
-    if ((n->have_command != 0) && (s.step == n->last_step)) {
-        ++n->duplicates; /* lost reply or duplicated state: answer again, do not re-run */
-        *cmd = n->last_command;
-        return GSS_NODE_REPEAT;
-    }
-    if ((s.step < n->last_step) || (s.step < 0)) {
-        ++n->stale;
-        return GSS_NODE_IGNORED;
+    const gss_node_action_t act = screen_state(n, data, len, &s, cmd);
+    if (act != GSS_NODE_STEPPED) {
+        return act;
     }
     in.step = (long long)s.step;
     in.t_s = s.t_s;
@@ -120,17 +151,7 @@ gss_node_action_t gss_node_handle_state(gss_node_core_t *n, const uint8_t *data,
     in.thrust_inhibited = n->zero_thrust ? 1 : 0; /* the flight software knows the law is not flown */
     (void)gss_flight_step(&n->flight, &in, &o);
     n->last_step = s.step;
-    memset(&n->last_command, 0, sizeof n->last_command);
-    n->last_command.step = s.step;
-    for (k = 0U; k < 3U; ++k) {
-        n->last_command.accel_kmps2[k] = o.accel_cmd_kmps2.v[k]; /* zero when inhibited */
-    }
-    n->last_command.mode = (int8_t)o.mode;
-    n->last_command.degraded = (int32_t)o.degraded;
-    n->last_command.saturated = o.saturated ? 1 : 0;
-    n->last_command.bound_valid = o.bound_valid ? 1 : 0;
-    n->last_command.status = (int32_t)o.status;
-    n->have_command = 1;
+    keep_command(n, &s, &o);
     *cmd = n->last_command;
     fill_telemetry(n, &s, &o, tel);
     return GSS_NODE_STEPPED;

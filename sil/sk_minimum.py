@@ -1,6 +1,6 @@
 """The physical minimum station-keeping Delta-V at a station, from the SIL plant's own forces.
 
-    python -m tools.sk_minimum [--lambda-deg 45] [--epoch 2026-03-20T00:00:00Z] [--days 365.25]
+    python -m sil.sk_minimum [--lambda-deg 45] [--epoch 2026-03-20T00:00:00Z] [--days 365.25]
                                [--cr 1.3] [--area-to-mass 0.02] [--json]
 
 Method (docs/sil.md, "Station-keeping Delta-V minimum"). A satellite kept at the station feels
@@ -94,12 +94,12 @@ def minimum(lambda_deg: float, epoch: datetime, days: float, cr: float = 1.3,
         "eccentricity_circle_radius": e_radius,
         "eccentricity_longitude_libration_deg": math.degrees(2.0 * e_radius),
         "method": "integrals of the plant's perturbing acceleration at the station over the span "
-                  "(tools/sk_minimum.py; docs/sil.md)",
+                  "(sil/sk_minimum.py; docs/sil.md)",
     }
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tools.sk_minimum", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m sil.sk_minimum", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--lambda-deg", type=float, default=45.0, help="station longitude, deg east [45]")
     parser.add_argument("--epoch", default="2026-03-20T00:00:00Z", help="start, ISO 8601 UTC [2026-03-20T00:00:00Z]")
@@ -138,4 +138,4 @@ def main(argv=None) -> int:
 if __name__ == "__main__":
     from gsscommon.cli import guarded
 
-    sys.exit(guarded("python -m tools.sk_minimum", main))
+    sys.exit(guarded("python -m sil.sk_minimum", main))
