@@ -207,7 +207,7 @@ def write_tables(out: Path, design: dict) -> list[dict]:
         "",
         f"Configuration: lambda = {cfg['lambda_deg']} deg, S = {cfg['s_per_s']} 1/s, tau = {cfg['tau_s']} s, "
         f"alpha = {cfg['alpha']}, T = {cfg['period_s']} s, q = {cfg['q_kmps2']} km/s^2 (the bounds cover "
-        f"q_eff = {b['q_kmps2']:.4g} km/s^2: gss-design's flight init); "
+        f"q_eff = {b['q_eff_kmps2']:.4g} km/s^2: gss-design's flight init); "
         f"onboard rule: `{b['onboard_method']}`. A SIL run's onboard box is the flight's for that run's period, "
         "navigation errors and fix age (its report.md gives it), so it differs from these figures.",
         "",
@@ -226,7 +226,7 @@ def write_tables(out: Path, design: dict) -> list[dict]:
         lines.append(f"| {name} | " + " | ".join(f"{x:.4g} ({ratio_text(x / e)})" for x, e in zip(v, exact, strict=True))
                      + " |")
     (out / "bounds.md").write_text("\n".join(lines) + "\n")
-    (out / "bounds.json").write_text(json.dumps({"config": cfg, "q_kmps2": b["q_kmps2"],
+    (out / "bounds.json").write_text(json.dumps({"config": cfg, "q_eff_kmps2": b["q_eff_kmps2"],
                                                  "onboard_method": b["onboard_method"], "rows": rows}, indent=1))
     return rows
 
@@ -238,7 +238,7 @@ def plot_projections(out: Path, design: dict, quick: bool, rng) -> None:
     a = np.array(design["model"]["A"])
     phi = np.array(design["discrete"]["Phi"])
     period = cfg["period_s"]
-    q = design["bounds"]["q_kmps2"]
+    q = design["bounds"]["q_eff_kmps2"]
     rho = design["discrete"]["spectral_radius"]
     n_steps = int(math.ceil(30.0 / -math.log(rho)))  # e^-30: at the steady state
     g_sub = sub_interval_maps(a, period, 8)

@@ -137,8 +137,8 @@ typedef struct {
 /** Everything computed at init from the designed controller (read-only afterwards). */
 typedef struct {
     gss_bound_config_t cfg;
-    double q_kmps2;                             /**< disturbance bound the design covers, km/s^2
-                                                  (the flight passes its q_eff) */
+    double q_eff_kmps2;                         /**< disturbance bound the design covers, km/s^2
+                                                  (the flight's q_eff, gss_budget.h) */
     double period_s;                            /**< T, s */
     gss_mat6_t phi;                             /**< sampled closed loop */
     gss_mat6_t q_d;                             /**< one-step disturbance shape q^2 T G_T (inflated) */

@@ -139,7 +139,7 @@ void gss_flight_config_default(gss_flight_config_t *cfg);
 typedef struct {
     gss_flight_config_t cfg;
     gss_ctrl_t ctrl;             /**< the designed law */
-    gss_bound_design_t design;   /**< the bound's design, for |f| <= q_eff (design.q_kmps2) */
+    gss_bound_design_t design;   /**< the bound's design, for |f| <= q_eff (design.q_eff_kmps2) */
     gss_ellipsoid_t bound;       /**< bound.ready = 0 while not guaranteed */
     gss_mat6_t lyap_p;           /**< P of A_C^T P + P A_C = -I, for the Lyapunov value */
     gss_sk_t sk;                 /**< box keeping: the reference and its plan (GSS_LAW_BOX) */

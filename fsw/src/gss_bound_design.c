@@ -270,7 +270,7 @@ gss_status_t gss_bound_design(gss_bound_design_t *d, const gss_ctrl_t *ctrl, con
         return GSS_ENONFINITE;
     }
     d->cfg = *cfg;
-    d->q_kmps2 = q;
+    d->q_eff_kmps2 = q;
     d->r_s_km = ctrl->model.r_s_km;
     d->period_s = ctrl->cfg.period_s;
     d->phi = ctrl->phi;

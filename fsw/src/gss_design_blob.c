@@ -291,7 +291,7 @@ static void codec_design(design_codec_t *c, gss_flight_t *f)
     codec_flag(c, &k->ready);
     /* the bound design (gss_bound_design) */
     codec_bound_config(c, &d->cfg);
-    codec_f64(c, &d->q_kmps2);
+    codec_f64(c, &d->q_eff_kmps2);
     codec_f64(c, &d->period_s);
     codec_mat6(c, &d->phi);
     codec_mat6(c, &d->q_d);
@@ -384,7 +384,7 @@ int gss_blob_consistent(const gss_flight_t *f)
         (f->design.cfg.rule != b->rule) || (f->design.cfg.vel_weight != b->vel_weight) ||
         ((b->rate_weight_radps > 0.0) && (f->design.cfg.rate_weight_radps != b->rate_weight_radps)) ||
         (f->design.period_s != f->cfg.ctrl.period_s) || (f->design.r_s_km != f->ctrl.model.r_s_km) ||
-        (f->design.q_kmps2 != f->q_eff_kmps2) || !(f->q_age_kmps2 >= 0.0) ||
+        (f->design.q_eff_kmps2 != f->q_eff_kmps2) || !(f->q_age_kmps2 >= 0.0) ||
         ((f->cfg.max_fix_age_s > 0.0) != (f->q_age_kmps2 > 0.0))) {
         ok = 0;
     }

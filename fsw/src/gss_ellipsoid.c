@@ -124,7 +124,7 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
         /* The extra one-step set (extra/q)^2 Q_d joins the transient, which then decays with
          * Phi like the initial uncertainty; the limits keep covering |f| <= q. Every rule does
          * this: the direction-tight family reads the transient whatever the single rule is. */
-        const double r2 = (extra_kmps2 / d->q_kmps2) * (extra_kmps2 / d->q_kmps2);
+        const double r2 = (extra_kmps2 / d->q_eff_kmps2) * (extra_kmps2 / d->q_eff_kmps2);
         st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &d->q_d, r2,
                                   r2 * d->qd_trace[GSS_BOUND_NORMALIZED], &e->transient);
         if (st != GSS_OK) {
@@ -144,7 +144,7 @@ gss_status_t gss_ellipsoid_predict_extra(gss_ellipsoid_t *e, const gss_bound_des
         gss_mat6_t f;
         double p;
         /* |f| <= q + extra: the one-step set scales with the square of the bound. */
-        const double grow = 1.0 + (extra_kmps2 / d->q_kmps2);
+        const double grow = 1.0 + (extra_kmps2 / d->q_eff_kmps2);
         gss_sym6_congruence(&d->phi, &e->h, &f);
         p = gss_sqrt((grow * grow * d->qd_trace[d->cfg.rule]) / gss_sym6_weighted_trace(w, &f));
         if (!gss_isfinite(p) || !(p > 0.0)) {

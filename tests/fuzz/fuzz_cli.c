@@ -21,7 +21,7 @@ static int accepted(const gss_flight_config_t *cfg)
 {
     const gss_status_t st = gss_flight_config_validate(cfg);
     if (st != GSS_OK) {
-        (void)gss_cli_report_init("fuzz", st, NULL);
+        (void)gss_cli_report_init("fuzz", st, cfg, NULL);
     }
     return st == GSS_OK;
 }

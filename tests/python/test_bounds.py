@@ -41,7 +41,7 @@ def test_bounds_json_has_every_method(designs):
     b = d["bounds"]
     # Every method is computed at the q the flight's bound covers: q_eff = q + its terms.
     assert d["config"]["q_kmps2"] == 2e-8
-    assert b["q_kmps2"] == d["disturbance"]["q_eff_kmps2"] > 2e-8
+    assert b["q_eff_kmps2"] == d["disturbance"]["q_eff_kmps2"] > 2e-8
     assert b["onboard_method"] == "normalized"
     for name in REQUIRED:
         for field in FIELDS:
@@ -55,7 +55,7 @@ def test_bounds_json_has_every_method(designs):
 def test_every_bound_is_sound_against_scipy_exact(designs, alpha, period):
     d = designs[(alpha, period)]
     b = d["bounds"]
-    exact = exact_support_scipy(alpha, period, b["q_kmps2"])
+    exact = exact_support_scipy(alpha, period, b["q_eff_kmps2"])
     mine = outputs(b["exact"])
     # Two independent quadratures of the same sum: the C composite rule reports its own
     # estimate (<= 1e-9); quad_vec was asked for 1e-12. Agreement to 1e-8 relative.

@@ -156,7 +156,7 @@ static double run_case(int kind, double *worst_level, double *worst_tight)
         size_t j;
         for (j = 0U; j < GSS_SUB; ++j) {
             double f[3];
-            disturbance(kind, k, j, &seed, design.q_kmps2, f);
+            disturbance(kind, k, j, &seed, design.q_eff_kmps2, f);
             for (i = 0U; i < 6U; ++i) {
                 w.v[i] += g_sub[j][i][0] * f[0] + g_sub[j][i][1] * f[1] + g_sub[j][i][2] * f[2];
             }
@@ -457,7 +457,7 @@ static void test_tight_family_absorbs_extras_under_every_rule(void)
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_bound_select_rule(&design, (gss_bound_rule_t)r));
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_init_nav(&e, &design, &c, 1e-3, 1e-6));
         for (n = 0; n < 20; ++n) {
-            TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_predict_extra(&e, &design, 50.0 * design.q_kmps2));
+            TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_predict_extra(&e, &design, 50.0 * design.q_eff_kmps2));
         }
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_outputs(&e, &design, &out[r]));
         if (r == (size_t)GSS_BOUND_NORMALIZED) {

@@ -447,7 +447,7 @@ static void test_foreign_and_edited_blobs_refused(void)
      * was made at) no longer agrees, each refused */
     {
         const double derived[] = { cfg.nav_pos_err_km, cfg.max_dev_pos_km, onboard.ctrl.k.m[0][0],
-                                   onboard.ctrl.model.r_s_km, onboard.design.q_kmps2 };
+                                   onboard.ctrl.model.r_s_km, onboard.design.q_eff_kmps2 };
         size_t d;
         for (d = 0U; d < sizeof derived / sizeof derived[0]; ++d) {
             memcpy(blob2, blob, sizeof blob);

@@ -161,17 +161,17 @@ static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_desig
     b->shape[M_SCALED] = d->limit[GSS_BOUND_SCALED_TRACE];
     b->shape[M_NORMALIZED] = d->limit[GSS_BOUND_NORMALIZED];
     gss_mat6_zero(&b->shape[M_TIGHT]);
-    st = gss_eq28_limit(&ctrl->a_c, d->q_kmps2, &b->shape[M_EQ28], work);
+    st = gss_eq28_limit(&ctrl->a_c, d->q_eff_kmps2, &b->shape[M_EQ28], work);
     if (st != GSS_OK) {
         return st;
     }
     gss_mat6_identity(&eye);
-    st = gss_lyap_limit(&ctrl->a_c, &eye, d->q_kmps2, GSS_LYAP_INPUT_FULL, &b->shape[M_LYAP_PAPER], &b->lyap_rho,
+    st = gss_lyap_limit(&ctrl->a_c, &eye, d->q_eff_kmps2, GSS_LYAP_INPUT_FULL, &b->shape[M_LYAP_PAPER], &b->lyap_rho,
                         &b->lyap_mu, work);
     if (st != GSS_OK) {
         return st;
     }
-    st = gss_lyap_limit_improved(&ctrl->a_c, d->q_kmps2, &b->shape[M_LYAP_IMPROVED], &b->lyap_rate_weight, work);
+    st = gss_lyap_limit_improved(&ctrl->a_c, d->q_eff_kmps2, &b->shape[M_LYAP_IMPROVED], &b->lyap_rate_weight, work);
     if (st != GSS_OK) {
         return st;
     }
@@ -180,8 +180,8 @@ static gss_status_t compute_bounds(const gss_ctrl_t *ctrl, const gss_bound_desig
             b->half[m][k] = (m == M_TIGHT) ? d->tight_support[k] : sqrt(gss_sym6_quad(&b->shape[m], &d->out_dir[k]));
         }
     }
-    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, d->q_kmps2, d->out_dir, GSS_BOUND_OUTPUTS,
-                             b->exact, &b->exact_rel_accuracy, work);
+    return gss_exact_support(&ctrl->model.a, &ctrl->phi, ctrl->cfg.period_s, d->q_eff_kmps2, d->out_dir,
+                             GSS_BOUND_OUTPUTS, b->exact, &b->exact_rel_accuracy, work);
 }
 
 static void json_fields(const double *h)
@@ -212,7 +212,7 @@ static void json_bounds(const gss_flight_t *f, const bound_set_t *b, const doubl
     printf("}, \"box_tight\": {");
     json_fields(box_tight);
     printf("}}, ");
-    printf("\"bounds\": {\"q_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {", d->q_kmps2,
+    printf("\"bounds\": {\"q_eff_kmps2\": %.17g, \"onboard_method\": \"%s\", \"methods\": {", d->q_eff_kmps2,
            gss_cli_rule_name(d->cfg.rule));
     for (m = 0U; m < M_COUNT; ++m) {
         printf("\"%s\": {", METHOD_NAMES[m]);
