@@ -7,6 +7,7 @@
 #   make audit          adversarial audit of the onboard guarantee (gss-node --pipe)
 #   make mutation       each guarantee fix undone in a copy: its tests must fail
 #   make same-behaviour BASE=REV  trajectories and design blobs byte for byte against revision REV
+#   make verify     the tests longer than make test allows (pytest marker "verify")
 #   make bench      instructions per flight-path call (callgrind), bound tightness, SIL throughput
 #   make cross      cross builds of fsw/ for the onboard targets and their code-size/stack report
 #   make lint       clang-tidy, cppcheck, MISRA (fsw/), clang-format check, ruff
@@ -93,7 +94,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: same-behaviour all bootstrap lib tests tools sil-build sil pil pil-build campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: verify same-behaviour all bootstrap lib tests tools sil-build sil pil pil-build campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -467,6 +468,11 @@ report-bounds-grid: all
 # every configuration of tools/flight_audit.py's grid x adversaries x fix ages, 600 cycles each.
 audit: all
 	$(PY) -m tools.flight_audit --steps 600 --out $(BUILD)/report/audit/audit.json
+
+# The tests longer than make test's time allows (pytest marker "verify"; each has a short variant
+# in make test): make verify.
+verify: all
+	$(PY) -m pytest tests/python -q -p no:cacheprovider -m verify
 
 # A restructuring changes no behaviour: make same-behaviour BASE=REV [DAYS=3] builds REV beside
 # this tree and compares the trajectories and design blobs byte for byte (scripts/same_behaviour.sh).

@@ -10,7 +10,7 @@
 #include "gss_param_check.h"
 
 static const char *const RULE_NAMES[GSS_BOUND_RULES] = { "paper", "scaled_trace", "normalized" };
-static const char *const LAW_NAMES[2] = { "paper", "box" };
+static const char *const LAW_NAMES[GSS_LAW_COUNT] = { "paper", "box" }; /* by gss_law_t value */
 static const char *const MODE_NAMES[GSS_MODE_COUNT] = { "nominal", "degraded", "safe" };
 static const struct {
     unsigned int bit;
@@ -117,7 +117,7 @@ static void flag_value(const flag_t *f, const gss_flight_config_t *c, char *buf,
         snprintf(buf, n, "%u", *f->count);
         break;
     case FLAG_LAW:
-        snprintf(buf, n, "%s", (c->sk.law == GSS_LAW_BOX) ? LAW_NAMES[1] : LAW_NAMES[0]);
+        snprintf(buf, n, "%s", ((unsigned int)c->sk.law < GSS_LAW_COUNT) ? LAW_NAMES[c->sk.law] : "unknown");
         break;
     default:
         snprintf(buf, n, "%s", gss_cli_rule_name(c->bound.rule));
@@ -242,13 +242,12 @@ static int parse_rule(const char *prog, const char *value, gss_bound_config_t *b
 
 static int parse_law(const char *prog, const char *value, gss_sk_config_t *sk)
 {
-    if (strcmp(value, LAW_NAMES[0]) == 0) {
-        sk->law = GSS_LAW_PAPER;
-        return 1;
-    }
-    if (strcmp(value, LAW_NAMES[1]) == 0) {
-        sk->law = GSS_LAW_BOX;
-        return 1;
+    unsigned int k;
+    for (k = 0U; k < GSS_LAW_COUNT; ++k) {
+        if (strcmp(value, LAW_NAMES[k]) == 0) {
+            sk->law = (k == 0U) ? GSS_LAW_PAPER : GSS_LAW_BOX;
+            return 1;
+        }
     }
     fprintf(stderr, "%s: --law: expected paper or box, got '%s'\n", prog, value);
     return 0;
@@ -630,6 +629,14 @@ static void json_params(FILE *out, const flag_t t[N_FLAGS], const gss_flight_con
         json_text(out, f->help);
         fprintf(out, ", \"rule\": ");
         json_text(out, f->rule);
+        {
+            char range[96] = "";
+            if ((f->kind != FLAG_RULE) && (f->kind != FLAG_LAW)) {
+                range_text(f, range, sizeof range);
+            }
+            fprintf(out, ", \"must\": ");
+            json_text(out, range); /* the range as "must be ..." reads in the messages */
+        }
         fprintf(out, ", \"scenario\": ");
         json_text(out, f->scenario);
         fprintf(out, ", \"default\": ");

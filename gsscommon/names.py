@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,8 +51,8 @@ def default(flag: str):
 def params() -> list[dict]:
     """Every configuration parameter's declaration (gss_params.h), in the flags' order: flag,
     field, kind (number, triple, count, rule, law), unit, min, max (None: unbounded), min_open,
-    status, law ("any" or "box"), help, rule, scenario (the scenario key that sets it, or ""),
-    default."""
+    status, law ("any" or "box"), help, rule, must (the range as the messages say it),
+    scenario (the scenario key that sets it, or ""), default."""
     return names()["params"]
 
 
@@ -76,3 +77,15 @@ def flag_text(value) -> str:
     if isinstance(value, str):
         return value
     return repr(value)
+
+
+def out_of_range(p: dict, value) -> bool:
+    """A value outside the parameter's declared range (its kind number, triple or count), the same
+    test as the flight software's (gss_param_check.h): above min (min_open) or at least min, at
+    most max."""
+    if p["kind"] not in ("number", "triple", "count"):
+        return False
+    values = value if isinstance(value, (list, tuple)) else [value]
+    lo, hi = p["min"], p["max"]
+    return any(not math.isfinite(x) or (x <= lo if p["min_open"] else x < lo) or (hi is not None and x > hi)
+               for x in values)

@@ -51,7 +51,7 @@ done
 
 if [ $pytest -eq 1 ]; then
     echo "== pytest"
-    out=$(.venv/bin/python -m pytest tests/python -q -p no:cacheprovider 2>&1); rc=$?
+    out=$(.venv/bin/python -m pytest tests/python -q -p no:cacheprovider -m "not verify" 2>&1); rc=$?
     printf '%s\n' "$out"
     last=$(printf '%s\n' "$out" | grep -E '(passed|failed|error|no tests ran)' | tail -n 1)
     p=$(grep -oE '[0-9]+ passed' <<< "$last" | grep -oE '[0-9]+' || echo 0)

@@ -2,8 +2,9 @@
 # make same-behaviour BASE=REV [DAYS=3]: a restructuring changes no behaviour. Builds revision REV
 # in a temporary worktree (sharing this tree's .venv and fetched Unity), flies the same runs with
 # both builds and compares their bytes: paper, faults_1d, station_keeping_1y for DAYS days (its box
-# law) on the design made on board and on the ground, and the design blobs gss-design exports for
-# the paper's configuration and for station_keeping_1y's. Exit status 0 when every file is
+# law) on the design made on board and on the ground (trajectory.csv, and every command and state
+# message as sent, from the event logs), and the design blobs gss-design exports for the paper's
+# configuration and for station_keeping_1y's. Each build's runs use its own LCM types. Exit status 0 when every file is
 # identical, 1 when one differs (named), 2 for bad input.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -54,7 +55,27 @@ for tree in "$work/base" "$PWD"; do
     # shellcheck disable=SC2046
     design "$tree" "$work/$side/box.gssd" $(box_flags | tr '\n' ' ') --predict-days 5
 done
+# The commands and states as sent, bit for bit (trajectory.csv has 12 digits): each run's
+# GSS_COMMAND and GSS_STATE payloads from its event log, in step order.
+payloads() { # run folder -> a file of its payloads
+    .venv/bin/python -c 'import lcm, sys
+log = lcm.EventLog(sys.argv[1] + "/sil.lcmlog", "r")
+by = {"GSS_COMMAND": [], "GSS_STATE": []}
+for e in log:
+    if e.channel in by:
+        by[e.channel].append(e.data)
+out = open(sys.argv[1] + ".payloads", "wb")
+for channel in sorted(by):
+    for data in sorted(by[channel], key=lambda d: (d[8:16], d)):  # the step field, after the fingerprint
+        out.write(data)' "$1"
+}
+for side in base now; do
+    for run in paper faults_1d box box_ground; do
+        payloads "$work/$side/$run"
+    done
+done
 for f in paper/trajectory.csv faults_1d/trajectory.csv box/trajectory.csv box_ground/trajectory.csv \
+         paper.payloads faults_1d.payloads box.payloads box_ground.payloads \
          box_ground/design.gssd paper.gssd box.gssd; do
     if cmp -s "$work/base/$f" "$work/now/$f"; then
         echo "same_behaviour: identical $f"

@@ -46,8 +46,8 @@ SERIES = ("t_s", "lon_err_deg", "lat_err_deg", "ellipsoid_level")  # ... of thes
 # its inputs.
 SUMMARY_KEYS = ("steps", "steps_planned", "complete", "simulated_s", "wall_s", "delta_v_mps", "delta_v_mps_per_year",
                 "max_position_error_km", "max_longitude_error_deg", "max_latitude_error_deg", "max_ellipsoid_level",
-                "outside_onboard_ellipsoid", "outside_onboard_ellipsoid_while_f_le_q", "guaranteed_steps",
-                "steps_with_f_above_q", "saturated_steps", "max_f_kmps2", "q_effective_kmps2", "delta_v_ratio",
+                "outside_onboard_ellipsoid", "outside_onboard_ellipsoid_while_f_within_bound", "guaranteed_steps",
+                "steps_with_f_above_bound", "saturated_steps", "max_f_kmps2", "q_effective_kmps2", "delta_v_ratio",
                 "delta_v_min_mps_per_year", "inside_allocated_box", "crashes", "nonfinite_commands")
 # A field's unit is the suffix of its name (the project's naming rule); "" for a unitless field.
 # The scenario fields that seed a run's random streams: set per run by the campaign.

@@ -290,11 +290,11 @@ def bound_figures(sc, rec: Recorder, plant, lon, lat, rad, fnorm, level) -> dict
         "max_f_kmps2": float(fnorm.max()) if n else None,
         "q_assumed_kmps2": q_assumed,
         "q_assumed_name": q_name,
-        "steps_with_f_above_q": int(np.sum(above)),
-        "first_step_f_above_q": int(np.argmax(above)) if np.any(above) else None,
+        "steps_with_f_above_bound": int(np.sum(above)),
+        "first_step_f_above_bound": int(np.argmax(above)) if np.any(above) else None,
         "max_ellipsoid_level": float(np.max(level[valid])) if np.any(valid) else None,
         "outside_onboard_ellipsoid": outside,
-        "outside_onboard_ellipsoid_while_f_le_q": int(np.sum((level > 1.0) & valid & f_ok_so_far)),
+        "outside_onboard_ellipsoid_while_f_within_bound": int(np.sum((level > 1.0) & valid & f_ok_so_far)),
         "guaranteed_steps": int(np.sum(valid)),
         "bound": {"guaranteed_steps": int(np.sum(valid)), "steps": n,
                   "true_state_outside_guaranteed_bound": outside,
@@ -815,9 +815,9 @@ def violation_lines(s: dict, qname: str) -> list[str]:
     """BOUND VIOLATED, and whether the bound's own assumption had failed first."""
     if not s["outside_onboard_ellipsoid"]:
         return []
-    why = (f"; the bound's assumption |f| <= {qname} failed first at step {s['first_step_f_above_q']}, "
+    why = (f"; the bound's assumption |f| <= {qname} failed first at step {s['first_step_f_above_bound']}, "
            f"so the 'guaranteed' figures below are the flight's claims, not guarantees"
-           if s.get("first_step_f_above_q") is not None else " although its assumption held: a defect of the bound")
+           if s.get("first_step_f_above_bound") is not None else " although its assumption held: a defect of the bound")
     return [f"**BOUND VIOLATED**: the true state left the onboard ellipsoid on {s['outside_onboard_ellipsoid']} "
             f"steps the flight software reported as guaranteed" + why, ""]
 
@@ -854,18 +854,18 @@ def bound_lines(s: dict, qname: str) -> list[str]:
             if s.get("thrust_inhibited") else
             "* Guaranteed steady-state box of the error about the reference (onboard): " if s.get("law") == "box" else
             "* Guaranteed steady-state box (onboard): ")
-    held = ("the assumption held up to step " + str(s['first_step_f_above_q'])
-            if s.get('first_step_f_above_q') is not None else "it held throughout")
+    held = ("the assumption held up to step " + str(s['first_step_f_above_bound'])
+            if s.get('first_step_f_above_bound') is not None else "it held throughout")
     q_eff = (f", q_eff = {md_num(s['q_effective_kmps2'])} with the navigation and linearization terms)."
              if qname == "q_eff" else ").")
     return [
         what + f"x {box['x']:.4g}, y {box['y']:.4g}, z {box['z']:.4g} km; "
         f"longitude {box['longitude']:.3g} deg, latitude {box['latitude']:.3g} deg, radius {box['radius']:.4g} km.",
         f"* Unmodelled acceleration: max |f| = {md_num(s['max_f_kmps2'])} km/s^2 against {qname} = "
-        f"{md_num(s['q_assumed_kmps2'])} ({s['steps_with_f_above_q']} steps above {qname}; the flight's q = "
+        f"{md_num(s['q_assumed_kmps2'])} ({s['steps_with_f_above_bound']} steps above {qname}; the flight's q = "
         f"{md_num(s['q_kmps2'])}" + q_eff,
         f"* True state outside the onboard ellipsoid: {s['outside_onboard_ellipsoid']} of "
-        f"{s['guaranteed_steps']} guaranteed steps; {s['outside_onboard_ellipsoid_while_f_le_q']} of them while "
+        f"{s['guaranteed_steps']} guaranteed steps; {s['outside_onboard_ellipsoid_while_f_within_bound']} of them while "
         f"|f| <= {qname} had held on every step so far ({held}); max level {md_num(s['max_ellipsoid_level'], '.4g')}.",
         f"* True state outside a guaranteed interval (true longitude, latitude, radius; single ellipsoid / "
         f"tight family): {s['bound']['true_state_outside_guaranteed_intervals']['single']} / "

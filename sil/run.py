@@ -443,7 +443,7 @@ def main(argv=None) -> int:
     STOP.install()
     try:
         summaries = run_all(args, sc, days, spin_us, out)
-    except UsageError as exc:  # the lock: another run is writing into the folder
+    except UsageError as exc:  # the lock (another run writes into the folder), the ground design's refusal
         print(f"sil.run: {exc}", file=sys.stderr)
         return EXIT_USAGE
     print_summaries(summaries)

@@ -135,11 +135,13 @@ class Scenario:
 
 
 # ---------------------------------------------------------------------------------------------
-# The scenario file's schema: one declared model per table (pydantic, strict types, unknown keys
-# forbidden, no inf or nan anywhere). Defaults of the control law are the flight software's
-# (gss-design --names), filled in after validation; what only the flight software can judge (its
-# design: alpha's range, stability at the period, the box's limits) the runner asks the node
-# before the run (sil/run.py, preflight).
+# The scenario file's schema (pydantic, strict types, unknown keys forbidden, no inf or nan
+# anywhere): [control] and [flight] made from the flight parameters' declarations (gss-design
+# --names; each value checked against its declared range with the flight software's message),
+# the other tables declared here. Defaults of the control law are the flight software's, filled
+# in after validation; what only the flight software can judge (its design: stability at the
+# period, the box's limits, the region's reach) the runner asks the node before the run
+# (sil/node_process.py, preflight).
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -357,13 +359,16 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
 
 
 def _given(table: BaseModel, name: str) -> dict:
-    """The flight parameters a [table] of the file gives, key -> value (numbers as floats)."""
+    """The flight parameters a [table] of the file gives, key -> value (numbers as floats), each
+    within its declared range (the flight software's own, gss_params.h: the message is its)."""
     out = {}
     for p in names.scenario_params(name):
         key = p["scenario"].split(".", 1)[1]
         val = getattr(table, key)
         if val is None:
             continue
+        if names.out_of_range(p, val):
+            raise ScenarioError(f"{p['scenario']} [--{p['flag']}]: must be {p['must']}, got {val!r}")
         if p["kind"] == "number":
             val = float(val)
         elif p["kind"] == "triple":

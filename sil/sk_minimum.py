@@ -33,6 +33,7 @@ from datetime import datetime
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
+from gsscommon import names
 from gsscommon.model import R_S_KM, RATE_RADPS
 from gsscommon.utc import parse_utc
 from sil.plant import ForceConfig, Plant
@@ -114,7 +115,7 @@ def main(argv=None) -> int:
     except ValueError:
         print(f"sk_minimum: --epoch: not an ISO 8601 time: {args.epoch!r}", file=sys.stderr)
         return 2
-    for name, val, ok in (("--lambda-deg", args.lambda_deg, -180.0 <= args.lambda_deg <= 360.0),
+    for name, val, ok in (("--lambda-deg", args.lambda_deg, not names.out_of_range(names.param("lambda-deg"), args.lambda_deg)),
                           ("--days", args.days, 1.0 <= args.days <= 3660.0),
                           ("--cr", args.cr, 0.0 <= args.cr <= 2.0),
                           ("--area-to-mass", args.area_to_mass, 0.0 <= args.area_to_mass <= 1.0)):

@@ -63,7 +63,7 @@ def run_row(out: Path, name: str, lambda_deg: float, alpha: float, law: str, day
     return {"row": name, "lambda_deg": lambda_deg, "alpha": alpha, "law": law, "days": days,
             **{k: s.get(k) for k in ("delta_v_mps_per_year", "delta_v_min_mps_per_year", "delta_v_ratio",
                                      "max_longitude_error_deg", "max_latitude_error_deg", "guaranteed_box_deg",
-                                     "outside_onboard_ellipsoid", "steps_with_f_above_q", "saturated_steps",
+                                     "outside_onboard_ellipsoid", "steps_with_f_above_bound", "saturated_steps",
                                      "guaranteed_steps", "steps", "wall_s")}}
 
 
@@ -76,7 +76,7 @@ def table_md(rows: list[dict]) -> str:
                      f"{r['delta_v_ratio']:.3f} | {r['max_longitude_error_deg']:.4f} / "
                      f"{r['max_latitude_error_deg']:.4f} | {g.get('longitude', math.nan):.4f} x "
                      f"{g.get('latitude', math.nan):.4f} | {r['outside_onboard_ellipsoid']} / "
-                     f"{r['steps_with_f_above_q']} / {r['saturated_steps']} |")
+                     f"{r['steps_with_f_above_bound']} / {r['saturated_steps']} |")
     return "\n".join(lines) + "\n"
 
 

@@ -27,6 +27,7 @@ from datetime import datetime
 
 import numpy as np
 
+from gsscommon import names
 from gsscommon.progress import progress
 from gsscommon.utc import parse_utc
 from sil.onboard import OnboardModel
@@ -91,7 +92,7 @@ def main(argv=None) -> int:
     except ValueError:
         print(f"onboard_model: --epoch: not an ISO 8601 time: {args.epoch!r}", file=sys.stderr)
         return 2
-    for name, val, ok in (("--lambda-deg", args.lambda_deg, -180.0 <= args.lambda_deg <= 180.0),
+    for name, val, ok in (("--lambda-deg", args.lambda_deg, not names.out_of_range(names.param("lambda-deg"), args.lambda_deg)),
                           ("--days", args.days, 0.0 < args.days <= 3660.0),
                           ("--step-s", args.step_s, 1.0 <= args.step_s <= 86400.0),
                           ("--box-deg", args.box_deg, 0.0 <= args.box_deg <= 1.0),

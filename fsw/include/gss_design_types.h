@@ -199,6 +199,9 @@ typedef enum {
     GSS_LAW_BOX = 1    /**< eq. (22) about a reference flown onboard by the box-keeping plan */
 } gss_law_t;
 
+/** Number of laws (a new law: its value here, its name in cli/gss_cli.c, its cases in gss_law.c). */
+#define GSS_LAW_COUNT 2U
+
 /** Box keeping (gss_sk.h): the allocated box and the plan that keeps the reference in it. */
 typedef struct {
     gss_law_t law;           /**< GSS_LAW_PAPER (default) or GSS_LAW_BOX */

@@ -38,6 +38,13 @@
 #define GSS_PARAM_ANY_LAW 0
 #define GSS_PARAM_BOX_LAW 1
 
+/** Upper limits far above any GEO case and below where the validity region's arithmetic breaks
+ *  (the one-period reach of a region grows with q and umax): q at most 1e-3 km/s^2 (the largest
+ *  natural perturbation at GEO is the Moon's, ~7e-9), umax at most 1e-2 (chemical station
+ *  keeping commands ~1e-5). */
+#define GSS_PARAM_Q_MAX_KMPS2 1e-3
+#define GSS_PARAM_UMAX_MAX_KMPS2 1e-2
+
 /** The largest count a COUNT parameter may have (its hi): unsigned int's range on every target. */
 #define GSS_PARAM_COUNT_MAX 4294967295.0
 
@@ -59,13 +66,13 @@
     GSS_PARAMS_GAINS(X, (o))                                                                                           \
     X((o), "period-s", period_s, NUMBER, "s", 0.0, DBL_MAX, 1, GSS_ECFG_PERIOD, GSS_PARAM_ANY_LAW,                     \
       "control period T (zero-order hold)", "", "control.period_s")                                                    \
-    X((o), "umax-kmps2", umax_kmps2, NUMBER, "km/s^2", 0.0, DBL_MAX, 1, GSS_ECFG_UMAX, GSS_PARAM_ANY_LAW,              \
-      "thrust acceleration limit", "", "control.umax_kmps2")
+    X((o), "umax-kmps2", umax_kmps2, NUMBER, "km/s^2", 0.0, GSS_PARAM_UMAX_MAX_KMPS2, 1, GSS_ECFG_UMAX,                \
+      GSS_PARAM_ANY_LAW, "thrust acceleration limit", "", "control.umax_kmps2")
 
 /** The flight step's own parameters (fields of gss_flight_config_t). */
 /* cppcheck-suppress misra-c2012-20.7 ; D6 an X-macro list: X is a macro, the columns initializers */
 #define GSS_PARAMS_FLIGHT(X, o)                                                                                        \
-    X((o), "q-kmps2", q_kmps2, NUMBER, "km/s^2", 0.0, DBL_MAX, 1, GSS_ECFG_Q, GSS_PARAM_ANY_LAW,                       \
+    X((o), "q-kmps2", q_kmps2, NUMBER, "km/s^2", 0.0, GSS_PARAM_Q_MAX_KMPS2, 1, GSS_ECFG_Q, GSS_PARAM_ANY_LAW,         \
       "disturbance acceleration bound q (the bound is designed for q_eff >= q)", "", "control.q_kmps2")                \
     X((o), "method", bound.rule, RULE, "", 0.0, 2.0, 0, GSS_EBADARG, GSS_PARAM_ANY_LAW,                                \
       "onboard bound rule: normalized, scaled_trace or paper", "", "control.method")                                   \
@@ -75,7 +82,8 @@
       "navigation velocity error bound", "", "navigation.vel_err_kmps")                                                \
     X((o), "max-dev-pos-km", max_dev_pos_km, NUMBER, "km", 0.0, DBL_MAX, 1, GSS_ECFG_REGION, GSS_PARAM_ANY_LAW,        \
       "validity region |X| <= X (its linearization error joins q_eff)",                                                \
-      "below r_S / 2 (21,082 km) with its one-period reach", "flight.max_dev_pos_km")                                  \
+      "below r_S / 2 (21,082 km) with its one-period reach (it grows with q, umax, T, the gains)",                     \
+      "flight.max_dev_pos_km")                                                                                         \
     X((o), "max-dev-vel-kmps", max_dev_vel_kmps, NUMBER, "km/s", 0.0, DBL_MAX, 1, GSS_ECFG_REGION, GSS_PARAM_ANY_LAW,  \
       "validity region |V| <= X", "", "flight.max_dev_vel_kmps")                                                       \
     X((o), "max-fix-age-s", max_fix_age_s, NUMBER, "s", 0.0, DBL_MAX, 0, GSS_ECFG_FIX_AGE, GSS_PARAM_ANY_LAW,          \
@@ -86,11 +94,12 @@
  *  fix age's rule (max_fix_age_s <= T). */
 /* cppcheck-suppress misra-c2012-20.7 ; D6 an X-macro list: X is a macro, the columns initializers */
 #define GSS_PARAMS_MODES(X, o)                                                                                         \
-    X((o), "max-propagated-cycles", max_propagated_cycles, COUNT, "cycles", 1.0, 1000.0, 0, GSS_ECFG_CYCLES,           \
-      GSS_PARAM_ANY_LAW, "cycles without a usable fix before SAFE", "", "flight.max_propagated_cycles")                \
+    X((o), "max-propagated-cycles", max_propagated_cycles, COUNT, "cycles", 1.0, (double)GSS_FLIGHT_MAX_PROPAGATED, 0, \
+      GSS_ECFG_CYCLES, GSS_PARAM_ANY_LAW, "cycles without a usable fix before SAFE", "",                               \
+      "flight.max_propagated_cycles")                                                                                  \
     X((o), "safe-exit-cycles", safe_exit_good_cycles, COUNT, "cycles", 1.0, GSS_PARAM_COUNT_MAX, 0, GSS_ECFG_CYCLES,   \
       GSS_PARAM_ANY_LAW, "consecutive usable fixes to leave SAFE", "", "flight.safe_exit_cycles")                      \
-    X((o), "law", sk.law, LAW, "", 0.0, 1.0, 0, GSS_ECFG_BOX, GSS_PARAM_ANY_LAW,                                       \
+    X((o), "law", sk.law, LAW, "", 0.0, (double)GSS_LAW_COUNT - 1.0, 0, GSS_ECFG_BOX, GSS_PARAM_ANY_LAW,               \
       "control law: paper (about the station) or box (about the onboard reference)", "", "control.law")
 
 /** The box law's parameters (fields of gss_sk_config_t, the flight's cfg.sk; read only when
@@ -101,14 +110,24 @@
       "allocated longitude half-width",                                                                                \
       "at least the plan's footprint, 2 ecc_radius (as deg) + lon_window + 0.006 deg", "control.box_lon_deg")          \
     X((o), "box-lat-deg", box_lat_deg, NUMBER, "deg", 1e-4, 1.0, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,                   \
-      "allocated latitude half-width", "at least the plan's inclination dead band (0.045 deg)", "control.box_lat_deg") \
+      "allocated latitude half-width", "at least the plan's inclination dead band, incl-max-deg",                      \
+      "control.box_lat_deg")                                                                                           \
     X((o), "lon-window-deg", lon_window_deg, NUMBER, "deg", 1e-5, 1.0, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,             \
       "half-width of the plan's mean-longitude window", "", "control.lon_window_deg")                                  \
     X((o), "ecc-radius", ecc_radius, NUMBER, "", 0.0, 1e-2, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,                        \
       "radius of the plan's eccentricity target circle", "", "control.ecc_radius")                                     \
     X((o), "plan-fraction", plan_fraction, NUMBER, "", 0.01, 0.99, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,                 \
       "share of the thrust limit the plan's arcs may use (the rest is the tracking law's)", "",                        \
-      "control.plan_fraction")
+      "control.plan_fraction")                                                                                         \
+    X((o), "ecc-tolerance", ecc_tolerance, NUMBER, "", 1e-7, 1e-2, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,                 \
+      "eccentricity error that starts a correcting pair of arcs", "", "control.ecc_tolerance")                         \
+    X((o), "incl-cycle-days", incl_cycle_days, NUMBER, "days", 1.0, 365.0, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,         \
+      "period of the inclination corrections (13.66: the lunar sweep averages out)", "", "control.incl_cycle_days")    \
+    X((o), "incl-max-deg", incl_max_deg, NUMBER, "deg", 1e-4, 1.0, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW,                 \
+      "inclination beyond which a correction also nulls the cross component", "", "control.incl_max_deg")              \
+    X((o), "lon-accel-radps2", lon_accel_radps2, NUMBER, "rad/s^2", -1e-12, 1e-12, 0, GSS_ECFG_BOX, GSS_PARAM_BOX_LAW, \
+      "longitude acceleration the plan assumes (0: the onboard field's at the station)", "",                           \
+      "control.lon_accel_radps2")
 
 /** The box law's onboard model's parameters (fields of gss_orbit_model_t, the flight's
  *  cfg.sk.model; the epoch's range is that of the analytic Sun and Moon series, gss_orbit.h). */

@@ -50,28 +50,20 @@ void gss_sk_config_default(gss_sk_config_t *cfg, double jd0_tt, double theta0_ra
     cfg->lon_accel_radps2 = 0.0;
 }
 
-static int in_range(double x, double lo, double hi) { return (gss_isfinite(x) && (x >= lo) && (x <= hi)) ? 1 : 0; }
-
 gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg)
 {
     gss_status_t st;
     if (cfg == NULL) {
         return GSS_EBADARG;
     }
-    if ((cfg->law != GSS_LAW_PAPER) && (cfg->law != GSS_LAW_BOX)) {
+    if ((unsigned int)cfg->law >= (unsigned int)GSS_LAW_COUNT) {
         return GSS_ECFG_BOX;
     }
     if (cfg->law == GSS_LAW_PAPER) {
         return GSS_OK; /* nothing else is used */
     }
     st = gss_orbit_model_validate(&cfg->model);
-    GSS_PARAMS_BOX(GSS_PARAM_CHECK, cfg) /* the flags' fields against their declarations (gss_params.h) */
-    /* the plan's own tuning (no flag: ground-set defaults) */
-    if ((st == GSS_OK) &&
-        ((in_range(cfg->ecc_tolerance, 1e-7, 1e-2) == 0) || (in_range(cfg->incl_cycle_days, 1.0, 365.0) == 0) ||
-         (in_range(cfg->incl_max_deg, 1e-4, 1.0) == 0) || (in_range(cfg->lon_accel_radps2, -1e-12, 1e-12) == 0))) {
-        st = GSS_ECFG_BOX;
-    }
+    GSS_PARAMS_BOX(GSS_PARAM_CHECK, cfg) /* every field against its declaration (gss_params.h) */
     /* The plan's footprint must fit the box it is given: in longitude the eccentricity's daily
      * libration 2 e, the mean-longitude window and a guard for the short-period terms and the
      * residual; in latitude the inclination that starts an early correction. */

@@ -179,6 +179,7 @@ def test_distributed_scheduler_and_worker_give_the_local_results(local_smoke, tm
                     p.wait(timeout=10)
 
 
+@pytest.mark.verify  # 80 s; the resume alone is test_resume_runs_only_what_is_missing
 def test_an_interrupted_campaign_resumes(tmp_path):
     """Ctrl-C (SIGINT to the process group: the client, the local workers and their runs) after
     the first run came back: exit 130, the runs done kept, none half-done recorded; a re-run into

@@ -23,7 +23,7 @@ def test_box_law_keeps_its_guarantee(box_run):
     assert proc.returncode == 0, proc.stderr
     assert s["law"] == "box" and s["steps"] == 3 * 1440
     # the residual never above the q the bound assumes, the true state never outside the set
-    assert s["steps_with_f_above_q"] == 0
+    assert s["steps_with_f_above_bound"] == 0
     assert s["outside_onboard_ellipsoid"] == 0
     assert s["bound"]["true_state_outside_guaranteed_intervals"] == {"single": 0, "tight": 0}
     # guaranteed from the SAFE exit (3 usable fixes) on
@@ -159,4 +159,4 @@ def test_box_law_residual_is_checked_against_q_itself(tmp_path):
     proc, out, s = run_sil(tmp_path, "small_q", "--scenario", str(path), "--duration-days", "0.3")
     assert proc.returncode == 0, proc.stderr
     assert s["q_assumed_kmps2"] == 2e-12 < s["q_effective_kmps2"]
-    assert s["steps_with_f_above_q"] > 0 and s["first_step_f_above_q"] is not None
+    assert s["steps_with_f_above_bound"] > 0 and s["first_step_f_above_bound"] is not None

@@ -55,7 +55,9 @@ def test_help_shows_each_flag_with_its_unit_and_range():
     ("--plan-fraction", "2", "--plan-fraction: must be within [0.01, 0.99], got 2"),
     ("--alpha", "0.5", "--alpha: must be within [0.8, 1.2], got 0.5"),
     ("--max-propagated-cycles", "0", "--max-propagated-cycles: must be a whole number within 1..1000, got 0"),
-    ("--q-kmps2", "0", "--q-kmps2: must be > 0 km/s^2, got 0"),
+    ("--q-kmps2", "0", "--q-kmps2: must be within (0, 0.001] km/s^2, got 0"),
+    ("--umax-kmps2", "10", "--umax-kmps2: must be within (0, 0.01] km/s^2, got 10"),
+    ("--incl-max-deg", "2", "--incl-max-deg: must be within [0.0001, 1] deg, got 2"),
     ("--theta0-rad", "101", "--theta0-rad: must be within [-100, 100] rad, got 101"),
 ])
 def test_a_value_outside_its_range_is_refused_naming_the_flag(flag, value, needle):
@@ -84,6 +86,24 @@ def test_the_scenario_schema_and_the_node_know_every_parameter(tmp_path):
     # and not under the paper's law, where no box-law flag is passed
     path.write_text('name = "pf"\n[control]\nplan_fraction = 0.5\n')
     assert "--plan-fraction" not in node_command(scenario.load(path), 1.0)
+
+
+@pytest.mark.parametrize("table, line, needle", [
+    ("control", "period_s = 0.0", "control.period_s [--period-s]: must be > 0 s, got 0.0"),
+    ("control", "q_kmps2 = 1.0", "control.q_kmps2 [--q-kmps2]: must be within (0, 0.001] km/s^2, got 1.0"),
+    ("control", "s_per_s = [1e-4, -1e-4, 1e-4]", "control.s_per_s [--s]: must be > 0 1/s"),
+    ("flight", "max_propagated_cycles = 1001", "flight.max_propagated_cycles [--max-propagated-cycles]: "
+     "must be a whole number within 1..1000, got 1001"),
+])
+def test_the_scenario_checks_each_parameter_against_its_declaration(tmp_path, table, line, needle):
+    """Before anything runs (a campaign's draws too): the declared range with the flight
+    software's wording, the field named, not another field blamed (a zero period used to be
+    reported as navigation.latency_s's)."""
+    path = tmp_path / "r.toml"
+    path.write_text(f'name = "r"\n[{table}]\n{line}\n')
+    with pytest.raises(scenario.ScenarioError) as err:
+        scenario.load(path)
+    assert needle in str(err.value)
 
 
 def test_a_scenario_value_out_of_range_is_refused_naming_its_field(tmp_path):

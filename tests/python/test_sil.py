@@ -127,7 +127,7 @@ def test_faults_1d_survives_every_fault(tmp_path):
     # The recorded disturbance the linear model does not know: at the station J2 alone pulls
     # 8.3e-9 km/s^2 (1.5 J2 mu R^2 / r^4), lunisolar terms add up to ~1e-8; all below q_eff.
     assert 8e-9 < s["max_f_kmps2"] < s["q_effective_kmps2"]
-    assert s["steps_with_f_above_q"] == 0
+    assert s["steps_with_f_above_bound"] == 0
     assert 2e-8 < s["q_effective_kmps2"] < 3e-8  # q = 2e-8 plus the navigation, linearization terms
     assert s["plant_mode"] == "fast" and s["forces"]["ephemeris"] == "de421" and s["transport"] == "tcpq"
     assert "Plant: compiled, EGM96 4x4, Sun and Moon (JPL DE421), SRP" in (out / "report.md").read_text()

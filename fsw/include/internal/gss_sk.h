@@ -70,7 +70,8 @@ gss_status_t gss_sk_config_validate(const gss_sk_config_t *cfg);
  * the station radius of the onboard field at lambda_deg; the longitude
  * acceleration (from the field's east acceleration at the station, -3 a_E / r_S, unless
  * given); plan_umax. The reference is not flying until gss_sk_start.
- * @return GSS_OK; GSS_ECFG_BOX; GSS_ECFG_LAMBDA; GSS_ECFG_UMAX; GSS_ENOCONV; GSS_EBADARG.
+ * @return GSS_OK; GSS_ECFG_BOX; gss_ctrl_config_validate's codes (GSS_ECFG_LAMBDA, GSS_ECFG_S,
+ *         GSS_ECFG_TAU, GSS_ECFG_ALPHA, GSS_ECFG_PERIOD, GSS_ECFG_UMAX); GSS_ENOCONV; GSS_EBADARG.
  */
 gss_status_t gss_sk_init(gss_sk_t *sk, const gss_sk_config_t *cfg, const gss_ctrl_config_t *ctrl);
 
