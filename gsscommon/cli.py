@@ -12,6 +12,7 @@ from __future__ import annotations
 import sys
 import traceback
 from collections.abc import Callable
+from datetime import datetime
 
 EXIT_OK = 0
 EXIT_REJECTED = 1
@@ -38,3 +39,27 @@ def guarded(prog: str, main: Callable[[], int | None]) -> int:
               file=sys.stderr)
         return EXIT_INTERNAL
     return EXIT_OK if status is None else int(status)
+
+
+def add_station_args(parser) -> None:
+    """The tools' shared arguments of a station and a span: --lambda-deg, --epoch, --days."""
+    parser.add_argument("--lambda-deg", type=float, default=45.0, help="station longitude, deg east [45]")
+    parser.add_argument("--epoch", default="2026-03-20T00:00:00Z", help="start, ISO 8601 UTC [2026-03-20T00:00:00Z]")
+    parser.add_argument("--days", type=float, default=365.25, help="span, days [365.25]")
+
+
+def station_epoch(prog: str, args) -> datetime | None:
+    """The epoch of add_station_args, with --lambda-deg checked against the flight software's
+    declaration; None after printing what is wrong (exit 2)."""
+    from gsscommon import names
+    from gsscommon.utc import parse_utc
+    try:
+        epoch = parse_utc(args.epoch)
+    except ValueError:
+        print(f"{prog}: --epoch: not an ISO 8601 time: {args.epoch!r}", file=sys.stderr)
+        return None
+    p = names.param("lambda-deg")
+    if names.out_of_range(p, args.lambda_deg):
+        print(f"{prog}: --lambda-deg: must be {p['must']}, got {args.lambda_deg!r}", file=sys.stderr)
+        return None
+    return epoch

@@ -33,9 +33,8 @@ from datetime import datetime
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
-from gsscommon import names
+from gsscommon.cli import add_station_args, station_epoch
 from gsscommon.model import R_S_KM, RATE_RADPS
-from gsscommon.utc import parse_utc
 from sil.plant import ForceConfig, Plant
 
 STEP_S = 600.0
@@ -102,21 +101,16 @@ def minimum(lambda_deg: float, epoch: datetime, days: float, cr: float = 1.3,
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m sil.sk_minimum", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--lambda-deg", type=float, default=45.0, help="station longitude, deg east [45]")
-    parser.add_argument("--epoch", default="2026-03-20T00:00:00Z", help="start, ISO 8601 UTC [2026-03-20T00:00:00Z]")
-    parser.add_argument("--days", type=float, default=365.25, help="span, days [365.25]")
+    add_station_args(parser)
     parser.add_argument("--cr", type=float, default=1.3, help="SRP coefficient C_R [1.3]")
     parser.add_argument("--area-to-mass", type=float, default=0.02, help="A/m, m^2/kg [0.02]")
     parser.add_argument("--ephemeris", choices=("de421", "analytic"), default="de421", help="Sun and Moon [de421]")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     args = parser.parse_args(argv)
-    try:
-        epoch = parse_utc(args.epoch)
-    except ValueError:
-        print(f"sk_minimum: --epoch: not an ISO 8601 time: {args.epoch!r}", file=sys.stderr)
+    epoch = station_epoch("sk_minimum", args)
+    if epoch is None:
         return 2
-    for name, val, ok in (("--lambda-deg", args.lambda_deg, not names.out_of_range(names.param("lambda-deg"), args.lambda_deg)),
-                          ("--days", args.days, 1.0 <= args.days <= 3660.0),
+    for name, val, ok in (("--days", args.days, 1.0 <= args.days <= 3660.0),
                           ("--cr", args.cr, 0.0 <= args.cr <= 2.0),
                           ("--area-to-mass", args.area_to_mass, 0.0 <= args.area_to_mass <= 1.0)):
         if not ok:

@@ -27,9 +27,8 @@ from datetime import datetime
 
 import numpy as np
 
-from gsscommon import names
+from gsscommon.cli import add_station_args, station_epoch
 from gsscommon.progress import progress
-from gsscommon.utc import parse_utc
 from sil.onboard import OnboardModel
 from sil.plant import ForceConfig, Plant
 
@@ -79,21 +78,16 @@ def measure(lambda_deg: float, epoch: datetime, days: float, step_s: float, box_
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m tools.onboard_model", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--lambda-deg", type=float, default=45.0, help="station longitude, deg east [45]")
-    parser.add_argument("--epoch", default="2026-03-20T00:00:00Z", help="start, ISO 8601 UTC [2026-03-20T00:00:00Z]")
-    parser.add_argument("--days", type=float, default=365.25, help="span, days [365.25]")
+    add_station_args(parser)
     parser.add_argument("--step-s", type=float, default=60.0, help="sampling step, s [60]")
     parser.add_argument("--box-deg", type=float, default=0.05, help="box half-width, deg [0.05]")
     parser.add_argument("--margin", type=float, default=3.0, help="q_res = margin x the largest error [3]")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     args = parser.parse_args(argv)
-    try:
-        epoch = parse_utc(args.epoch)
-    except ValueError:
-        print(f"onboard_model: --epoch: not an ISO 8601 time: {args.epoch!r}", file=sys.stderr)
+    epoch = station_epoch("onboard_model", args)
+    if epoch is None:
         return 2
-    for name, val, ok in (("--lambda-deg", args.lambda_deg, not names.out_of_range(names.param("lambda-deg"), args.lambda_deg)),
-                          ("--days", args.days, 0.0 < args.days <= 3660.0),
+    for name, val, ok in (("--days", args.days, 0.0 < args.days <= 3660.0),
                           ("--step-s", args.step_s, 1.0 <= args.step_s <= 86400.0),
                           ("--box-deg", args.box_deg, 0.0 <= args.box_deg <= 1.0),
                           ("--margin", args.margin, 1.0 <= args.margin <= 100.0)):
