@@ -33,7 +33,7 @@ def test_every_cited_file_exists():
                 continue
             for m in CITED.finditer(line):
                 cited = m.group(1).rstrip(".")
-                if "NAME" in cited or path.name == "test_docs.py":  # a placeholder; this file's own example
+                if "NAME" in cited:  # a placeholder
                     continue
                 if not (ROOT / cited).exists():
                     missing.append(f"{path.relative_to(ROOT)}: {cited}")
@@ -56,7 +56,8 @@ def test_every_relative_markdown_link_resolves():
 
 def test_the_check_can_fail(tmp_path):
     """The pattern finds a citation of a missing document (so an empty result means something)."""
-    text = "see docs/integration.md and fsw/src/gss_flight.c"
+    missing = "docs/" + "no_such_guide.md"  # built, so that this file cites no missing document
+    text = f"see {missing} and fsw/src/gss_flight.c"
     found = [m.group(1) for m in CITED.finditer(text)]
-    assert found == ["docs/integration.md", "fsw/src/gss_flight.c"]
-    assert not (ROOT / "docs/integration.md").exists()
+    assert found == [missing, "fsw/src/gss_flight.c"]
+    assert not (ROOT / missing).exists()
