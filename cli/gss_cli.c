@@ -18,7 +18,10 @@ static const struct {
 } DEG_FLAGS[] = { { GSS_DEG_PROPAGATED, "propagated" },
                   { GSS_DEG_INFLATED, "inflated" },
                   { GSS_DEG_OUTSIDE, "outside" },
-                  { GSS_DEG_SATURATED, "saturated" } };
+                  { GSS_DEG_SATURATED, "saturated" },
+                  { GSS_DEG_INCONSISTENT, "inconsistent" },
+                  { GSS_DEG_ADAPTED, "adapted" },
+                  { GSS_DEG_CEILING, "ceiling" } };
 static const char *const OUTPUT_NAMES[GSS_BOUND_OUTPUTS] = { "x",  "y",         "z",        "vx",    "vy",
                                                              "vz", "longitude", "latitude", "radius" };
 

@@ -52,7 +52,7 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
         t->box_tight_half_width[k] = n->box_tight[k];
     }
     for (k = 0U; k < 36U; ++k) {
-        t->shape[k] = valid ? f->bound.h.m[k / 6U][k % 6U] : 0.0;
+        t->shape[k] = valid ? o->shape.m[k / 6U][k % 6U] : 0.0;
     }
     for (k = 0U; k < 6U; ++k) {
         t->center_z[k] = valid ? o->center_z.v[k] : 0.0;
@@ -61,6 +61,9 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
     t->q_effective_kmps2 = f->q_eff_kmps2;
     t->q_kmps2 = f->cfg.q_kmps2;
     t->umax_kmps2 = f->cfg.ctrl.umax_kmps2;
+    t->q_used_kmps2 = o->q_used_kmps2;
+    t->q_scale = f->q_scale;
+    t->fix_level = o->fix_level;
     t->mode = (int8_t)o->mode;
     t->degraded = (int32_t)o->degraded;
     t->bound_valid = valid ? 1 : 0;
@@ -78,6 +81,10 @@ static void fill_telemetry(const gss_node_core_t *n, const gss_state_t *s, const
     t->time_rejects = (int32_t)f->time_rejects;
     t->propagated_cycles = (int32_t)f->propagated_cycles;
     t->mode_changes = (int32_t)f->mode_changes;
+    t->inconsistent_fixes = (int32_t)f->inconsistent_fixes;
+    t->region_drops = (int32_t)f->region_drops;
+    t->q_raises = (int32_t)f->q_raises;
+    t->q_lowers = (int32_t)f->q_lowers;
     for (k = 0U; k < GSS_MODE_COUNT; ++k) {
         t->mode_entries[k] = (int32_t)f->mode_entries[k];
     }

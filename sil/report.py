@@ -48,6 +48,9 @@ class Recorder:
         self.lyap = np.zeros(n)
         self.mode = np.full(n, -1, dtype=int)        # -1: no reply this step
         self.degraded = np.zeros(n, dtype=int)
+        self.guaranteed = np.zeros(n, dtype=bool)     # the flight reported its set as guaranteed
+        self.fix_level = np.full(n, -1.0)             # the self-check's level of the fix (-1: none)
+        self.q_used = np.full(n, np.nan)              # the disturbance bound the set covered
         self.q_eff = 0.0  # q_eff, q and the thrust limit the flight flew (its last telemetry)
         self.q = math.nan
         self.umax = math.nan
@@ -89,6 +92,9 @@ class Recorder:
         self.half[ks] = tel["half_width"]
         self.tight[ks] = tel["tight_half_width"]
         self.lyap[ks] = tel["lyapunov_value"]
+        self.guaranteed[ks] = tel["bound_valid"] != 0
+        self.fix_level[ks] = tel["fix_level"]
+        self.q_used[ks] = tel["q_used_kmps2"]
         # The true deviation against the onboard ellipsoid, where it is guaranteed:
         # level = (z - c)^T H^-1 (z - c), all of the block's systems solved at once.
         valid = (tel["bound_valid"] != 0) & (tel["half_width"][:, 0] > 0)
@@ -129,7 +135,8 @@ class Recorder:
             return {}
         out = {name: int(tel[name]) for name in (
             "malformed", "corrupt", "duplicates", "stale", "gaps", "invalid_fixes", "stale_fixes",
-            "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes")}
+            "outside_fixes", "time_rejects", "propagated_cycles", "saturated_steps", "mode_changes",
+            "inconsistent_fixes", "region_drops", "q_raises", "q_lowers")}
         out["mode_entries"] = {name: int(x) for name, x in zip(MODE_NAMES, tel["mode_entries"], strict=True)}
         out["status_counts"] = {names.status_name(i): int(n) for i, n in enumerate(tel["status_counts"]) if n}
         return out
@@ -235,22 +242,53 @@ def save_trajectory(out: Path, rec: Recorder, lon, lat, fnorm, level) -> None:
     np.savetxt(out / "trajectory.csv", data, delimiter=",", header=TRAJECTORY_HEADER, comments="", fmt="%.12g")
 
 
-def interval_check(rec: Recorder, plant, lon, lat, rad, valid) -> tuple[dict, dict]:
+def interval_check(rec: Recorder, plant, lon, lat, rad, valid) -> tuple[dict, dict, np.ndarray]:
     """Every reported interval against the true outputs (the geographic ones exact, not
     linearized): |g - c| <= h on guaranteed steps, for the single ellipsoid and the tight family.
     1e-9 relative is the rounding of the reported numbers (the flight inflates its shapes for its
-    own). Returns (steps outside, the largest use of each output's interval) per family."""
+    own). Returns (steps outside, the largest use of each output's interval) per family and the
+    mask of the steps outside an interval of either family."""
     outside_intervals = {"single": 0, "tight": 0}
     max_interval_use = {"single": None, "tight": None}
+    mask = np.zeros(rec.n, dtype=bool)
     if rec.n and np.any(valid):
         z = rec.trimmed("z")
         true_out = np.column_stack([z[:, :6], lon, lat, rad - np.linalg.norm(plant.r_station)])[valid]
         dev = np.abs(true_out - rec.trimmed("center")[valid])
         for fam, name in (("single", "half"), ("tight", "tight")):
             use = dev / rec.trimmed(name)[valid]
-            outside_intervals[fam] = int(np.sum(np.any(use > 1.0 + 1e-9, axis=1)))
+            out_fam = np.any(use > 1.0 + 1e-9, axis=1)
+            outside_intervals[fam] = int(np.sum(out_fam))
+            mask[np.flatnonzero(valid)[out_fam]] = True
             max_interval_use[fam] = {o: float(x) for o, x in zip(OUT_NAMES, use.max(axis=0), strict=True)}
-    return outside_intervals, max_interval_use
+    return outside_intervals, max_interval_use, mask
+
+
+def self_check_figures(rec: Recorder, level, valid, outside_mask) -> dict:
+    """The guarantee's own monitoring against the truth: the steps whose set was reported as
+    guaranteed while the truth was outside it (the ellipsoid or an interval; the run is then not
+    certified), and what the flight's self-check did (gss_flight.h, "Self-check")."""
+    bad = valid & ((level > 1.0) | outside_mask) if rec.n else np.zeros(0, dtype=bool)
+    idx = np.flatnonzero(bad)
+    deg = rec.trimmed("degraded")
+    fl = rec.trimmed("fix_level")
+    checked = fl >= 0
+    q_used = rec.trimmed("q_used")
+    inconsistent = (deg & DEG_FLAGS.get("inconsistent", 0)) != 0
+    return {
+        "steps_outside_guaranteed_set": int(bad.sum()),
+        "first_step_outside_guaranteed_set": int(idx[0]) if idx.size else None,
+        "last_step_outside_guaranteed_set": int(idx[-1]) if idx.size else None,
+        "self_check": {
+            "checked_fixes": int(checked.sum()),
+            "inconsistent_steps": int(inconsistent.sum()),
+            "first_inconsistent_step": int(np.argmax(inconsistent)) if inconsistent.any() else None,
+            "max_fix_level": float(fl[checked].max()) if checked.any() else None,
+            "max_q_used_kmps2": float(np.nanmax(q_used)) if np.isfinite(q_used).any() else None,
+            "adapted_steps": int(np.sum((deg & DEG_FLAGS.get("adapted", 0)) != 0)),
+            "ceiling_steps": int(np.sum((deg & DEG_FLAGS.get("ceiling", 0)) != 0)),
+        },
+    }
 
 
 def motion_figures(sc, rec: Recorder, lon, lat, dv) -> dict:
@@ -281,8 +319,9 @@ def bound_figures(sc, rec: Recorder, plant, lon, lat, rad, fnorm, level) -> dict
     f_ok_so_far = np.cumprod(fnorm <= q_assumed) > 0 if n else np.zeros(0, dtype=bool)
     outside = int(np.sum(level[valid] > 1.0))
     above = fnorm > q_assumed
-    outside_intervals, max_interval_use = interval_check(rec, plant, lon, lat, rad, valid)
+    outside_intervals, max_interval_use, outside_mask = interval_check(rec, plant, lon, lat, rad, valid)
     return {
+        **self_check_figures(rec, level, valid, outside_mask),
         "guaranteed_box": {name: float(x) for name, x in zip(OUT_NAMES, rec.box, strict=True)},
         "guaranteed_box_tight": {name: float(x) for name, x in zip(OUT_NAMES, rec.box_tight, strict=True)},
         "q_kmps2": q,
@@ -320,7 +359,8 @@ def rig_facts(sc, rec: Recorder, errors, plant, node_status, injected: dict) -> 
         "flight_node": injected.get("flight_node", "host"),  # "pil": on the emulated board
         # "onboard": designed at the node's start; "ground": gss-design's blob loaded (its CRC-32)
         "design": injected.get("design", {"made": "onboard"}),
-        "forces": dataclasses.asdict(sc.forces),
+        "forces": dataclasses.asdict(sc.forces),  # what the flight software is told
+        "truth": dataclasses.asdict(sc.truth),    # what the plant does apart from it ([truth])
         "wall_split_s": injected.get("wall_split_s"),
         "errors": errors,
         "crashes": injected.get("crashes", 0),
@@ -365,7 +405,8 @@ def add_analyses(out: Path, sc, alpha, rec: Recorder, summary: dict, geo, dv, fn
     if sc.control.law == "box":
         summary.update(economy(sc, u, lon, lat, rec, np.isfinite(level), summary["delta_v_mps_per_year"]))
         plot_economy(out, sc, t, r, v, u, lon, lat, rec, np.isfinite(level), dv, summary)  # (its "complete")
-    if sc.forces.gravity_degree == 0 and not (sc.forces.sun or sc.forces.moon or sc.forces.srp):
+    pf = sc.plant_forces
+    if pf.gravity_degree == 0 and not (pf.sun or pf.moon or pf.srp):
         add_linear_prediction(out, sc, alpha, rec, summary)
     summary["plots"] = plot_run(out, sc, t, z, u, lon, lat, rec, dv, fnorm, level)
 
@@ -436,8 +477,8 @@ def economy(sc, u, lon, lat, rec, valid, dv_year: float) -> dict:
     axis, and the box flown and guaranteed."""
     from sil.sk_minimum import minimum
     days = float(len(u) * sc.control.period_s / 86400.0)
-    mini = minimum(sc.control.lambda_deg, sc.epoch, max(days, 1.0), cr=sc.forces.cr,
-                   area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg, ephemeris=sc.forces.ephemeris)
+    mini = minimum(sc.control.lambda_deg, sc.epoch, max(days, 1.0), cr=sc.plant_forces.cr,
+                   area_to_mass_m2pkg=sc.plant_forces.area_to_mass_m2pkg, ephemeris=sc.plant_forces.ephemeris)
     lam = math.radians(sc.control.lambda_deg)
     radial, east = np.array([math.cos(lam), math.sin(lam), 0.0]), np.array([-math.sin(lam), math.cos(lam), 0.0])
     per_year = 1e3 * 365.25 * 86400.0 / len(u)  # sum of |u| (km/s^2) over the steps -> m/s per year
@@ -811,6 +852,54 @@ def incomplete_line(s: dict) -> list[str]:
             f"figure below covers the steps done only.", ""]
 
 
+def truth_text(t: dict | None) -> str:
+    """The [truth] entries that differ from what the flight software is told, in words."""
+    if not t:
+        return ""
+    parts = []
+    if t.get("forces"):
+        parts.append(f"the plant's forces {forces_text(t['forces'])}")
+    if any(t.get("extra_accel_rtn_kmps2", [0])):
+        parts.append(f"an extra {md_num(t['extra_accel_rtn_kmps2'][0])}, {md_num(t['extra_accel_rtn_kmps2'][1])}, "
+                     f"{md_num(t['extra_accel_rtn_kmps2'][2])} km/s^2 (radial, along-track, cross-track)")
+    if t.get("random_walk_kmps2_per_sqrt_s"):
+        parts.append(f"a random-walk acceleration {md_num(t['random_walk_kmps2_per_sqrt_s'])} km/s^2/sqrt(s)")
+    if t.get("impulse_t_s"):
+        parts.append(f"{len(t['impulse_t_s'])} impulses")
+    if t.get("thrust_scale", 1.0) != 1.0 or t.get("thrust_pointing_deg", 0.0):
+        parts.append(f"thrust executed x{t['thrust_scale']:g}, turned {t['thrust_pointing_deg']:g} deg")
+    nav = t.get("navigation") or {}
+    if nav and (nav.get("model") != "uniform" or nav.get("scale") != 1.0 or any(nav.get("bias_pos_km", [0]))
+                or any(nav.get("bias_vel_kmps", [0])) or nav.get("correlation_time_s")):
+        parts.append(f"navigation errors {nav['model']} x{nav['scale']:g} of the told bound"
+                     + (f", correlated over {nav['correlation_time_s']:g} s" if nav.get("correlation_time_s") else "")
+                     + (", biased" if any(nav.get("bias_pos_km", [0])) or any(nav.get("bias_vel_kmps", [0])) else ""))
+    return "; ".join(parts)
+
+
+def self_check_lines(s: dict) -> list[str]:
+    """What the truth did apart from the flight's knowledge, and the self-check's verdicts."""
+    sc = s.get("self_check")
+    if sc is None:
+        return []
+    tt = truth_text(s.get("truth"))
+    out = [f"* Truth apart from the flight's knowledge ([truth]): {tt}." if tt else
+           "* Truth: as the flight software is told (no [truth] entry).",
+           f"* Self-check: {sc['checked_fixes']} fixes tested against the claimed set, "
+           f"{s['node_counters'].get('inconsistent_fixes', 0) if s.get('node_counters') else 0} inconsistent "
+           f"(claim withdrawn, bound restarted"
+           + (f", first at step {sc['first_inconsistent_step']}" if sc.get('first_inconsistent_step') is not None else "")
+           + f"); largest fix level {md_num(sc['max_fix_level'])}; q raised {s['node_counters'].get('q_raises', 0)}, "
+             f"lowered {s['node_counters'].get('q_lowers', 0)} times (largest q used "
+             f"{md_num(sc['max_q_used_kmps2'])} km/s^2; {sc['adapted_steps']} steps adapted, {sc['ceiling_steps']} "
+             f"at a falsified ceiling)." if s.get("node_counters") else "* Self-check: no telemetry.",
+           f"* Steps where the truth was outside a set reported as guaranteed: "
+           f"**{s['steps_outside_guaranteed_set']}**"
+           + (f" (steps {s['first_step_outside_guaranteed_set']} to {s['last_step_outside_guaranteed_set']}): "
+              f"NOT CERTIFIED (sil.run exits 1)" if s["steps_outside_guaranteed_set"] else "") + "."]
+    return out
+
+
 def violation_lines(s: dict, qname: str) -> list[str]:
     """BOUND VIOLATED, and whether the bound's own assumption had failed first."""
     if not s["outside_onboard_ellipsoid"]:
@@ -929,7 +1018,7 @@ def write_report(out: Path, s: dict) -> None:
     about = (s["description"] + scope_text(s)).strip()
     lines = [f"# {'PIL' if s.get('flight_node') == 'pil' else 'SIL'} run: {s['scenario']} (alpha = {s['alpha']:g})",
              "", *incomplete_line(s), *violation_lines(s, qname), *([about, ""] if about else []),
-             *run_lines(s), *bound_lines(s, qname), *box_law_lines(s), *other_lines(s)]
+             *run_lines(s), *bound_lines(s, qname), *self_check_lines(s), *box_law_lines(s), *other_lines(s)]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 

@@ -70,6 +70,94 @@ def step_count(duration_days: float, period_s: float) -> int:
     return int(round(n)) if math.isfinite(n) and n <= MAX_STEPS else MAX_STEPS + 1
 
 
+def local_frame(r, v) -> np.ndarray:
+    """Rows: the radial, along-track and cross-track unit vectors at (r, v) (Greenwich frame; the
+    along-track axis completes the right-handed set, cross-track along r x v, or the Earth's axis
+    when the satellite is at rest in the rotating frame)."""
+    rad = r / np.linalg.norm(r)
+    h = np.cross(r, v)
+    if np.linalg.norm(h) < 1e-12 * np.linalg.norm(r):
+        h = np.array([0.0, 0.0, 1.0])
+    cross = h - (h @ rad) * rad
+    cross /= np.linalg.norm(cross)
+    return np.array([rad, np.cross(cross, rad), cross])
+
+
+class TruthEffects:
+    """What the plant does that the flight software is not told (the scenario's [truth]): the
+    thrusters' execution of a command, the extra accelerations and impulses, the navigation errors
+    (sil/scenario.py, Truth). Nothing here is drawn unless the scenario asks for it, so that a
+    scenario without [truth] gives the trajectory it always gave, byte for byte."""
+
+    def __init__(self, sc: Scenario, period: float, r_station):
+        self.tr, self.period, self.sc = sc.truth, period, sc
+        self.rng = np.random.default_rng(sc.truth.seed)
+        self.walk = np.zeros(3)                        # the random walk's acceleration, local frame
+        self.impulses = sorted(zip(sc.truth.impulse_t_s, sc.truth.impulse_dv_rtn_kmps, strict=True))
+        self.nav_state = None                          # the correlated navigation error (6)
+        angle = math.radians(sc.truth.thrust_pointing_deg)
+        self.cos, self.sin = math.cos(angle), math.sin(angle)
+        self.log = {"impulses_applied": 0}
+
+    def thrust(self, u: np.ndarray) -> np.ndarray:
+        """The acceleration the thrusters produce for command u: scaled and turned about the axis
+        perpendicular to u and to the Earth's axis (the orbit normal at GEO)."""
+        tr = self.tr
+        if not tr.thrust_error():
+            return u
+        out = tr.thrust_scale * u
+        n = np.linalg.norm(u)
+        if self.sin != 0.0 and n > 0.0:
+            axis = np.cross(u, [0.0, 0.0, 1.0])
+            if np.linalg.norm(axis) < 1e-9 * n:
+                axis = np.cross(u, [1.0, 0.0, 0.0])
+            axis /= np.linalg.norm(axis)
+            out = self.cos * out + self.sin * np.cross(axis, out)  # Rodrigues, axis perpendicular to u
+        return out
+
+    def applied(self, t: float, r, v, u) -> tuple[np.ndarray, np.ndarray | None]:
+        """(thrust, extra): the thrust the plant applies over the coming period and the truth's extra
+        acceleration (None: none), both held over the period in the Greenwich frame."""
+        tr = self.tr
+        thrust = self.thrust(u)
+        if not (any(tr.extra_accel_rtn_kmps2) or tr.random_walk_kmps2_per_sqrt_s > 0):
+            return thrust, None
+        if tr.random_walk_kmps2_per_sqrt_s > 0:
+            self.walk = self.walk + self.rng.normal(0.0, tr.random_walk_kmps2_per_sqrt_s * math.sqrt(self.period), 3)
+        rtn = np.asarray(tr.extra_accel_rtn_kmps2) + self.walk
+        return thrust, local_frame(np.asarray(r), np.asarray(v)).T @ rtn
+
+    def impulse(self, t: float, r, v) -> np.ndarray:
+        """The velocity after the impulses due at or before t (each once, at the first step at or
+        after its time)."""
+        while self.impulses and self.impulses[0][0] <= t + 1e-9:
+            _, dv = self.impulses.pop(0)
+            v = v + local_frame(np.asarray(r), np.asarray(v)).T @ np.asarray(dv)
+            self.log["impulses_applied"] += 1
+        return v
+
+    def navigation(self, r_fix, v_fix, rng) -> tuple[np.ndarray, np.ndarray]:
+        """The fix with the truth's navigation errors (the scenario's [truth.navigation]) about the
+        bound the flight software is told ([navigation])."""
+        nav, sc = self.tr.navigation, self.sc
+        e = np.array([sc.nav_pos_err_km] * 3 + [sc.nav_vel_err_kmps] * 3)
+        if nav.model == "uniform":
+            rand = rng.uniform(-1, 1, 6) * e / math.sqrt(3)
+        else:
+            white = rng.normal(0.0, 1.0, 6) * e / 3.0
+            if nav.correlation_time_s > 0:
+                phi = math.exp(-self.period / nav.correlation_time_s)
+                self.nav_state = white if self.nav_state is None else \
+                    phi * self.nav_state + math.sqrt(1 - phi * phi) * white
+                rand = self.nav_state
+            else:
+                rand = white
+        frame = local_frame(np.asarray(r_fix), np.asarray(v_fix)).T
+        err = nav.scale * rand
+        return (r_fix + err[:3] + frame @ np.asarray(nav.bias_pos_km),
+                v_fix + err[3:] + frame @ np.asarray(nav.bias_vel_kmps))
+
+
 class Lockstep:
     """One lockstep run for one alpha: the plant's true state, the navigation the node is told,
     the link, the node process, the fault injector and the recorder. step(k) is one period."""
@@ -82,13 +170,15 @@ class Lockstep:
         self.sc, self.alpha, self.out, self.n_steps = sc, alpha, out, n_steps
         self.state_t = state_t
         self.period = sc.control.period_s
-        self.plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
+        # The plant flies the truth's forces ([truth], else [forces]); the flight is told [forces].
+        self.plant = Plant(sc.plant_forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
         # The disturbance the bound assumes: f of the linear model (the paper's law), or the
         # residual of the onboard model the box law's reference flies in (sil/onboard.py; what
         # the node is told)
         self.onboard = OnboardModel(sc.epoch, cr=sc.forces.cr, area_to_mass_m2pkg=sc.forces.area_to_mass_m2pkg,
                                     srp=sc.forces.srp) if sc.control.law == "box" else None
         self.rng = np.random.default_rng(sc.nav_seed)
+        self.truth = TruthEffects(sc, self.period, self.plant.r_station)
         (out / "node.log").write_text("")
         self.link = (TcpqLink if transport == "tcpq" else Link)(lcm, out / "sil.lcmlog")
         self.link.spin_s = spin_us * 1e-6
@@ -123,6 +213,8 @@ class Lockstep:
         """The fix the node is told this step: the true fix with the navigation's errors."""
         sc = self.sc
         r_nav, v_nav = self.r_fix, self.v_fix
+        if not self.sc.truth.navigation.default():
+            return self.truth.navigation(self.r_fix, self.v_fix, self.rng)
         if self.noisy:
             rng = self.rng
             r_nav = self.r_fix + rng.uniform(-1, 1, 3) * sc.nav_pos_err_km / math.sqrt(3) if sc.nav_pos_err_km \
@@ -172,16 +264,17 @@ class Lockstep:
                 self.held = np.zeros(3)  # the actuator refuses a non-finite command
         return cmd
 
-    def advance(self) -> None:
-        """The plant over the period with the held command (in two parts under a navigation
-        latency: the next fix is taken in between)."""
+    def advance(self, applied) -> None:
+        """The plant over the period with the applied acceleration (the held command as the
+        thrusters execute it, plus the truth's extra; in two parts under a navigation latency: the
+        next fix is taken in between)."""
         latency, period, plant = self.sc.nav_latency_s, self.period, self.plant
         if latency > 0.0:
-            self.r_fix, self.v_fix = plant.step(self.t, self.r, self.v, self.held, period - latency)  # latency < T
+            self.r_fix, self.v_fix = plant.step(self.t, self.r, self.v, applied, period - latency)  # latency < T
             self.fix_t = self.t + period - latency
-            self.r, self.v = plant.step(self.fix_t, self.r_fix, self.v_fix, self.held, latency)
+            self.r, self.v = plant.step(self.fix_t, self.r_fix, self.v_fix, applied, latency)
         else:
-            self.r, self.v = plant.step(self.t, self.r, self.v, self.held, period)
+            self.r, self.v = plant.step(self.t, self.r, self.v, applied, period)
             self.r_fix, self.v_fix, self.fix_t = self.r, self.v, self.t + period
         self.t += period
 
@@ -207,8 +300,14 @@ class Lockstep:
             return False
         c3 = clock()
         cmd = self.actuate(got)
-        self.pending = (k, self.t, self.r, self.v, self.held, f_dist, cmd, link.replies["telemetry"] if got else None)
-        self.advance()
+        thrust, extra = self.truth.applied(self.t, self.r, self.v, self.held)
+        if thrust is not self.held or extra is not None:
+            # the residual the bound assumes includes the actuation error and the extra acceleration
+            f_dist = f_dist + (thrust - self.held) + (extra if extra is not None else 0.0)
+        self.pending = (k, self.t, self.r, self.v, thrust, f_dist, cmd, link.replies["telemetry"] if got else None)
+        # an impulse due now acts just after the instant of this step's fix and record (t_k+)
+        self.v = self.truth.impulse(self.t, self.r, self.v)
+        self.advance(thrust if extra is None else thrust + extra)
         c4 = clock()
         for part, dt in zip(WALL_PARTS, (c1 - c0, c2 - c1, c3 - c2, c4 - c3), strict=True):
             self.split[part] += dt
@@ -314,7 +413,7 @@ def validate(args, sc: Scenario) -> float:
 def check_plant(sc: Scenario, days: float) -> None:
     """The plant accepts the scenario's forces and its ephemeris covers the whole run."""
     try:
-        plant = Plant(sc.forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
+        plant = Plant(sc.plant_forces, sc.epoch, sc.control.lambda_deg, rtol=sc.rtol, mode=sc.plant_mode)
     except PlantError as exc:
         raise UsageError(f"forces: {exc}") from None
     zero = np.zeros(3)
@@ -450,12 +549,18 @@ def main(argv=None) -> int:
     cut_short = len(summaries) < len(sc.control.alphas) or not all(s["complete"] for s in summaries)
     if STOP.signum is not None and cut_short:
         return 128 + STOP.signum  # (a signal after the last step of the last run changes nothing)
-    return EXIT_OK if all(not s["errors"] for s in summaries) else EXIT_REJECTED
+    uncertified = [s for s in summaries if s.get("steps_outside_guaranteed_set")]
+    for s in uncertified:
+        print(f"sil.run: {s['scenario']} alpha={s['alpha']:g}: NOT CERTIFIED: the true state was outside the set "
+              f"the flight software reported as guaranteed on {s['steps_outside_guaranteed_set']} steps (first "
+              f"{s['first_step_outside_guaranteed_set']}, last {s['last_step_outside_guaranteed_set']})", file=sys.stderr)
+    return EXIT_OK if all(not s["errors"] for s in summaries) and not uncertified else EXIT_REJECTED
 
 
 EXIT_HELP = """
 Exit status: 0 the run completed without an error; 1 it ended with a recorded error (a fault,
-a timeout, the plant); 2 bad input (the message names the field or flag; nothing was run);
+a timeout, the plant) or is not certified (the true state was outside a set the flight software
+reported as guaranteed on some step: summary.json steps_outside_guaranteed_set); 2 bad input (the message names the field or flag; nothing was run);
 3 an internal error; 130 / 143 stopped by SIGINT / SIGTERM (the outputs of the steps done are
 written, summary.json says "complete": false, the report is marked INCOMPLETE).
 """

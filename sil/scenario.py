@@ -113,6 +113,60 @@ class Faults:
         return any(getattr(self, k) for k in self.KINDS) or bool(self.restart_node_at_steps)
 
 
+# The box law's onboard model (fsw gss_orbit.h, gss_orbit_model_default): what the flight software
+# knows of the forces. [forces] is what it is told; a plant flying other forces is a [truth] entry.
+ONBOARD_FORCES = {"gravity_degree": 4, "gravity_order": 4, "sun": True, "moon": True}
+
+
+@dataclass
+class NavTruth:
+    """The navigation errors the plant makes (the truth), apart from the bound the flight software is
+    told ([navigation] pos_err_km, vel_err_kmps). Default: today's, uniform per axis within the told
+    bound. model "gaussian": per axis sigma = bound / 3 (the bound at 3 sigma of each axis; the norm
+    exceeds it on ~3 % of fixes). scale multiplies the random part (an error larger than declared
+    when > 1). bias_*: constant offsets in the local radial / along-track / cross-track frame.
+    correlation_time_s: first-order Gauss-Markov correlation of the gaussian part (0: white)."""
+    model: str = "uniform"
+    scale: float = 1.0
+    bias_pos_km: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    bias_vel_kmps: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    correlation_time_s: float = 0.0
+
+    def default(self) -> bool:
+        return self == NavTruth()
+
+
+@dataclass
+class Truth:
+    """What the plant does that the flight software is not told ([truth]); every entry defaults to
+    "as the flight knows it". forces: the plant's own force model (None: [forces]). Accelerations
+    in the local frame (radial, along-track, cross-track at the period's start, held over the
+    period): a constant one, a random walk (its per-axis sigma grows by rw * sqrt(t)), impulses
+    (velocity changes at the first step at or after each time). The thrust the plant applies:
+    thrust_scale times the command, turned by thrust_pointing_deg about the axis perpendicular to
+    the command and to the orbit normal."""
+    forces: ForceConfig | None = None
+    extra_accel_rtn_kmps2: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    random_walk_kmps2_per_sqrt_s: float = 0.0
+    impulse_t_s: list = field(default_factory=list)
+    impulse_dv_rtn_kmps: list = field(default_factory=list)
+    thrust_scale: float = 1.0
+    thrust_pointing_deg: float = 0.0
+    seed: int = 11
+    navigation: NavTruth = field(default_factory=NavTruth)
+
+    def accelerations(self) -> bool:
+        """Any extra acceleration or impulse."""
+        return any(self.extra_accel_rtn_kmps2) or self.random_walk_kmps2_per_sqrt_s > 0 or bool(self.impulse_t_s)
+
+    def thrust_error(self) -> bool:
+        return self.thrust_scale != 1.0 or self.thrust_pointing_deg != 0.0
+
+    def default(self) -> bool:
+        return self.forces is None and not self.accelerations() and not self.thrust_error() and \
+            self.navigation.default()
+
+
 @dataclass
 class Scenario:
     name: str
@@ -131,7 +185,13 @@ class Scenario:
     plant_mode: str = "fast"          # "fast" (compiled) or "reference" (scipy DOP853, Python forces)
     flight: Flight = field(default_factory=lambda: Flight())
     faults: Faults = field(default_factory=Faults)
+    truth: Truth = field(default_factory=Truth)
     path: Path | None = None
+
+    @property
+    def plant_forces(self) -> ForceConfig:
+        """The forces the plant flies: the truth's own, else what the flight is told."""
+        return self.truth.forces if self.truth.forces is not None else self.forces
 
 
 # ---------------------------------------------------------------------------------------------
@@ -224,6 +284,54 @@ class IntegratorTable(_Table):
     mode: Literal[MODES] = "fast"
 
 
+Vector3Any = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+
+
+class TruthNavigationTable(_Table):
+    model: Literal["uniform", "gaussian"] = "uniform"
+    scale: Annotated[float, Field(ge=0, le=100.0, allow_inf_nan=False)] = 1.0
+    bias_pos_km: Annotated[list[Annotated[float, Field(ge=-100.0, le=100.0, allow_inf_nan=False)]],
+                           Field(min_length=3, max_length=3)] = [0.0, 0.0, 0.0]
+    bias_vel_kmps: Annotated[list[Annotated[float, Field(ge=-0.1, le=0.1, allow_inf_nan=False)]],
+                             Field(min_length=3, max_length=3)] = [0.0, 0.0, 0.0]
+    correlation_time_s: Annotated[float, Field(ge=0, le=1e8, allow_inf_nan=False)] = 0.0
+
+    @model_validator(mode="after")
+    def _correlated_is_gaussian(self):
+        if self.correlation_time_s > 0 and self.model != "gaussian":
+            raise ValueError("correlation_time_s: correlated errors need model = \"gaussian\"")
+        return self
+
+
+Accel = Annotated[float, Field(ge=-1e-3, le=1e-3, allow_inf_nan=False)]  # km/s^2: at most 1 m/s^2
+
+
+class TruthTable(_Table):
+    gravity_degree: Annotated[int, Field(ge=0, le=4)] | None = None
+    gravity_order: Annotated[int, Field(ge=0, le=4)] | None = None
+    sun: bool | None = None
+    moon: bool | None = None
+    srp: bool | None = None
+    cr: Annotated[float, Field(gt=0, le=2.0, allow_inf_nan=False)] | None = None
+    area_to_mass_m2pkg: Annotated[float, Field(ge=0, le=100.0, allow_inf_nan=False)] | None = None
+    extra_accel_rtn_kmps2: Annotated[list[Accel], Field(min_length=3, max_length=3)] = [0.0, 0.0, 0.0]
+    random_walk_kmps2_per_sqrt_s: Annotated[float, Field(ge=0, le=1e-6, allow_inf_nan=False)] = 0.0
+    impulse_t_s: Annotated[list[NonNeg], Field(max_length=10000)] = []
+    impulse_dv_rtn_kmps: Annotated[list[Annotated[list[Annotated[float, Field(ge=-0.1, le=0.1, allow_inf_nan=False)]],
+                                                  Field(min_length=3, max_length=3)]], Field(max_length=10000)] = []
+    thrust_scale: Annotated[float, Field(ge=0, le=2.0, allow_inf_nan=False)] = 1.0
+    thrust_pointing_deg: Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)] = 0.0
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 11
+    navigation: TruthNavigationTable = TruthNavigationTable()
+
+    @model_validator(mode="after")
+    def _impulses_paired(self):
+        if len(self.impulse_t_s) != len(self.impulse_dv_rtn_kmps):
+            raise ValueError(f"impulse_dv_rtn_kmps: one velocity change per time in impulse_t_s "
+                             f"({len(self.impulse_t_s)} times, {len(self.impulse_dv_rtn_kmps)} changes)")
+        return self
+
+
 class FaultsTable(_Table):
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 1
     drop: Rate = 0.0
@@ -250,7 +358,7 @@ def schema() -> type[BaseModel]:
         duration_days=(Annotated[float, Field(gt=0, le=36525.0, allow_inf_nan=False)], 1.0),  # at most a century
         control=(control, control()), initial=(InitialTable, InitialTable()), forces=(ForcesTable, ForcesTable()),
         navigation=(NavigationTable, NavigationTable()), integrator=(IntegratorTable, IntegratorTable()),
-        flight=(flight, flight()), faults=(FaultsTable, FaultsTable()))
+        flight=(flight, flight()), faults=(FaultsTable, FaultsTable()), truth=(TruthTable, TruthTable()))
 
 
 def _model_at(loc: tuple) -> type[BaseModel] | None:
@@ -269,7 +377,7 @@ def _describe(err: dict) -> str:
     """One validation error as "table.field: what is wrong, got value"."""
     loc = tuple(err["loc"])
     where = ".".join(str(x) for x in loc if not isinstance(x, int)) or "scenario"
-    tables = {"control", "initial", "forces", "navigation", "integrator", "flight", "faults"}
+    tables = {"control", "initial", "forces", "navigation", "integrator", "flight", "faults", "truth"}
     if len(loc) == 1 and loc[0] not in tables:
         where = f"scenario.{where}"  # a top-level field, as "scenario.duration_days"
     if err["type"] == "extra_forbidden":
@@ -348,9 +456,12 @@ def from_dict(data: dict, path: Path | None = None) -> Scenario:
     ft = sf.faults
     faults = Faults(seed=ft.seed, delay_s=float(ft.delay_s), restart_node_at_steps=sorted(ft.restart_node_at_steps),
                     **{k: float(getattr(ft, k)) for k in Faults.KINDS})
+    truth = _truth(sf.truth, forces_cfg)
+    if control.law == "box":
+        _check_onboard_forces(forces_cfg)
     return Scenario(
         name=name, description=sf.description, epoch=epoch, duration_days=float(sf.duration_days),
-        control=control, forces=forces_cfg,
+        control=control, forces=forces_cfg, truth=truth,
         deviation_km=[float(x) for x in sf.initial.deviation_km],
         velocity_kmps=[float(x) for x in sf.initial.velocity_kmps],
         nav_pos_err_km=float(nav.pos_err_km), nav_vel_err_kmps=float(nav.vel_err_kmps),
@@ -375,3 +486,46 @@ def _given(table: BaseModel, name: str) -> dict:
             val = [float(x) for x in val]
         out[key] = val
     return out
+
+
+def _truth(t: BaseModel, told: ForceConfig) -> Truth:
+    """[truth]: the plant's own forces (each switch or constant not given is the told one), the extra
+    accelerations, the thrust error and the navigation errors."""
+    plant_keys = ("gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg")
+    forces = None
+    if any(getattr(t, k) is not None for k in plant_keys):
+        vals = {k: getattr(told, k) for k in plant_keys}
+        vals.update({k: getattr(t, k) for k in plant_keys if getattr(t, k) is not None})
+        if t.gravity_degree is not None and t.gravity_order is None:
+            vals["gravity_order"] = min(told.gravity_order, t.gravity_degree)
+        if vals["gravity_order"] > vals["gravity_degree"]:
+            raise ScenarioError(f"truth.gravity_order: {vals['gravity_order']} above the plant's gravity_degree "
+                                f"{vals['gravity_degree']}")
+        forces = ForceConfig(**{**vals, "cr": float(vals["cr"]),
+                                "area_to_mass_m2pkg": float(vals["area_to_mass_m2pkg"])}, ephemeris=told.ephemeris)
+        if forces == told:
+            forces = None
+    nav = t.navigation
+    return Truth(forces=forces, extra_accel_rtn_kmps2=[float(x) for x in t.extra_accel_rtn_kmps2],
+                 random_walk_kmps2_per_sqrt_s=float(t.random_walk_kmps2_per_sqrt_s),
+                 impulse_t_s=[float(x) for x in t.impulse_t_s],
+                 impulse_dv_rtn_kmps=[[float(x) for x in dv] for dv in t.impulse_dv_rtn_kmps],
+                 thrust_scale=float(t.thrust_scale), thrust_pointing_deg=float(t.thrust_pointing_deg), seed=int(t.seed),
+                 navigation=NavTruth(model=nav.model, scale=float(nav.scale),
+                                     bias_pos_km=[float(x) for x in nav.bias_pos_km],
+                                     bias_vel_kmps=[float(x) for x in nav.bias_vel_kmps],
+                                     correlation_time_s=float(nav.correlation_time_s)))
+
+
+def _check_onboard_forces(told: ForceConfig) -> None:
+    """Under the box law [forces] is what the onboard model flies (EGM96 4x4, the Sun, the Moon; SRP
+    as [forces] says): a [forces] without one of them would have the plant fly without a force the
+    flight software models, silently. Such a plant is a truth the flight is not told: [truth]."""
+    for key, want in ONBOARD_FORCES.items():
+        got = getattr(told, key)
+        if got != want:
+            raise ScenarioError(
+                f"forces.{key}: must be {str(want).lower()} under the box law, got {str(got).lower()}: [forces] is "
+                f"what the flight software's onboard model flies (EGM96 4x4, the Sun and the Moon; SRP as "
+                f"[forces] says); a plant without it is a truth the flight is not told: keep [forces] and set "
+                f"truth.{key} = {str(got).lower()}")

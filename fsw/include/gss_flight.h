@@ -53,7 +53,11 @@
  *      SATURATED   the thrust limit was applied: this cycle's bound is reported as not
  *                  guaranteed (the law the bound assumes is not flown), and the next
  *                  prediction absorbs the deficit |u_applied - K Z_meas| so the bound is
- *                  guaranteed again from the next cycle.
+ *                  guaranteed again from the next cycle;
+ *      INCONSISTENT the fix falsified the claimed set (see "Self-check"): not guaranteed this
+ *                  cycle, the bound restarts from the fix;
+ *      ADAPTED     the bound covers a raised disturbance bound (q_scale > 1): guaranteed;
+ *      CEILING     the fixes falsified even the ceiling q_adapt_max: not guaranteed.
  *    A cycle with no flag is NOMINAL. The command is finite in every mode (zero otherwise).
  *
  * Bound: while guaranteed (out->bound_valid), at the cycle instant the true deviation is in the
@@ -62,6 +66,26 @@
  * navigation error e the command K (Z + e) differs from K Z by K e, an acceleration held over the
  * period: it is added to the disturbance bound,
  *   q_eff = q + ||K_x||_F e_pos + ||K_v||_F e_vel + q_lin + q_age.
+ *
+ * Self-check (internal/gss_check.h; docs/guarantee.md, "The claim and its monitoring"). Every
+ * usable fix of a cycle whose bound continues is tested against the bound brought to this cycle,
+ * grown by the fix's own error set N (the navigation set, moved over the fix's age): a fix outside
+ * E(c, H) (+) E(N) proves an assumption false (|f| <= q_used or the navigation bound). The test is
+ * the gauge of the fix in that sum (gss_ellipsoid_sum_gauge, an upper bound) and, for every output
+ * interval of both families, |l^T (z - c)| / (h_l + h_N(l)); out->fix_level is the largest.
+ *  - Inconsistent (level > 1): GSS_EINCONSISTENT, DEGRADED (INCONSISTENT), not guaranteed this
+ *    cycle; the bound restarts from the fix; q_scale doubles (up to q_adapt_max).
+ *  - Consistent: with the navigation bound alone the truth is in E(c, H) (+) E(4 N): that is the
+ *    cycle's claim (out->bounds widened by 2 h_N(l), out->shape an outer ellipsoid of the sum). A
+ *    truth outside E(c, H) by less than the fix's error set cannot be told from noise: the claim
+ *    covers that band. A cycle without a fix after such a cycle absorbs the band into the bound.
+ *  - The bound covers q_used = q_eff + (q_scale - 1)(q + q_age) (an extra disturbance each period:
+ *    ADAPTED while q_scale > 1). After adapt_window_cycles consistent fixes all at levels <= 0.5
+ *    q_scale halves. An inconsistent fix at q_scale = q_adapt_max (the ceiling): CEILING, not
+ *    guaranteed until adapt_window_cycles consistent fixes have followed.
+ * Init refuses a design whose steady set does not fit the validity region at q (GSS_ECFG_REGION:
+ * the bound would restart from every fix) or at the ceiling (GSS_ECFG_Q); the one-period reach is
+ * taken with q_adapt_max q.
  *
  * Box keeping (cfg.sk.law = GSS_LAW_BOX, internal/gss_sk.h). A reference satellite is flown
  * onboard in the onboard model (gss_orbit.h) from the first fix of a guaranteed bound, under a
@@ -76,8 +100,9 @@
  * restarts at the fix that restarts the bound; with no reference flying, a fix farther than
  * ref_reach_km from r_S starts none (SAFE: zero thrust). Fix ages must be 0 with this law.
  *
- * Counters (gss_flight_t): fixes by outcome, saturated cycles, missed periods, mode entries,
- * mode changes and one count per status code.
+ * Counters (gss_flight_t): fixes by outcome (inconsistent ones too), saturated cycles, missed
+ * periods, bounds dropped for leaving the region, raises and halvings of q, mode entries, mode
+ * changes and one count per status code.
  *
  * Units: km, s, km/s, km/s^2; Greenwich frame. Memory: gss_flight_t is caller-owned
  * (9,504 B on x86-64, sizeof); init needs a gss_matfun_work_t (a loaded design does not);
@@ -106,6 +131,9 @@ typedef enum { GSS_MODE_NOMINAL = 0, GSS_MODE_DEGRADED = 1, GSS_MODE_SAFE = 2 } 
 #define GSS_DEG_INFLATED 2U   /**< the bound absorbed an extra disturbance this cycle */
 #define GSS_DEG_OUTSIDE 4U    /**< fix outside the validity region: bound not guaranteed */
 #define GSS_DEG_SATURATED 8U  /**< thrust limit applied: bound not guaranteed this cycle */
+#define GSS_DEG_INCONSISTENT 16U /**< the fix falsified the claimed set: not guaranteed, restarted */
+#define GSS_DEG_ADAPTED 32U      /**< the bound covers a raised disturbance bound (q_scale > 1) */
+#define GSS_DEG_CEILING 64U      /**< the fixes falsified even the ceiling: not guaranteed */
 
 /** Configuration of the flight software. */
 typedef struct {
@@ -120,6 +148,10 @@ typedef struct {
     double max_fix_age_s;               /**< oldest usable fix, s, in [0, T] (its cost is q_age) */
     unsigned int max_propagated_cycles; /**< cycles without a usable fix before SAFE, >= 1 */
     unsigned int safe_exit_good_cycles; /**< consecutive usable fixes to leave SAFE, >= 1 */
+    double q_adapt_max;                 /**< the most the self-check may raise q by (the bound covers
+                                       up to q_eff + (q_adapt_max - 1) q), in [1, 1e4]; 1: never */
+    unsigned int adapt_window_cycles;   /**< consistent fixes before a raised q is halved, and
+                                       before a falsified ceiling is trusted again, >= 1 */
     gss_sk_config_t sk;                 /**< the law (GSS_LAW_PAPER default) and, for GSS_LAW_BOX,
                                        the box and the onboard model (see "Box keeping") */
 } gss_flight_config_t;
@@ -152,6 +184,13 @@ typedef struct {
     double v_reach_kmps;         /**< |V| bound over one period started inside the region */
     double u_bound_kmps2;        /**< |u| bound of any command flown from inside the region */
     double q_age_kmps2;          /**< the fix-age term of q_eff (0 when max_fix_age_s = 0) */
+    double q_scale;              /**< the self-check's factor on q, in [1, q_adapt_max] */
+    double q_used_kmps2;         /**< what the bound covers now: q_eff + (q_scale - 1) q */
+    double window_level;         /**< the largest fix level since q_scale last changed */
+    unsigned int window_run;     /**< consistent fixes since q_scale last changed */
+    unsigned int ceiling_hold;   /**< consistent fixes still owed after a falsified ceiling */
+    int band;                    /**< 1: the last cycle's claim was widened by its fix's error set */
+    double band_age_s;           /**< that fix's age */
     unsigned int age_terms;      /**< Taylor terms of the fix propagation (0: ages not allowed) */
     gss_mode_t mode;             /**< mode of the last cycle (SAFE before the first) */
     gss_vec3_t last_cmd_kmps2;   /**< command of the last cycle (held by the actuator) */
@@ -172,6 +211,10 @@ typedef struct {
     unsigned long timing_restarts;                 /**< bounds restarted for a period off by more than rounding */
     unsigned long inhibited_cycles;                /**< cycles with the thrusters inhibited */
     unsigned long mode_changes;                    /**< cycles whose mode differs from the previous one */
+    unsigned long inconsistent_fixes;              /**< fixes that falsified the claimed set */
+    unsigned long region_drops;                    /**< bounds dropped for leaving the validity region */
+    unsigned long q_raises;                        /**< times the self-check doubled q_scale */
+    unsigned long q_lowers;                        /**< times it halved q_scale */
     unsigned long mode_entries[GSS_MODE_COUNT];    /**< entries into each mode */
     unsigned long status_counts[GSS_STATUS_COUNT]; /**< cycles by returned status */
     int ready;
@@ -189,7 +232,14 @@ typedef struct {
     double lyapunov_value;      /**< Z^T P Z of the deviation used for the command */
     gss_vec6_t center_z;        /**< centre of the guaranteed set as a deviation from r_S (km,
                                      km/s): the bound's centre, plus the reference's deviation
-                                     for the box law (the set is E(center_z, bound.h)) */
+                                     for the box law (the set is E(center_z, shape)) */
+    gss_mat6_t shape;           /**< the claimed set's ellipsoid (km, km/s)^2: bound.h, or an
+                                     outer ellipsoid of bound.h (+) twice the fix's error set
+                                     (see "Self-check"); zero when not guaranteed */
+    double fix_level;           /**< the self-check's level of this cycle's fix (an upper bound
+                                     of its gauge in the predicted set (+) its error set; > 1:
+                                     inconsistent); -1 when no fix was checked */
+    double q_used_kmps2;        /**< the disturbance bound the bound covers this cycle */
 } gss_flight_output_t;
 
 /** One cycle's input. */
@@ -249,9 +299,9 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
  * A blob loads only into the library version that wrote it: the design's numbers are that
  * version's (another version's flight code may rely on them differently).
  */
-#define GSS_FLIGHT_DESIGN_FORMAT 1U
+#define GSS_FLIGHT_DESIGN_FORMAT 2U
 /** Size of the design blob, bytes (header 16, payload, CRC 4). */
-#define GSS_FLIGHT_DESIGN_BYTES 7828U
+#define GSS_FLIGHT_DESIGN_BYTES 7840U
 
 /** CRC-32 of len bytes: IEEE 802.3 polynomial, reflected, initial and final xor 0xFFFFFFFF
  *  (zlib's crc32; "123456789" gives 0xCBF43926), by a 256-word table (1 KiB of constants).
@@ -291,8 +341,8 @@ gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS]
  * @return the cycle's status (also out->status): GSS_OK; GSS_EBADARG (NULL, not ready: nothing
  *         changes); GSS_ETIME (step or time not increasing, or not one period per step:
  *         nothing changes but the counter, the held command is repeated); GSS_ENONFINITE,
- *         GSS_ESTALE (no usable fix: PROPAGATED); GSS_ERANGE (OUTSIDE); a bound-update status
- *         (then SAFE).
+ *         GSS_ESTALE (no usable fix: PROPAGATED); GSS_ERANGE (OUTSIDE); GSS_EINCONSISTENT (the
+ *         self-check falsified the claimed set: INCONSISTENT); a bound-update status (then SAFE).
  */
 gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_flight_output_t *out);
 

@@ -70,12 +70,14 @@ typedef enum {
     GSS_ECFG_FIX_AGE = 19, /**< oldest usable fix age not finite, < 0 or above one period */
     GSS_ECFG_CYCLES = 20,  /**< a cycle count (propagated cycles, SAFE exit) out of range */
     GSS_ECFG_BOX = 21,     /**< a box-keeping or onboard-model field out of range (gss_sk.h) */
-    GSS_EDESIGN = 22       /**< a design blob that is not one this library wrote: size, magic,
+    GSS_EDESIGN = 22,      /**< a design blob that is not one this library wrote: size, magic,
                                 version, CRC or a value out of range (gss_flight_design_load) */
+    GSS_EINCONSISTENT = 23 /**< a navigation fix outside the set the flight claimed, grown by the
+                                fix's own error set: an assumption of the bound is false */
 } gss_status_t;
 
 /** One more than the largest status value (size of per-status counters). */
-#define GSS_STATUS_COUNT 23U
+#define GSS_STATUS_COUNT 24U
 
 /**
  * Short, stable, lower-case name of a status code ("ok", "bad_argument", ...).

@@ -90,7 +90,7 @@ static void reach_map(const gss_flight_t *f, double x, double v, double *x_next,
     const double x0 = f->cfg.max_dev_pos_km + f->cfg.nav_pos_err_km;
     const double v0 = f->cfg.max_dev_vel_kmps + f->cfg.nav_vel_err_kmps;
     const double acc = (mat3_frobenius(&f->ctrl.model.a_tilde) * x) + (mat3_frobenius(&f->ctrl.model.a_under) * v) +
-                       f->u_bound_kmps2 + f->cfg.q_kmps2 + lin_bound(f, x);
+                       f->u_bound_kmps2 + (f->cfg.q_kmps2 * f->cfg.q_adapt_max) + lin_bound(f, x);
     *v_next = v0 + (t * acc);
     *x_next = x0 + (t * v0) + (0.5 * t * t * acc);
 }

@@ -269,6 +269,8 @@ static void codec_design(design_codec_t *c, gss_flight_t *f)
     codec_f64(c, &cfg->max_fix_age_s);
     codec_uint(c, &cfg->max_propagated_cycles, GSS_FLIGHT_MAX_PROPAGATED);
     codec_uint(c, &cfg->safe_exit_good_cycles, 0xFFFFFFFFU);
+    codec_f64(c, &cfg->q_adapt_max);
+    codec_uint(c, &cfg->adapt_window_cycles, 0xFFFFFFFFU);
     codec_sk_config(c, &cfg->sk);
     /* the controller and its model (gss_ctrl_init; its copy of the configuration is cfg.ctrl's) */
     codec_f64(c, &k->model.mu_km3ps2);

@@ -254,6 +254,12 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
 gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
                                       gss_bound_outputs_t *out)
 {
+    return gss_ellipsoid_outputs_band(e, d, center, NULL, out);
+}
+
+gss_status_t gss_ellipsoid_outputs_band(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                        const gss_mat6_t *band, gss_bound_outputs_t *out)
+{
     size_t k;
     if ((e == NULL) || (d == NULL) || (center == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
         return GSS_EBADARG;
@@ -266,8 +272,201 @@ gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_
         out->half_width[k] = gss_sqrt((qh > 0.0) ? qh : 0.0);
         /* Exact support of E(M) (+) E(S_l) along l; no disturbance before the first step. */
         out->tight_half_width[k] = (e->steps > 0UL) ? (sm + d->tight_support[k]) * GSS_STEP_INFLATE : sm;
+        if (band != NULL) { /* supports add over a Minkowski sum: exact for the sum with E(band) */
+            const double qb = gss_sym6_quad(band, &d->out_dir[k]);
+            const double sb = gss_sqrt((qb > 0.0) ? qb : 0.0) * GSS_STEP_INFLATE;
+            out->half_width[k] = (out->half_width[k] + sb) * GSS_STEP_INFLATE;
+            out->tight_half_width[k] = (out->tight_half_width[k] + sb) * GSS_STEP_INFLATE;
+        }
     }
     return gss_bound_widen_geography(d, out);
+}
+
+gss_status_t gss_ellipsoid_shape_sum(const gss_bound_design_t *d, const gss_mat6_t *a, const gss_mat6_t *b,
+                                     double scale_b, gss_mat6_t *out)
+{
+    double tb;
+    if ((d == NULL) || (a == NULL) || (b == NULL) || (out == NULL) || (d->ready != 1) || !gss_isfinite(scale_b) ||
+        (scale_b < 0.0)) {
+        return GSS_EBADARG;
+    }
+    tb = scale_b * gss_sym6_weighted_trace(d->weight[GSS_BOUND_NORMALIZED], b);
+    if (!(tb > 0.0)) {
+        *out = *a;
+        return GSS_OK;
+    }
+    return transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], a, b, scale_b, tb, out);
+}
+
+gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_mat6_t *shape)
+{
+    gss_status_t st;
+    if ((e == NULL) || (d == NULL) || (shape == NULL) || (e->ready != 1) || (d->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    /* The transient carries it (it decays with Phi; the tight family reads the transient). */
+    st = gss_ellipsoid_shape_sum(d, &e->transient, shape, 1.0, &e->transient);
+    if ((st == GSS_OK) && (d->cfg.rule == GSS_BOUND_NORMALIZED)) {
+        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &d->limit[GSS_BOUND_NORMALIZED], 1.0,
+                                  d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
+    } else if (st == GSS_OK) {
+        st = gss_ellipsoid_shape_sum(d, &e->h, shape, 1.0, &e->h);
+    } else {
+        /* the transient's sum failed */
+    }
+    if (st == GSS_OK) {
+        st = check_shape(&e->h);
+    }
+    if (st != GSS_OK) {
+        e->ready = 0;
+    }
+    return st;
+}
+
+/* Rounding margin of a gauge: the products and sums behind it (~100 flops each, relative). */
+#define GSS_GAUGE_ROUNDING (1.0 + 1e-10)
+/* The search over beta: a grid of GSS_GAUGE_GRID ratios GSS_GAUGE_RATIO = e^4 apart centred on the
+ * weighted-trace choice (a factor e^18 = 6.6e7 either way), then GSS_GAUGE_HALVINGS halvings of
+ * the bracket about the best point, in ln(beta) (geometric means: no exp or log needed). */
+#define GSS_GAUGE_GRID 10U
+#define GSS_GAUGE_RATIO 54.598150033144236
+#define GSS_GAUGE_HALVINGS 10U
+
+/* One beta: l = S^-1 d with S = (1 + beta) h + (1 + 1/beta) n; the lower bound
+ * l^T d / (h_h(l) + h_n(l)) (any l: the support of the sum at l is the sum of the supports) and
+ * the upper bound max(t1, t2 + t3) from d = (1 + beta) h l + (1 + 1/beta) n l + r: the first part
+ * has gauge t1 = (1 + beta) sqrt(l^T h l) in E(h), the second t2 = (1 + 1/beta) sqrt(l^T n l) in
+ * E(n), the residual t3 = sqrt(r^T n^-1 r) in E(n) (ln: Cholesky factor of n), and
+ * t1 E(h) + (t2 + t3) E(n) lies in max(t1, t2 + t3) (E(h) (+) E(n)). Returns the lower bound. */
+typedef struct {
+    const gss_mat6_t *h;
+    const gss_mat6_t *n;
+    gss_mat6_t ln;
+    const gss_vec6_t *d;
+    double lower;
+    double upper;
+    gss_status_t st;
+} gauge_search_t;
+
+static double gauge_at(gauge_search_t *g, double beta)
+{
+    const double a = 1.0 + beta;
+    const double b = 1.0 + (1.0 / beta);
+    gss_mat6_t s;
+    gss_mat6_t ls;
+    gss_vec6_t l;
+    gss_vec6_t hl;
+    gss_vec6_t nl;
+    gss_vec6_t r;
+    gss_vec6_t x;
+    double lower = 0.0;
+    size_t i;
+    gss_status_t st;
+    gss_sym6_combine(a, g->h, b, g->n, &s);
+    st = gss_chol6(&s, &ls);
+    if (st == GSS_OK) {
+        st = gss_chol6_solve(&ls, g->d, &l);
+    }
+    if (st == GSS_OK) {
+        double h1;
+        double h2;
+        gss_mat6_mul_vec(g->h, &l, &hl);
+        gss_mat6_mul_vec(g->n, &l, &nl);
+        h1 = gss_vec6_dot(&l, &hl);
+        h2 = gss_vec6_dot(&l, &nl);
+        h1 = gss_sqrt((h1 > 0.0) ? h1 : 0.0);
+        h2 = gss_sqrt((h2 > 0.0) ? h2 : 0.0);
+        for (i = 0U; i < 6U; ++i) {
+            r.v[i] = g->d->v[i] - (a * hl.v[i]) - (b * nl.v[i]);
+        }
+        st = gss_chol6_solve(&g->ln, &r, &x); /* x = n^-1 r */
+        if (st == GSS_OK) {
+            const double rr = gss_vec6_dot(&r, &x);
+            const double t2 = (b * h2) + gss_sqrt((rr > 0.0) ? rr : 0.0);
+            const double t1 = a * h1;
+            const double upper = ((t1 > t2) ? t1 : t2) * GSS_GAUGE_ROUNDING;
+            lower = ((h1 + h2) > 0.0) ? ((gss_vec6_dot(&l, g->d) / (h1 + h2)) / GSS_GAUGE_ROUNDING) : 0.0;
+            g->upper = (upper < g->upper) ? upper : g->upper;
+            g->lower = (lower > g->lower) ? lower : g->lower;
+        }
+    }
+    if (st != GSS_OK) {
+        g->st = st;
+    }
+    return lower;
+}
+
+gss_status_t gss_ellipsoid_sum_gauge(const gss_mat6_t *h, const gss_mat6_t *n, const gss_vec6_t *d, const double w[6],
+                                     double *upper, double *lower)
+{
+    gauge_search_t g;
+    double beta;
+    double best_beta;
+    double best;
+    size_t k;
+    if ((h == NULL) || (n == NULL) || (d == NULL) || (w == NULL) || (upper == NULL) || (lower == NULL)) {
+        return GSS_EBADARG;
+    }
+    if (!gss_all_finite(d->v, 6U)) {
+        return GSS_ENONFINITE;
+    }
+    g.h = h;
+    g.n = n;
+    g.d = d;
+    g.lower = 0.0;
+    g.upper = DBL_MAX;
+    g.st = gss_chol6(n, &g.ln);
+    if (g.st != GSS_OK) {
+        return g.st;
+    }
+    {
+        const double th = gss_sym6_weighted_trace(w, h);
+        const double tn = gss_sym6_weighted_trace(w, n);
+        if (!(th > 0.0) || !(tn > 0.0) || !gss_isfinite(th) || !gss_isfinite(tn)) {
+            return GSS_ENOTPD;
+        }
+        /* the first grid point: the weighted-trace beta over GSS_GAUGE_RATIO^4.5 */
+        beta = gss_sqrt(tn / th) / (GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO *
+                                    gss_sqrt(GSS_GAUGE_RATIO));
+    }
+    best_beta = beta;
+    best = -1.0;
+    for (k = 0U; (k < GSS_GAUGE_GRID) && (g.st == GSS_OK); ++k) {
+        const double lo = gauge_at(&g, beta);
+        if (lo > best) {
+            best = lo;
+            best_beta = beta;
+        }
+        beta *= GSS_GAUGE_RATIO;
+    }
+    {
+        /* [lo_b, hi_b] about best_beta, halved in ln(beta) by geometric means */
+        double lo_b = best_beta / GSS_GAUGE_RATIO;
+        double hi_b = best_beta * GSS_GAUGE_RATIO;
+        for (k = 0U; (k < GSS_GAUGE_HALVINGS) && (g.st == GSS_OK); ++k) {
+            const double q1 = gss_sqrt(lo_b * best_beta);
+            const double q3 = gss_sqrt(best_beta * hi_b);
+            const double f1 = gauge_at(&g, q1);
+            const double f3 = gauge_at(&g, q3);
+            if ((f1 >= best) && (f1 >= f3)) {
+                hi_b = best_beta;
+                best_beta = q1;
+                best = f1;
+            } else if (f3 >= best) {
+                lo_b = best_beta;
+                best_beta = q3;
+                best = f3;
+            } else {
+                lo_b = q1;
+                hi_b = q3;
+            }
+        }
+    }
+    if (g.st == GSS_OK) {
+        *upper = g.upper;
+        *lower = g.lower;
+    }
+    return g.st;
 }
 
 gss_status_t gss_ellipsoid_tight_shape(const gss_ellipsoid_t *e, const gss_bound_design_t *d, size_t k,

@@ -7,6 +7,7 @@
 #include <float.h>
 
 #include "gss_budget.h"
+#include "gss_check.h"
 #include "gss_control.h"
 #include "gss_design_blob.h"
 #include "gss_ellipsoid.h"
@@ -28,6 +29,8 @@ void gss_flight_config_default(gss_flight_config_t *cfg)
         cfg->max_fix_age_s = cfg->ctrl.period_s;
         cfg->max_propagated_cycles = 10U;
         cfg->safe_exit_good_cycles = 3U;
+        cfg->q_adapt_max = 10.0;
+        cfg->adapt_window_cycles = 1440U;
         gss_sk_config_default(&cfg->sk, 2451545.0, 0.0);
     }
 }
@@ -70,6 +73,7 @@ static void start_safe(gss_flight_t *f)
     for (k = 0U; k < GSS_STATUS_COUNT; ++k) {
         f->status_counts[k] = 0UL;
     }
+    gss_check_reset(f);
     f->ready = 1;
 }
 
@@ -88,6 +92,21 @@ gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
     GSS_PARAMS_MODES(GSS_PARAM_CHECK, cfg)
     if (st == GSS_OK) {
         st = gss_law_config_validate(cfg);
+    }
+    return st;
+}
+
+/* The steady set must fit the validity region, at q (else the bound would restart from the fix
+ * every cycle: GSS_ECFG_REGION) and at the self-check's ceiling (GSS_ECFG_Q, q_adapt_max). */
+static gss_status_t steady_fits(const gss_flight_t *f)
+{
+    gss_status_t st = GSS_OK;
+    if (gss_check_steady_fits(f, 1.0) == 0) {
+        st = GSS_ECFG_REGION;
+    } else if (gss_check_steady_fits(f, f->cfg.q_adapt_max) == 0) {
+        st = GSS_ECFG_Q;
+    } else {
+        /* fits at both */
     }
     return st;
 }
@@ -121,6 +140,10 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     }
     gss_budget_derive_q(f);
     st = gss_bound_design(&f->design, &f->ctrl, &cfg->bound, f->q_eff_kmps2, work);
+    if (st != GSS_OK) {
+        return st;
+    }
+    st = steady_fits(f);
     if (st != GSS_OK) {
         return st;
     }
@@ -194,6 +217,10 @@ gss_status_t gss_flight_design_load(gss_flight_t *f, const uint8_t *blob, size_t
     if (gss_blob_consistent(f) == 0) {
         return GSS_EDESIGN;
     }
+    st = steady_fits(f);
+    if (st != GSS_OK) {
+        return st;
+    }
     start_safe(f);
     return GSS_OK;
 }
@@ -206,6 +233,7 @@ static void clear_output(gss_flight_output_t *out)
     *out = zero_output;
     out->mode = GSS_MODE_SAFE;
     out->status = GSS_OK;
+    out->fix_level = -1.0;
 }
 
 /* |u - p - K z| (km/s^2): how far a flown command is from the law the bound assumes (p: the
@@ -230,14 +258,9 @@ static double command_error(const gss_mat36_t *k, const gss_vec3_t *u, const gss
  * over the age (gss_budget_age_bound). */
 static gss_status_t start_bound(gss_flight_t *f, const gss_vec6_t *z, double age)
 {
-    /* The deviation is r - r_S of two ~r_S vectors: its rounding (a few ulps of r_S) joins the
-     * position error, so that a fix at its error bound is inside, not on the rounding's edge. */
-    const double e_pos = f->cfg.nav_pos_err_km + (8.0 * DBL_EPSILON * f->ctrl.model.r_s_km);
-    const double e_vel = f->cfg.nav_vel_err_kmps * (1.0 + (8.0 * DBL_EPSILON));
-    gss_status_t st = gss_ellipsoid_init_nav(&f->bound, &f->design, z, e_pos, e_vel);
-    if ((st == GSS_OK) && (age > 0.0)) {
-        gss_budget_move_diagonal_shape(f, age, &f->bound.h); /* e^{Aa} E_nav e^{Aa}^T (E_nav is diagonal) */
-        st = gss_ellipsoid_init_sum(&f->bound, &f->design, z, &f->bound.h, &f->design.q_d, age / f->cfg.ctrl.period_s);
+    gss_status_t st = gss_check_nav_shape(f, age, &f->bound.h); /* the fix's own set (gss_check.h) */
+    if (st == GSS_OK) {
+        st = gss_ellipsoid_init(&f->bound, &f->design, z, &f->bound.h);
     }
     return st;
 }
@@ -260,12 +283,16 @@ static int bound_in_region(const gss_flight_t *f)
  * instant's set must lie in the validity region too (the linearization term covers one period
  * from it); *inside = 0 when one does not. Returns the bound-update status; *inflated set when
  * an extra disturbance was absorbed. */
-static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *inflated, int *inside)
+static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int absorb, int *inflated, int *inside)
 {
-    gss_status_t st = gss_ellipsoid_predict_extra(&f->bound, &f->design, f->pending_extra_kmps2);
+    const double adapt = gss_check_adapt_extra(f);
+    gss_status_t st = gss_ellipsoid_predict_extra(&f->bound, &f->design, f->pending_extra_kmps2 + adapt);
     long long m;
     if (f->pending_extra_kmps2 > 0.0) {
         *inflated = 1;
+    }
+    if ((st == GSS_OK) && (absorb != 0)) {
+        st = gss_check_absorb_band(f); /* no fix checks this cycle: the last claim's band carries on */
     }
     *inside = 1;
     for (m = 0LL; (m < missed) && (st == GSS_OK) && (*inside != 0); ++m) {
@@ -273,7 +300,7 @@ static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int *infl
             *inside = 0;
         } else {
             const double extra = command_error(&f->ctrl.k, &f->last_cmd_kmps2, &f->last_plan_kmps2, &f->bound.center) +
-                                 gss_budget_gain_spread(&f->ctrl.k, &f->bound.h);
+                                 gss_budget_gain_spread(&f->ctrl.k, &f->bound.h) + adapt;
             st = gss_ellipsoid_predict_extra(&f->bound, &f->design, extra);
             *inflated = 1;
         }
@@ -308,7 +335,8 @@ static gss_status_t fly(gss_flight_t *f, const gss_vec6_t *z_cmd, int propagated
 /* Step, phase 1: a guaranteed bound is brought to this cycle over the elapsed periods; a gap
  * longer than max_propagated_cycles drops it, and so does a period off by more than rounding (it
  * restarts from this cycle's fix, if it has one) or a set that leaves the validity region. */
-static gss_status_t step_bound(gss_flight_t *f, long long missed, int timing, int *inflated, unsigned int *flags)
+static gss_status_t step_bound(gss_flight_t *f, long long missed, int timing, gss_status_t fix_st, int *inflated,
+                               unsigned int *flags)
 {
     gss_status_t st = GSS_OK;
     if (missed > 0LL) {
@@ -322,13 +350,16 @@ static gss_status_t step_bound(gss_flight_t *f, long long missed, int timing, in
             ++f->timing_restarts;
         } else {
             int inside = 1;
-            st = propagate_bound(f, missed, inflated, &inside);
+            const int absorb = ((fix_st == GSS_OK) || (fix_st == GSS_ERANGE)) ? 0 : 1;
+            st = propagate_bound(f, missed, absorb, inflated, &inside);
             if ((st == GSS_OK) && (inside == 0)) {
                 gss_fdir_drop_bound(f); /* the coming period is not covered: restarts from a fix */
+                ++f->region_drops;
                 *flags |= GSS_DEG_OUTSIDE;
             }
         }
     }
+    f->band = 0; /* a band is this cycle's, set again by a fix that passes the check */
     return st;
 }
 
@@ -355,14 +386,25 @@ static int step_mode(gss_flight_t *f, const gss_flight_input_t *in, gss_status_t
 
 /* Step, phase 2 for a command on this cycle's fix: the bound starts from it, or continues. */
 static gss_status_t step_start(gss_flight_t *f, gss_status_t fix_st, const gss_vec6_t *z, double fix_age_s,
-                               int *inflated, unsigned int *flags)
+                               int *inflated, unsigned int *flags, double *fix_level)
 {
     gss_status_t st = GSS_OK;
+    int consistent = 1;
     f->propagated_run = 0U;
     if (fix_st == GSS_ERANGE) {
         gss_fdir_drop_bound(f); /* not guaranteed outside the region; restarts back inside */
         *flags |= GSS_DEG_OUTSIDE;
-    } else if (f->bound.ready != 1) {
+    } else if (f->bound.ready == 1) {
+        /* the self-check: the fix against the bound brought to this cycle (gss_check.h) */
+        st = gss_check_fix(f, z, fix_age_s, fix_level, &consistent);
+        if ((st == GSS_OK) && (consistent == 0)) {
+            *flags |= GSS_DEG_INCONSISTENT; /* not guaranteed this cycle; restarts from the fix */
+            gss_fdir_drop_bound(f);
+        }
+    } else {
+        /* no bound: it starts from the fix */
+    }
+    if ((st == GSS_OK) && (f->bound.ready != 1) && (fix_st != GSS_ERANGE)) {
         st = start_bound(f, z, fix_age_s);
         *inflated = 0;
         *flags &= ~GSS_DEG_OUTSIDE;
@@ -370,8 +412,6 @@ static gss_status_t step_start(gss_flight_t *f, gss_status_t fix_st, const gss_v
             gss_fdir_drop_bound(f); /* a fix at the region's edge with its error set */
             *flags |= GSS_DEG_OUTSIDE;
         }
-    } else {
-        /* the propagated bound continues */
     }
     return st;
 }
@@ -419,16 +459,25 @@ static gss_status_t step_command(gss_flight_t *f, int command, gss_status_t st_i
 static gss_status_t step_outputs(gss_flight_t *f, gss_status_t st, gss_status_t fix_st, const gss_vec6_t *z_cmd,
                                  unsigned int flags, gss_flight_output_t *out)
 {
+    /* not guaranteed: the law not flown as the bound assumes, or an assumption shown false */
+    const unsigned int withdrawn = GSS_DEG_SATURATED | GSS_DEG_INCONSISTENT | GSS_DEG_CEILING;
     gss_status_t cycle_st = (st == GSS_OK) ? fix_st : st;
+    if ((cycle_st == GSS_OK) && ((flags & GSS_DEG_INCONSISTENT) != 0U)) {
+        cycle_st = GSS_EINCONSISTENT;
+    }
     gss_law_centre(f, &out->center_z);
     if (f->bound.ready == 1) {
-        const gss_status_t ost = gss_ellipsoid_outputs_at(&f->bound, &f->design, &out->center_z, &out->bounds);
-        if ((ost == GSS_OK) && ((flags & GSS_DEG_SATURATED) == 0U) && (f->mode != GSS_MODE_SAFE)) {
+        const gss_status_t ost = gss_check_claim(f, &out->center_z, out);
+        if ((ost == GSS_OK) && ((flags & withdrawn) == 0U) && (f->mode != GSS_MODE_SAFE)) {
             out->bound_valid = 1;
         }
     } else {
         out->center_z = zero_output.center_z;
     }
+    if (out->bound_valid == 0) {
+        out->shape = zero_output.shape;
+    }
+    out->q_used_kmps2 = f->q_used_kmps2;
     out->lyapunov_value = gss_sym6_quad(&f->lyap_p, z_cmd);
     out->mode = f->mode;
     out->degraded = flags;
@@ -443,6 +492,7 @@ static gss_status_t reject_time(gss_flight_t *f, gss_flight_output_t *out)
 {
     ++f->time_rejects;
     ++f->status_counts[GSS_ETIME];
+    out->q_used_kmps2 = f->q_used_kmps2;
     out->accel_cmd_kmps2 = f->last_cmd_kmps2;
     out->mode = f->mode;
     out->status = GSS_ETIME;
@@ -461,6 +511,7 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     int propagated = 0;
     int timing;
     double fix_age_s = 0.0;
+    double fix_level = -1.0;
     long long missed;
     if (out == NULL) {
         return GSS_EBADARG;
@@ -484,15 +535,22 @@ gss_status_t gss_flight_step(gss_flight_t *f, const gss_flight_input_t *in, gss_
     if ((fix_st == GSS_OK) && (fix_age_s > 0.0)) {
         ++f->aged_fixes;
     }
-    st = step_bound(f, missed, timing, &inflated, &flags);
+    st = step_bound(f, missed, timing, fix_st, &inflated, &flags);
     z_cmd = z;
     command = step_mode(f, in, st, fix_st, &z_cmd, &propagated, &flags);
     if ((command != 0) && (propagated == 0)) {
-        st = step_start(f, fix_st, &z, fix_age_s, &inflated, &flags);
+        st = step_start(f, fix_st, &z, fix_age_s, &inflated, &flags, &fix_level);
     }
     if (inflated != 0) {
         flags |= GSS_DEG_INFLATED;
     }
+    if (f->q_scale > 1.0) {
+        flags |= GSS_DEG_ADAPTED;
+    }
+    if (f->ceiling_hold > 0U) {
+        flags |= GSS_DEG_CEILING;
+    }
+    out->fix_level = fix_level;
     st = step_command(f, command, st, &z_cmd, propagated, out, &flags);
     return step_outputs(f, st, fix_st, &z_cmd, flags, out);
 }

@@ -74,6 +74,9 @@ const char *gss_status_name(gss_status_t status)
     case GSS_EDESIGN:
         name = "bad_design";
         break;
+    case GSS_EINCONSISTENT:
+        name = "inconsistent_fix";
+        break;
     default:
         break;
     }

@@ -209,7 +209,9 @@ static int same_output(const gss_flight_output_t *a, const gss_flight_output_t *
     size_t i;
     int same = (a->saturated == b->saturated) && (a->mode == b->mode) && (a->degraded == b->degraded) &&
                (a->status == b->status) && (a->bound_valid == b->bound_valid) &&
-               same_bits(a->lyapunov_value, b->lyapunov_value);
+               same_bits(a->lyapunov_value, b->lyapunov_value) && same_bits(a->fix_level, b->fix_level) &&
+               same_bits(a->q_used_kmps2, b->q_used_kmps2) &&
+               (memcmp(&a->shape, &b->shape, sizeof a->shape) == 0);
     for (i = 0U; i < 3U; ++i) {
         same = same && same_bits(a->accel_cmd_kmps2.v[i], b->accel_cmd_kmps2.v[i]);
     }
@@ -327,6 +329,11 @@ static void test_loaded_cycles_identical_saturating(void)
     cfg.max_fix_age_s = 90.0;
     cfg.ctrl.umax_kmps2 = 3e-6;
     cfg.ctrl.alpha = 1.2;
+    /* The script's aged fixes are today's state dated half an age back: the self-check finds
+     * them inconsistent. No raise (the ceiling is q) and a short hold: every self-check path
+     * (inconsistent, the ceiling's hold, its end) is flown in both states. */
+    cfg.q_adapt_max = 1.0;
+    cfg.adapt_window_cycles = 2U;
     check_identical_cycles(&cfg, z0, 400, &cov);
     TEST_ASSERT_GREATER_THAN_INT(0, cov.saturated);
 }

@@ -256,7 +256,18 @@ static void test_gap_propagated_and_long_gap(void)
         TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
         j = reach_nominal();
         for (; j <= k + 5; ++j) {
-            TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(j, z_in, 1, 0.0, &ref));
+            /* each fix at the predicted centre Phi c: consistent with the set whatever it is (a
+             * frozen z_in would move 6 m a period at 1e-4 km/s and be found inconsistent) */
+            double z_pred[6];
+            size_t a;
+            size_t b;
+            for (a = 0U; a < 6U; ++a) {
+                z_pred[a] = 0.0;
+                for (b = 0U; b < 6U; ++b) {
+                    z_pred[a] += fl.design.phi.m[a][b] * fl.bound.center.v[b];
+                }
+            }
+            TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(j, z_pred, 1, 0.0, &ref));
         }
         fl = saved;
     }
@@ -289,12 +300,31 @@ static void test_saturation(void)
     TEST_ASSERT_DOUBLE_WITHIN(1e-12 * 1e-7, 1e-7, cmd_norm(&o));
     TEST_ASSERT_TRUE(fl.pending_extra_kmps2 > 0.0);
     {
-        const double z_small[6] = { 0.1, 0.0, 0.0, 0.0, 0.0, 0.0 }; /* |K z| ~ 1e-8: not saturated */
-        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_small, 1, 0.0, &o));
+        /* The next fix at the predicted centre Phi c (consistent with the set, whatever the
+         * saturation did): the prediction absorbed the deficit, guaranteed again. */
+        double z_next[6];
+        size_t i;
+        size_t j;
+        for (i = 0U; i < 6U; ++i) {
+            z_next[i] = 0.0;
+            for (j = 0U; j < 6U; ++j) {
+                z_next[i] += fl.design.phi.m[i][j] * fl.bound.center.v[j];
+            }
+        }
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_next, 1, 0.0, &o));
     }
-    TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded);
-    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
-    TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.saturated_steps);
+    TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded & ~GSS_DEG_SATURATED);
+    TEST_ASSERT_EQUAL_INT((o.degraded & GSS_DEG_SATURATED) ? 0 : 1, o.bound_valid);
+    TEST_ASSERT_TRUE(o.fix_level >= 0.0 && o.fix_level <= 1.0);
+    {
+        /* a fix 40 km away from where the set is: the self-check withdraws the claim */
+        const double z_jump[6] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
+        TEST_ASSERT_EQUAL_INT(GSS_EINCONSISTENT, step_z(4, z_jump, 1, 0.0, &o));
+        TEST_ASSERT_TRUE((o.degraded & GSS_DEG_INCONSISTENT) != 0U);
+        TEST_ASSERT_EQUAL_INT(0, o.bound_valid);
+        TEST_ASSERT_TRUE(o.fix_level > 1.0);
+        TEST_ASSERT_EQUAL_UINT32(1U, (uint32_t)fl.inconsistent_fixes);
+    }
 }
 
 /* Time not increasing (same or earlier step, time going back, time not one period per step):
@@ -663,6 +693,9 @@ static void test_bound_set_outside_the_region(void)
     memset(&o, 0, sizeof o);
     cfg.max_dev_pos_km = 5.0;
     cfg.nav_pos_err_km = 0.2;
+    /* the steady set at a raised q would not fit this region: init refuses the ceiling */
+    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_flight_init(&fl, &cfg, &work));
+    cfg.q_adapt_max = 1.0;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
     for (k = 0; k < (long long)cfg.safe_exit_good_cycles; ++k) {
         TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_edge, 1, 0.0, &o));

@@ -316,7 +316,11 @@ static void test_flight_box_cycles(void)
             in.r_km.v[i] = ahead.ref.v[i] + e.v[i];
             in.v_kmps.v[i] = ahead.ref.v[i + 3U];
         }
-        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_step(&flight, &in, &out));
+        /* 100 m from the set the flight claimed (E = 0 with a 1 m navigation set): the self-check
+         * withdraws this cycle's claim; the command is the law's all the same */
+        TEST_ASSERT_EQUAL_INT(GSS_EINCONSISTENT, gss_flight_step(&flight, &in, &out));
+        TEST_ASSERT_TRUE((out.degraded & GSS_DEG_INCONSISTENT) != 0U);
+        TEST_ASSERT_EQUAL_INT(0, out.bound_valid);
         for (i = 0U; i < 3U; ++i) {
             size_t j;
             double ke = 0.0;

@@ -79,6 +79,42 @@ gss_status_t gss_ellipsoid_outputs(const gss_ellipsoid_t *e, const gss_bound_des
 gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
                                       gss_bound_outputs_t *out);
 
+/** The same, each linear half-width of both families widened by sqrt(l^T band l): the exact
+ *  supports of the sets (+) E(band) (band NULL: gss_ellipsoid_outputs_at). The flight's claim on a
+ *  cycle whose fix passed the self-check is the bound (+) twice the fix's error set (gss_flight.h). */
+gss_status_t gss_ellipsoid_outputs_band(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
+                                        const gss_mat6_t *band, gss_bound_outputs_t *out);
+
+/**
+ * Outer ellipsoid of E(a) (+) E(scale_b b), weighted-trace p (the design's normalized weights):
+ * what gss_ellipsoid_init_sum starts from, as a shape. out may alias a. scale_b = 0 (or b of zero
+ * weighted trace) copies a. @return GSS_OK; GSS_EBADARG; GSS_ENOTPD (a lost definiteness).
+ */
+gss_status_t gss_ellipsoid_shape_sum(const gss_bound_design_t *d, const gss_mat6_t *a, const gss_mat6_t *b,
+                                     double scale_b, gss_mat6_t *out);
+
+/**
+ * A known zero-centred set E(shape) joins the bound: the transient becomes its outer sum with
+ * it (so it decays with Phi and the tight family covers it) and h is rebuilt from the transient
+ * (normalized rule) or summed with it (the forward rules).
+ * @return GSS_OK; GSS_EBADARG; GSS_ENOTPD (then e->ready = 0).
+ */
+gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_mat6_t *shape);
+
+/**
+ * Gauge of d in the Minkowski sum E(h) (+) E(n) (h, n symmetric positive definite): the
+ * smallest g with d in g (E(h) (+) E(n)); d is in the sum iff g <= 1. E(h) (+) E(n) is the
+ * intersection over beta > 0 of E((1 + beta) h + (1 + 1/beta) n), so each beta gives a certified
+ * lower bound l^T d / (sqrt(l^T h l) + sqrt(l^T n l)) at l = S^-1 d and, from the split of d along
+ * the two sets, a certified upper bound; both meet at the best beta. The search: 10 values of beta
+ * e^4 apart about sqrt(tr_w n / tr_w h), then 10 halvings (in ln beta) about the best; measured
+ * against an independent maximization (tests/python/test_guarantee_check.py) the bounds meet to
+ * within 1e-3 relative. Both carry a 1e-10 rounding margin. Cost: ~30 6x6 Cholesky solves.
+ * @return GSS_OK (*upper >= g >= *lower >= 0); GSS_EBADARG; GSS_ENONFINITE (d); GSS_ENOTPD.
+ */
+gss_status_t gss_ellipsoid_sum_gauge(const gss_mat6_t *h, const gss_mat6_t *n, const gss_vec6_t *d, const double w[6],
+                                     double *upper, double *lower);
+
 /**
  * Nonlinear remainder of the geographic outputs. In the station frame a deviation X has the
  * radial, tangential and normal components (a, b, z) with |a| <= radial_km, |b| <= along_km,
