@@ -12,10 +12,19 @@ typedef char
 
 /* After the flight state's start (init or load, status st): the steady-state box for the
  * telemetry, no step seen yet. */
-static gss_status_t started(gss_node_core_t *n, gss_status_t st, int zero_thrust)
+static gss_status_t started(gss_node_core_t *n, gss_status_t st_in, int zero_thrust)
 {
+    gss_status_t st = st_in;
+    if (st == GSS_OK) {
+        double pos_km;
+        double pos_ceiling_km;
+        /* a design whose steady set leaves its region is not flown (gss_flight_check_fit) */
+        st = gss_flight_check_fit(&n->flight, &pos_km, &pos_ceiling_km);
+    }
     if (st == GSS_OK) {
         (void)gss_flight_box(&n->flight, n->box, n->box_tight);
+    } else {
+        n->flight.ready = 0;
     }
     n->last_step = -1;
     n->zero_thrust = zero_thrust;

@@ -47,12 +47,13 @@ typedef enum {
 
 /* CRC-32: gss_crc32 of the flight software (gss_flight.h), which checks design blobs with it. */
 
-/** Design the flight software into n. @return the gss_flight_init status. */
+/** Design the flight software into n. @return the gss_flight_init status, else gss_flight_check_fit's
+ *  (a design whose steady set leaves its validity region is not flown). */
 gss_status_t gss_node_core_init(gss_node_core_t *n, const gss_flight_config_t *cfg, gss_matfun_work_t *work,
                                 int zero_thrust);
 
 /** Load a design made on the ground (gss-design --export-design) into n instead.
- *  @return the gss_flight_design_load status. */
+ *  @return the gss_flight_design_load status, else gss_flight_check_fit's. */
 gss_status_t gss_node_core_load(gss_node_core_t *n, const uint8_t *blob, size_t len, int zero_thrust);
 
 /** Handle one received state message (data, len); fills cmd and tel as the action says. */

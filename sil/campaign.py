@@ -48,7 +48,8 @@ SUMMARY_KEYS = ("steps", "steps_planned", "complete", "simulated_s", "wall_s", "
                 "max_position_error_km", "max_longitude_error_deg", "max_latitude_error_deg", "max_ellipsoid_level",
                 "outside_onboard_ellipsoid", "outside_onboard_ellipsoid_while_f_within_bound", "guaranteed_steps",
                 "steps_with_f_above_bound", "saturated_steps", "max_f_kmps2", "q_effective_kmps2", "delta_v_ratio",
-                "delta_v_min_mps_per_year", "inside_allocated_box", "crashes", "nonfinite_commands")
+                "delta_v_min_mps_per_year", "inside_allocated_box", "crashes", "nonfinite_commands",
+                "steps_outside_guaranteed_set", "first_step_outside_guaranteed_set")
 # A field's unit is the suffix of its name (the project's naming rule); "" for a unitless field.
 # The scenario fields that seed a run's random streams: set per run by the campaign.
 RUN_STREAMS = ("faults.seed", "navigation.seed")
@@ -227,12 +228,19 @@ def run_task(run_id: int, data: dict) -> dict:
             result["summary"]["guaranteed_box_lon_deg"] = gb.get("longitude")
             result["summary"]["guaranteed_box_lat_deg"] = gb.get("latitude")
             result["summary"]["errors"] = "; ".join(s.get("errors", []))
+            counters = s.get("node_counters") or {}
+            result["summary"]["inconsistent_fixes"] = counters.get("inconsistent_fixes")
+            result["summary"]["q_raises"] = counters.get("q_raises")
             import pandas as pd  # its C reader: a month at T = 60 s in 0.1 s (numpy's genfromtxt: 1.4 s)
             traj = pd.read_csv(out / "trajectory.csv", usecols=list(SERIES), dtype=float)
             idx = np.unique(np.linspace(0, len(traj) - 1, min(SERIES_POINTS, len(traj))).astype(int)) \
                 if len(traj) else np.zeros(0, dtype=int)
             result["series"] = {c: [float(x) for x in traj[c].to_numpy()[idx]] for c in SERIES}
-        if proc.returncode != 0:
+        # exit 1 with a complete run and no recorded error: not certified (a guaranteed set missed
+        # the truth), a result of the run, counted in the report, not a failure of the campaign
+        uncertified = proc.returncode == 1 and result["summary"].get("steps_outside_guaranteed_set") and \
+            not result["summary"].get("errors")
+        if proc.returncode != 0 and not uncertified:
             lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
             result["error"] = (lines[-1] if lines else f"sil.run exited {proc.returncode}")[:500]
     except Exception as exc:  # noqa: BLE001 (recorded: a failed run must not stop the campaign)

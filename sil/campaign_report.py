@@ -15,7 +15,9 @@ FIGURES = (("delta_v_mps_per_year", "dV (m/s per year)", True),
            ("max_latitude_error_deg", "max |latitude error| (deg)", True),
            ("max_ellipsoid_level", "max ellipsoid level (<= 1: inside)", True),
            ("guaranteed_fraction", "guaranteed fraction of steps", False),
-           ("outside_onboard_ellipsoid", "steps outside the guaranteed bound", True))
+           ("outside_onboard_ellipsoid", "steps outside the guaranteed bound", True),
+           ("steps_outside_guaranteed_set", "steps the truth was outside a set reported as guaranteed", True),
+           ("inconsistent_fixes", "fixes the self-check found inconsistent", True))
 PERCENTILES = (0, 5, 50, 95, 100)
 
 
@@ -77,6 +79,11 @@ def write(out: Path, camp, df, results: list[dict], meta: dict, streams: tuple[s
     lines += ["## Distribution over the completed runs", ""] + percentile_table(ok) + [""]
     # the varied inputs (the per-run seeds are in runs.parquet, not worth a column here)
     vary = sorted(k for k in df.columns if k.startswith("in.") and k[3:] not in streams)
+    if "steps_outside_guaranteed_set" in ok:
+        bad = ok[ok["steps_outside_guaranteed_set"].fillna(0) > 0]
+        lines += [f"Runs not certified (the truth outside a set reported as guaranteed on some step): "
+                  f"**{len(bad)}** of {len(ok)}" + (f" (runs {', '.join(str(int(x)) for x in bad['run_id'][:20])})"
+                                                    if len(bad) else "") + ".", ""]
     lines += worst_lines(ok, vary)
     failed = df[df["error"].notna()] if "error" in df else df.iloc[0:0]
     if len(failed):

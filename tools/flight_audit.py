@@ -55,6 +55,7 @@ class Case:
     nav_vel_err_kmps: float = 1e-6
     max_dev_pos_km: float = 50.0
     max_dev_vel_kmps: float = 0.1
+    q_adapt_max: float = 10.0      # the self-check's ceiling (its steady set must fit the region)
     steps: int = 400
     z0: tuple = (20.0, -30.0, 10.0, 5e-3, 3e-3, -2e-3)
     adversary: str = "worst_x"     # a key of WORST_OUTPUT, or "random"
@@ -66,6 +67,13 @@ class Case:
     extra_q_factor: float = 1.0    # the adversary's |f| in units of q + q_lin (> 1: outside the budget)
     plant: str = "linear"          # "linear" (exact sampled) or "nonlinear" (eq. 5, DOP853)
     seed: int = 1
+    # The truth apart from what the flight software is told (it is told none of these):
+    nav_scale: float = 1.0         # navigation errors at this multiple of the told bound (0: exact fixes)
+    thrust_scale: float = 1.0      # the plant applies this multiple of the command ...
+    thrust_pointing_deg: float = 0.0  # ... turned by this angle (about the axis normal to it and to z)
+    extra_accel_kmps2: tuple = (0.0, 0.0, 0.0)  # a constant extra acceleration (Greenwich frame)
+    impulse_step: int = -1         # a velocity change just after this step's fix, -1: none
+    impulse_dv_kmps: tuple = (0.0, 0.0, 0.0)
 
     def flags(self) -> list[str]:
         """The node's flags of the fields above that are flight parameters (a field named as the
@@ -108,7 +116,8 @@ class PipeNode:
         v = np.array([float(x) for x in line[6:]])
         return {"status": ints[1], "mode": ints[2], "degraded": ints[3], "bound_valid": ints[4],
                 "saturated": ints[5], "u": v[0:3], "center": v[3:12], "half_width": v[12:21],
-                "tight_half_width": v[21:30], "z_center": v[30:36], "h": v[36:72].reshape(6, 6)}
+                "tight_half_width": v[21:30], "z_center": v[30:36], "h": v[36:72].reshape(6, 6),
+                "fix_level": float(v[72]), "q_used": float(v[73])}
 
     def close(self):
         if self.proc.poll() is None:
@@ -240,14 +249,27 @@ class _Tally:
         self.was_valid = False
         self.guaranteed = 0
         self.cycles = 0
-        self.flags = {"saturated": 0, "propagated": 0, "outside": 0, "inflated": 0}
+        # guaranteed cycles no fix checked, after a disturbance above the flight's ceiling since
+        # the last checked one: out of its promise (gss_flight.h, "Self-check"), counted apart
+        self.out_of_scope = 0
+        self.out_of_scope_worst = 0.0
+        self.flags = {"saturated": 0, "propagated": 0, "outside": 0, "inflated": 0, "inconsistent": 0,
+                      "adapted": 0, "ceiling": 0}
 
-    def add(self, out: dict, z, r_station) -> None:
+    def add(self, out: dict, z, r_station, in_scope: bool = True) -> None:
         self.cycles += 1
         self.flags["saturated"] += out["saturated"]
-        for name, bit in (("propagated", 1), ("inflated", 2), ("outside", 4)):
+        for name, bit in (("propagated", 1), ("inflated", 2), ("outside", 4), ("inconsistent", 16),
+                          ("adapted", 32), ("ceiling", 64)):
             self.flags[name] += (out["degraded"] & bit) != 0
-        if out["bound_valid"]:
+        if out["bound_valid"] and not in_scope:
+            self.guaranteed += 1
+            self.out_of_scope += 1
+            apart = {"level": 0.0, "single": np.zeros(9), "tight": np.zeros(9)}
+            _check(out, z, r_station, apart)
+            self.out_of_scope_worst = max(self.out_of_scope_worst, apart["level"], apart["single"].max(),
+                                          apart["tight"].max())
+        elif out["bound_valid"]:
             self.guaranteed += 1
             level = _check(out, z, r_station, self.worst)
             if self.was_valid:
@@ -255,7 +277,8 @@ class _Tally:
         self.was_valid = bool(out["bound_valid"])
 
     def result(self, q_eff: float) -> dict:
-        worst = dict(self.worst, guaranteed=self.guaranteed, cycles=self.cycles, q_eff=q_eff, **self.flags)
+        worst = dict(self.worst, guaranteed=self.guaranteed, cycles=self.cycles, q_eff=q_eff,
+                     out_of_scope=self.out_of_scope, out_of_scope_worst=self.out_of_scope_worst, **self.flags)
         worst["single"] = worst["single"].tolist()
         worst["tight"] = worst["tight"].tolist()
         return worst
@@ -271,8 +294,13 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
     subs, gamma_t, adj = _adversary_maps(case, node, lin)
     z = np.array(case.z0, dtype=float)
     u = np.zeros(3)
+    u_applied = u
     z_prev, f_prev = z, None  # the previous period's start and disturbance (used from k = 1)
     tally = _Tally()
+    # The flight's ceiling on |f| (its q_used at q_adapt_max, less what is not a disturbance): a
+    # cycle no fix checks is promised only while |f| stayed below it since the last checked one.
+    ceiling_f = case.q_adapt_max * case.q_kmps2 + node.q_lin
+    since_check = 0.0  # the largest |f| (disturbance, extra, thrust error) since the last checked cycle
     for k in range(case.steps):
         t = k * period
         # This period's disturbance (used both before the fix and after it: one f per sub-interval).
@@ -285,15 +313,36 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
             if case.fix_age_jitter:
                 age *= float(rng.uniform())
             # The fix is the true state `age` before this cycle: the previous period's motion.
-            z_fix_true = z if age == 0.0 else plant.advance(z_prev, u, f_prev, period - age)
+            z_fix_true = z if age == 0.0 else plant.advance(z_prev, u_applied, f_prev, period - age)
             zf = z_fix_true + _nav_error(case, node, gamma_t, adj[k], rng)
             invalid = case.invalid_every > 0 and k % case.invalid_every == case.invalid_every - 1
             out = node.step(k, t, t - age, node.r_station + zf[:3], zf[3:], not invalid, 0 <= case.inhibit_from <= k)
             u = out["u"]
-            tally.add(out, z, node.r_station)
-        z_prev, f_prev = z, f_subs
-        z = plant.advance(z, u, f_subs, period)
+            tally.add(out, z, node.r_station, in_scope=out["fix_level"] >= 0 or since_check <= ceiling_f)
+            if out["fix_level"] >= 0 or (out["bound_valid"] and out["degraded"] & 1 == 0):
+                since_check = 0.0  # checked (or restarted from this fix)
+        if k == case.impulse_step:
+            z = z + np.concatenate([np.zeros(3), case.impulse_dv_kmps])
+        u_applied = applied_thrust(case, u)
+        z_prev, f_prev = z, f_subs + np.asarray(case.extra_accel_kmps2)
+        since_check = max(since_check, float(np.max(np.linalg.norm(f_prev + (u_applied - u), axis=1))))
+        z = plant.advance(z, u_applied, f_prev, period)
     return tally.result(node.q_eff)
+
+
+def applied_thrust(case: Case, u: np.ndarray) -> np.ndarray:
+    """The thrust the plant applies for command u: scaled and turned (Rodrigues, about the axis
+    normal to u and to the Earth's axis)."""
+    out = case.thrust_scale * np.asarray(u, dtype=float)
+    n = np.linalg.norm(u)
+    if case.thrust_pointing_deg and n > 0:
+        axis = np.cross(u, [0.0, 0.0, 1.0])
+        if np.linalg.norm(axis) < 1e-9 * n:
+            axis = np.cross(u, [1.0, 0.0, 0.0])
+        axis /= np.linalg.norm(axis)
+        a = np.radians(case.thrust_pointing_deg)
+        out = np.cos(a) * out + np.sin(a) * np.cross(axis, out)
+    return out
 
 
 def _nav_error(case: Case, node: PipeNode, gamma_t, adj_k, rng) -> np.ndarray:
@@ -304,7 +353,7 @@ def _nav_error(case: Case, node: PipeNode, gamma_t, adj_k, rng) -> np.ndarray:
         er, ev = _unit(g[:3]), _unit(g[3:])
     else:
         er, ev = _unit(rng.normal(size=3)), _unit(rng.normal(size=3))
-    return np.concatenate([case.nav_pos_err_km * er, case.nav_vel_err_kmps * ev])
+    return case.nav_scale * np.concatenate([case.nav_pos_err_km * er, case.nav_vel_err_kmps * ev])
 
 
 def _check(out: dict, z: np.ndarray, r_station: np.ndarray, worst: dict) -> None:
@@ -324,7 +373,7 @@ def grid_cases(steps: int = 300) -> list[Case]:
         dict(),
         dict(lambda_deg=-120.0, alpha=0.8),
         dict(lambda_deg=179.0, alpha=1.2, period_s=300.0),
-        dict(s=(1.5e-4, 6e-5, 4.5e-5), tau_s=5000.0),                       # s x 0.3
+        dict(s=(1.5e-4, 6e-5, 4.5e-5), tau_s=5000.0, q_adapt_max=5.0),      # s x 0.3 (10 q would not fit)
         dict(s=(1.5e-3, 6e-4, 4.5e-4), tau_s=1000.0, period_s=10.0),        # s x 3
         dict(tau_s=1000.0, period_s=5.0, alpha=0.9),
         dict(lambda_deg=-75.0, s=(1.5e-4, 6e-5, 4.5e-5), tau_s=1000.0, alpha=0.8, period_s=1200.0,

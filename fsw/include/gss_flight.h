@@ -78,14 +78,16 @@
  *  - Consistent: with the navigation bound alone the truth is in E(c, H) (+) E(4 N): that is the
  *    cycle's claim (out->bounds widened by 2 h_N(l), out->shape an outer ellipsoid of the sum). A
  *    truth outside E(c, H) by less than the fix's error set cannot be told from noise: the claim
- *    covers that band. A cycle without a fix after such a cycle absorbs the band into the bound.
+ *    covers that band. A cycle without a usable fix claims what no fix can check: the band of the
+ *    last checked fix joins the bound, and every period since absorbs the ceiling
+ *    (q_adapt_max - 1)(q + q_age), so its claim holds for any disturbance up to the ceiling.
  *  - The bound covers q_used = q_eff + (q_scale - 1)(q + q_age) (an extra disturbance each period:
  *    ADAPTED while q_scale > 1). After adapt_window_cycles consistent fixes all at levels <= 0.5
  *    q_scale halves. An inconsistent fix at q_scale = q_adapt_max (the ceiling): CEILING, not
  *    guaranteed until adapt_window_cycles consistent fixes have followed.
- * Init refuses a design whose steady set does not fit the validity region at q (GSS_ECFG_REGION:
- * the bound would restart from every fix) or at the ceiling (GSS_ECFG_Q); the one-period reach is
- * taken with q_adapt_max q.
+ * gss_flight_check_fit judges whether the steady set fits the validity region at q and at the
+ * ceiling (gss-node refuses a design that does not); the one-period reach is taken with
+ * q_adapt_max q.
  *
  * Box keeping (cfg.sk.law = GSS_LAW_BOX, internal/gss_sk.h). A reference satellite is flown
  * onboard in the onboard model (gss_orbit.h) from the first fix of a guaranteed bound, under a
@@ -331,6 +333,18 @@ gss_status_t gss_flight_design_export(const gss_flight_t *f, uint8_t *blob, size
  * @return GSS_OK; GSS_EDESIGN; a configuration code; GSS_EBADARG on NULL.
  */
 gss_status_t gss_flight_design_load(gss_flight_t *f, const uint8_t *blob, size_t len);
+
+/**
+ * Does the design fit its validity region? The per-cycle test (the whole set inside the region:
+ * sqrt(tr H) per block) on the steady set, at q and at the self-check's ceiling (the limit scaled
+ * to q_eff + (q_adapt_max - 1)(q + q_age)). A design that fails at q would restart its bound from
+ * the fix on every cycle; at the ceiling, an adapted bound would leave the region. gss_flight_init
+ * does not refuse such a design (gss-design reports it as a check); gss-node refuses to fly it.
+ * *pos_km, *pos_ceiling_km: the two position extents sqrt(tr H_XX), km.
+ * @return GSS_OK; GSS_ECFG_REGION (not at q); GSS_ECFG_Q (not at the ceiling: lower
+ *         q_adapt_max); GSS_EBADARG (NULL, not ready).
+ */
+gss_status_t gss_flight_check_fit(const gss_flight_t *f, double *pos_km, double *pos_ceiling_km);
 
 /** Steady-state guaranteed box of the single ellipsoid and of the tight family (half-widths);
  *  the geographic ones include the nonlinear remainder (gss_bound_geo_remainder). */

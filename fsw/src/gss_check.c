@@ -27,6 +27,11 @@ double gss_check_adapt_extra(const gss_flight_t *f)
     return (f->q_scale - 1.0) * (f->cfg.q_kmps2 + f->q_age_kmps2);
 }
 
+double gss_check_ceiling_extra(const gss_flight_t *f)
+{
+    return (f->cfg.q_adapt_max - 1.0) * (f->cfg.q_kmps2 + f->q_age_kmps2);
+}
+
 gss_status_t gss_check_nav_shape(const gss_flight_t *f, double age_s, gss_mat6_t *n)
 {
     /* The deviation is r - r_S of two ~r_S vectors: its rounding (a few ulps of r_S) joins the
@@ -191,14 +196,22 @@ gss_status_t gss_check_claim(const gss_flight_t *f, const gss_vec6_t *center, gs
     return st;
 }
 
-int gss_check_steady_fits(const gss_flight_t *f, double factor)
+/* sqrt(tr) of the steady limit's position (block 0) or velocity (block 3) part, scaled to the
+ * disturbance bound at factor (the limit's shape scales with the square of the bound). */
+static double steady_block(const gss_flight_t *f, double factor, size_t block)
 {
     const gss_mat6_t *lim = &f->design.limit[f->design.cfg.rule];
     const double q = f->q_eff_kmps2 + ((factor - 1.0) * (f->cfg.q_kmps2 + f->q_age_kmps2));
-    const double s = q / f->q_eff_kmps2; /* the limit's shape scales with the square of the bound */
-    const double hx = lim->m[0][0] + lim->m[1][1] + lim->m[2][2];
-    const double hv = lim->m[3][3] + lim->m[4][4] + lim->m[5][5];
-    const double x = s * gss_sqrt((hx > 0.0) ? hx : 0.0);
-    const double v = s * gss_sqrt((hv > 0.0) ? hv : 0.0);
-    return ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps)) ? 1 : 0;
+    const double h = lim->m[block][block] + lim->m[block + 1U][block + 1U] + lim->m[block + 2U][block + 2U];
+    return (q / f->q_eff_kmps2) * gss_sqrt((h > 0.0) ? h : 0.0);
+}
+
+double gss_check_steady_extent(const gss_flight_t *f, double factor) { return steady_block(f, factor, 0U); }
+
+int gss_check_steady_fits(const gss_flight_t *f, double factor)
+{
+    return ((steady_block(f, factor, 0U) <= f->cfg.max_dev_pos_km) &&
+            (steady_block(f, factor, 3U) <= f->cfg.max_dev_vel_kmps))
+               ? 1
+               : 0;
 }

@@ -96,21 +96,6 @@ gss_status_t gss_flight_config_validate(const gss_flight_config_t *cfg)
     return st;
 }
 
-/* The steady set must fit the validity region, at q (else the bound would restart from the fix
- * every cycle: GSS_ECFG_REGION) and at the self-check's ceiling (GSS_ECFG_Q, q_adapt_max). */
-static gss_status_t steady_fits(const gss_flight_t *f)
-{
-    gss_status_t st = GSS_OK;
-    if (gss_check_steady_fits(f, 1.0) == 0) {
-        st = GSS_ECFG_REGION;
-    } else if (gss_check_steady_fits(f, f->cfg.q_adapt_max) == 0) {
-        st = GSS_ECFG_Q;
-    } else {
-        /* fits at both */
-    }
-    return st;
-}
-
 gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gss_matfun_work_t *work)
 {
     gss_mat6_t eye;
@@ -143,10 +128,6 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     if (st != GSS_OK) {
         return st;
     }
-    st = steady_fits(f);
-    if (st != GSS_OK) {
-        return st;
-    }
     gss_mat6_identity(&eye);
     st = gss_lyap6(&f->ctrl.a_c, &eye, &f->lyap_p, work);
     if (st != GSS_OK) {
@@ -154,6 +135,24 @@ gss_status_t gss_flight_init(gss_flight_t *f, const gss_flight_config_t *cfg, gs
     }
     start_safe(f);
     return GSS_OK;
+}
+
+gss_status_t gss_flight_check_fit(const gss_flight_t *f, double *pos_km, double *pos_ceiling_km)
+{
+    gss_status_t st = GSS_OK;
+    if ((f == NULL) || (pos_km == NULL) || (pos_ceiling_km == NULL) || (f->ready != 1)) {
+        return GSS_EBADARG;
+    }
+    *pos_km = gss_check_steady_extent(f, 1.0);
+    *pos_ceiling_km = gss_check_steady_extent(f, f->cfg.q_adapt_max);
+    if (gss_check_steady_fits(f, 1.0) == 0) {
+        st = GSS_ECFG_REGION;
+    } else if (gss_check_steady_fits(f, f->cfg.q_adapt_max) == 0) {
+        st = GSS_ECFG_Q;
+    } else {
+        /* fits at both */
+    }
+    return st;
 }
 
 gss_status_t gss_flight_box(const gss_flight_t *f, double box[GSS_BOUND_OUTPUTS], double box_tight[GSS_BOUND_OUTPUTS])
@@ -216,10 +215,6 @@ gss_status_t gss_flight_design_load(gss_flight_t *f, const uint8_t *blob, size_t
     gss_budget_derive_q(f);
     if (gss_blob_consistent(f) == 0) {
         return GSS_EDESIGN;
-    }
-    st = steady_fits(f);
-    if (st != GSS_OK) {
-        return st;
     }
     start_safe(f);
     return GSS_OK;
@@ -285,7 +280,8 @@ static int bound_in_region(const gss_flight_t *f)
  * an extra disturbance was absorbed. */
 static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int absorb, int *inflated, int *inside)
 {
-    const double adapt = gss_check_adapt_extra(f);
+    /* a period that ends on a cycle no fix checks absorbs the ceiling, else the adapted q */
+    const double adapt = (absorb != 0) ? gss_check_ceiling_extra(f) : gss_check_adapt_extra(f);
     gss_status_t st = gss_ellipsoid_predict_extra(&f->bound, &f->design, f->pending_extra_kmps2 + adapt);
     long long m;
     if (f->pending_extra_kmps2 > 0.0) {

@@ -50,7 +50,9 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
  * Out, first: "gss-node-pipe 1" and the design (q_eff, q_lin, q_age, x_reach, v_reach, u_bound, r_station[3],
  * phi[36], k[18], box[9], box_tight[9]). In, per cycle: step t_s fix_t_s rx ry rz vx vy vz
  * valid thrust_inhibited (km, km/s, s). Out, per cycle: step status mode degraded bound_valid
- * saturated accel[3] center[9] half_width[9] tight_half_width[9] z_center[6] h[36]. */
+ * saturated accel[3] center[9] half_width[9] tight_half_width[9] z_center[6] h[36] fix_level q_used
+ * (the claimed set E(z_center, h), zero when not guaranteed; the self-check's level, -1: none;
+ * the disturbance bound covered, km/s^2). */
 static void print_numbers(const double *x, size_t n)
 {
     size_t k;
@@ -133,8 +135,10 @@ static int run_pipe(gss_node_core_t *core, int zero_thrust)
         print_numbers(o.bounds.center, GSS_BOUND_OUTPUTS);
         print_numbers(o.bounds.half_width, GSS_BOUND_OUTPUTS);
         print_numbers(o.bounds.tight_half_width, GSS_BOUND_OUTPUTS);
-        print_numbers(f->bound.center.v, 6U);
-        print_numbers(&f->bound.h.m[0][0], 36U);
+        print_numbers(o.center_z.v, 6U);
+        print_numbers(&o.shape.m[0][0], 36U);
+        print_numbers(&o.fix_level, 1U);
+        print_numbers(&o.q_used_kmps2, 1U);
         printf("\n");
         fflush(stdout);
     }

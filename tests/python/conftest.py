@@ -23,3 +23,8 @@ def run_design(*args: str, check: bool = True) -> subprocess.CompletedProcess:
 
 def design_json(*args: str) -> dict:
     return json.loads(run_design("--json", *args).stdout)
+
+
+# A box-law scenario's [forces]: the onboard model's content (EGM96 4x4, the Sun, the Moon, SRP), which
+# sil/scenario.py requires under the box law (a plant without one of them is a [truth] entry).
+BOX_FORCES = "[forces]\ngravity_degree = 4\ngravity_order = 4\nsun = true\nmoon = true\nsrp = true\n"

@@ -37,7 +37,7 @@ def test_the_blob_is_versioned_sized_and_carries_zlibs_crc(blob_path):
     (an independent implementation) and to what gss-design reports."""
     blob = blob_path.read_bytes()
     magic, fmt, version, payload = struct.unpack_from("<4sIII", blob)
-    assert magic == b"GSSD" and fmt == 1 and payload == len(blob) - 20
+    assert magic == b"GSSD" and fmt == 2 and payload == len(blob) - 20
     major, minor, patch = (int(x) for x in subprocess.run([str(DESIGN), "--version"], capture_output=True, text=True,
                                                           timeout=30).stdout.split()[1].split("."))
     assert version == major * 10000 + minor * 100 + patch

@@ -156,7 +156,7 @@ def test_text_output_lists_poles():
 
 
 @pytest.mark.parametrize("flags", [[], ["--period-s", "10", "--max-fix-age-s", "0", "--nav-pos-err-km", "0.01"],
-                                   ["--method", "paper", "--alpha", "0.8", "--max-dev-pos-km", "30"]])
+                                   ["--method", "paper", "--alpha", "0.8", "--max-dev-pos-km", "40", "--q-adapt-max", "1"]])
 def test_onboard_numbers_are_the_flights(flags):
     """gss-design's onboard box and q_eff are what the flight software itself computes at init:
     gss-node --pipe (gss_flight_init in the node) prints its q_eff and gss_flight_box first."""
@@ -269,20 +269,29 @@ def test_a_bound_outside_the_validity_region_is_rejected(q):
 
 def test_region_check_agrees_with_the_reported_box():
     """Across validity regions around the bound (the region also shapes the design: its
-    linearization term), the status is ok exactly when the reported position box fits the
-    region; both outcomes occur."""
+    linearization term), the status is the flight's per-cycle test on the steady set: ok exactly
+    when its position extent sqrt(tr H_XX) fits the region at q and at the self-check's ceiling.
+    Independently: the extent is the norm of the reported box's x, y, z half-widths (each is
+    sqrt(H_ii) of the same limit), and the ceiling's is it scaled by q_used / q_eff."""
     seen = set()
-    for region in (0.5, 0.75, 0.8, 0.83, 0.9, 1.0, 2.0):
+    for region in (0.9, 1.0, 1.1, 1.5, 2.0, 6.0, 12.0, 20.0):
         proc = run_design("--json", "--max-dev-pos-km", repr(region), check=False)
         got = json.loads(proc.stdout)
         if "onboard" in got:
-            fits = max(got["onboard"]["box"]["position_km"]) <= region
-            assert got["checks"]["bound_inside_region"] is fits
-            assert (got["status"], proc.returncode) == (("ok", 0) if fits else ("outside_validity_region", 1))
+            c = got["checks"]
+            box = got["onboard"]["box"]["position_km"]
+            assert c["set_pos_km"] == pytest.approx(float(np.linalg.norm(box)), rel=1e-9)
+            dist = got["disturbance"]
+            q, q_eff = dist["q_kmps2"], dist["q_eff_kmps2"]
+            q_ceiling = q_eff + (got["config"]["q_adapt_max"] - 1.0) * (q + dist["q_age_kmps2"])
+            assert c["ceiling_set_pos_km"] == pytest.approx(c["set_pos_km"] * q_ceiling / q_eff, rel=1e-9)
+            want = ("ok" if c["ceiling_set_pos_km"] <= region else "ceiling_outside_validity_region") \
+                if c["set_pos_km"] <= region else "outside_validity_region"
+            assert (got["status"], proc.returncode) == (want, 0 if want == "ok" else 1)
         else:  # the flight's own init refused it (its bound cannot fit at all)
             assert (got["status"], proc.returncode) == ("outside_validity_region", 1)
         seen.add(got["status"])
-    assert seen == {"ok", "outside_validity_region"}
+    assert seen == {"ok", "outside_validity_region", "ceiling_outside_validity_region"}
 
 
 @pytest.mark.parametrize("args, status, code", [

@@ -42,8 +42,11 @@ def test_soundness_grid_off_the_paper(case):
 
 
 def test_the_audit_can_fail():
-    """A disturbance twice the budget must be caught: the check is not vacuous."""
-    r = audit(Case(adversary="worst_x", extra_q_factor=2.0, steps=300))
+    """The check is not vacuous: navigation errors three times the bound the flight is told, which
+    no fix can reveal (the truth sits outside the fix's own set from the first fix on), must be
+    caught. (A disturbance twice the budget no longer is a test of the audit: the flight's own
+    self-check catches it and withdraws its claim, tests/python/test_self_check.py.)"""
+    r = audit(Case(adversary="worst_x", nav_scale=3.0, steps=300))
     assert worst_use(r) > 1.2
 
 
@@ -74,7 +77,8 @@ def test_every_rule_and_family_under_faults(method):
     for kw in (dict(gap_every=5), dict(invalid_every=4), dict(gap_every=9, invalid_every=7),
                dict(umax_kmps2=2e-6, z0=(30.0, -20.0, 10.0, 2e-3, 0.0, 0.0))):
         for adv in ("worst_x", "worst_lat"):
-            case = Case(method=method, adversary=adv, steps=200, **kw)
+            # the paper's rule: its steady set (34 km) fits the 50 km region at q, not at 10 q
+            case = Case(method=method, adversary=adv, steps=200, q_adapt_max=1.0 if method == "paper" else 10.0, **kw)
             r = audit(case)
             assert_sound(r, case, min_guaranteed=0.5)
             if "umax_kmps2" in kw:

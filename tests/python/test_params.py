@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import BOX_FORCES
 from gsscommon import names
 from sil import scenario
 from sil.node_process import flag_fields, node_command
@@ -79,7 +80,7 @@ def test_the_scenario_schema_and_the_node_know_every_parameter(tmp_path):
             assert flag_fields()["--" + p["flag"]].startswith(p["scenario"])
     # a box-law parameter given in a scenario reaches the node's command line
     path = tmp_path / "pf.toml"
-    path.write_text('name = "pf"\n[control]\nlaw = "box"\numax_kmps2 = 1e-7\nplan_fraction = 0.5\n')
+    path.write_text('name = "pf"\n[control]\nlaw = "box"\numax_kmps2 = 1e-7\nplan_fraction = 0.5\n' + BOX_FORCES)
     sc = scenario.load(path)
     cmd = node_command(sc, 1.0)
     assert cmd[cmd.index("--plan-fraction") + 1] == "0.5" and cmd[cmd.index("--law") + 1] == "box"
@@ -109,7 +110,7 @@ def test_the_scenario_checks_each_parameter_against_its_declaration(tmp_path, ta
 def test_a_scenario_value_out_of_range_is_refused_naming_its_field(tmp_path):
     path = tmp_path / "pf.toml"
     path.write_text('name = "pf"\n[control]\nlaw = "box"\numax_kmps2 = 1e-7\nplan_fraction = 1.5\n'
-                    '[flight]\nmax_fix_age_s = 0.0\n')
+                    '[flight]\nmax_fix_age_s = 0.0\n' + BOX_FORCES)
     proc = subprocess.run([sys.executable, "-m", "sil.run", "--scenario", str(path), "--out", str(tmp_path / "o"),
                            "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "control.plan_fraction [--plan-fraction]: must be within [0.01, 0.99]" \

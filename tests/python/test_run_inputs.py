@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import BOX_FORCES
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -41,7 +42,7 @@ def scenario(tmp_path, text, name="inputs"):
     ("[control]\nperiod_s = 1e-9\n", "at most 5e+06"),   # 8.6e13 steps: a 31 TiB recorder before
     ("duration_days = inf\n", "scenario.duration_days: must be finite"),
     ("duration_days = 1e-9\n", "no step to run"),
-    ('[control]\nlaw = "box"\nbox_lon_deg = 2.0\n', "control.box_lon_deg [--box-lon-deg]"),
+    ('[control]\nlaw = "box"\nbox_lon_deg = 2.0\n' + BOX_FORCES, "control.box_lon_deg [--box-lon-deg]"),
     ("[initial]\ndeviation_km = [nan, 0.0, 0.0]\n", "initial.deviation_km: must be finite"),
     # found by the red team: each was an exit 3 (a traceback), a run that failed later, or a
     # refusal that blamed another field
@@ -50,7 +51,7 @@ def scenario(tmp_path, text, name="inputs"):
     ("[forces]\ncr = 1e308\n", "forces.cr: Input should be less than or equal to 2"),
     ("[faults]\nseed = -1\n", "faults.seed: Input should be greater than or equal to 0"),
     ("[control]\nalphas = [1.0, 1.0000001]\n", "control.alphas: two values share a folder"),
-    ('[control]\nlaw = "box"\n[navigation]\nlatency_s = 2.0\n', "default: navigation.latency_s) [--max-fix-age-s]: must be within [0, T] (one control period), and 0 under the box law"),
+    ('[control]\nlaw = "box"\n[navigation]\nlatency_s = 2.0\n' + BOX_FORCES, "default: navigation.latency_s) [--max-fix-age-s]: must be within [0, T] (one control period), and 0 under the box law"),
     ("[navigation]\npos_err_km = 1e308\n", "navigation.pos_err_km: Input should be less than or equal to 100"),
     ("[initial]\ndeviation_km = [-42164.0, 0.0, 0.0]\n", "initial.deviation_km: Input should be greater than"),
     ('epoch = "2100-01-01T00:00:00Z"\n[forces]\nsun = true\n', "outside the ephemeris (DE421"),

@@ -508,6 +508,110 @@ static void plant_step(double z[6], const gss_vec3_t *u, const double f[3])
     memcpy(z, next, sizeof next);
 }
 
+/* (z - c)^T S^-1 (z - c) for the claimed set E(c, S) of a cycle (out->center_z, out->shape). */
+static double claim_level(const gss_flight_output_t *o, const double z[6])
+{
+    gss_mat6_t l;
+    gss_vec6_t d;
+    gss_vec6_t x;
+    size_t i;
+    for (i = 0U; i < 6U; ++i) {
+        d.v[i] = z[i] - o->center_z.v[i];
+    }
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_chol6(&o->shape, &l));
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_chol6_solve(&l, &d, &x));
+    return gss_vec6_dot(&d, &x);
+}
+
+/* Fly n cycles of the exact plant from z with exact fixes and the constant disturbance f_q q
+ * along +y (the flight is told |f| <= q); every guaranteed cycle's claimed set must hold the
+ * truth (1e-9: the rounding of S^-1). Returns the guaranteed cycles. */
+static unsigned long fly_exact(long long *k, double z[6], double f_q, unsigned long n, unsigned int *flags_seen)
+{
+    const double f[3] = { 0.0, f_q * cfg.q_kmps2, 0.0 };
+    gss_flight_output_t o;
+    unsigned long guaranteed = 0UL;
+    unsigned long c;
+    for (c = 0UL; c < n; ++c) {
+        (void)step_z((*k)++, z, 1, 0.0, &o);
+        *flags_seen |= o.degraded;
+        if (o.bound_valid) {
+            ++guaranteed;
+            TEST_ASSERT_TRUE(claim_level(&o, z) <= 1.0 + 1e-9);
+        }
+        plant_step(z, &o.accel_cmd_kmps2, f);
+    }
+    return guaranteed;
+}
+
+/* The self-check against a disturbance six times the declared q, with exact fixes: the first
+ * fixes that leave the set are inconsistent (claim withdrawn, restart), q doubles until the set
+ * holds (q_used >= 6 q), every claim holds the truth; once the disturbance is gone, q halves
+ * back to 1 after a window each. */
+static void test_self_check_adapts_q(void)
+{
+    double z[6] = { 2.0, -1.0, 0.5, 0.0, 0.0, 0.0 };
+    unsigned int flags = 0U;
+    unsigned long guaranteed;
+    long long k;
+    cfg.adapt_window_cycles = 30U;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    k = 0;
+    guaranteed = fly_exact(&k, z, 6.0, 900UL, &flags);
+    TEST_ASSERT_TRUE(fl.inconsistent_fixes >= 1UL);
+    TEST_ASSERT_TRUE(fl.q_scale >= 4.0);
+    TEST_ASSERT_TRUE(fl.q_used_kmps2 >= 6.0 * cfg.q_kmps2);
+    TEST_ASSERT_TRUE((flags & GSS_DEG_INCONSISTENT) != 0U);
+    TEST_ASSERT_TRUE((flags & GSS_DEG_ADAPTED) != 0U);
+    TEST_ASSERT_TRUE(guaranteed > 800UL);
+    {
+        const unsigned long before = fl.inconsistent_fixes;
+        (void)fly_exact(&k, z, 6.0, 300UL, &flags);
+        TEST_ASSERT_EQUAL_UINT32((uint32_t)before, (uint32_t)fl.inconsistent_fixes); /* adapted: no more */
+    }
+    (void)fly_exact(&k, z, 0.0, 600UL, &flags);
+    TEST_ASSERT_TRUE(fl.q_lowers >= 1UL);
+    TEST_ASSERT_EQUAL_DOUBLE(1.0, fl.q_scale);
+}
+
+/* A disturbance above the ceiling (q_adapt_max 2, |f| = 6 q): CEILING, and no cycle the flight
+ * calls guaranteed has the truth outside its claim. */
+static void test_self_check_ceiling(void)
+{
+    double z[6] = { 2.0, -1.0, 0.5, 0.0, 0.0, 0.0 };
+    unsigned int flags = 0U;
+    long long k = 0;
+    cfg.q_adapt_max = 2.0;
+    cfg.adapt_window_cycles = 30U;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    (void)fly_exact(&k, z, 6.0, 900UL, &flags);
+    TEST_ASSERT_TRUE((flags & GSS_DEG_CEILING) != 0U);
+    TEST_ASSERT_EQUAL_DOUBLE(2.0, fl.q_scale);
+    TEST_ASSERT_TRUE(fl.inconsistent_fixes > fl.q_raises);
+}
+
+/* The claim on a consistent fix is the bound (+) twice the fix's error set: each linear
+ * half-width exceeds the bound's own by 2 sqrt(l^T N l) = 2 sqrt(2) e_pos along x. */
+static void test_claim_covers_the_band(void)
+{
+    gss_flight_output_t o;
+    gss_bound_outputs_t own;
+    gss_vec6_t cz;
+    long long k = reach_nominal();
+    const double e_pos = cfg.nav_pos_err_km + 8.0 * DBL_EPSILON * fl.ctrl.model.r_s_km;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_in, 1, 0.0, &o)); /* z_in again: 6 m off, inside */
+    TEST_ASSERT_EQUAL_INT(1, o.bound_valid);
+    TEST_ASSERT_TRUE(o.fix_level >= 0.0 && o.fix_level <= 1.0);
+    cz = o.center_z;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_outputs_at(&fl.bound, &fl.design, &cz, &own));
+    /* two inflations of 1e-14 on each sum: 1e-13 relative */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-13 * o.bounds.half_width[GSS_OUT_X],
+                              own.half_width[GSS_OUT_X] + 2.0 * sqrt(2.0) * e_pos, o.bounds.half_width[GSS_OUT_X]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-13 * o.bounds.tight_half_width[GSS_OUT_Y],
+                              own.tight_half_width[GSS_OUT_Y] + 2.0 * sqrt(2.0) * e_pos,
+                              o.bounds.tight_half_width[GSS_OUT_Y]);
+}
+
 static double level_of(const double z[6])
 {
     gss_vec6_t zt;
@@ -693,10 +797,17 @@ static void test_bound_set_outside_the_region(void)
     memset(&o, 0, sizeof o);
     cfg.max_dev_pos_km = 5.0;
     cfg.nav_pos_err_km = 0.2;
-    /* the steady set at a raised q would not fit this region: init refuses the ceiling */
-    TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_flight_init(&fl, &cfg, &work));
-    cfg.q_adapt_max = 1.0;
     TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    {
+        /* the steady set at the self-check's ceiling (10 q) would not fit this region */
+        double pos_km;
+        double pos_ceiling_km;
+        TEST_ASSERT_EQUAL_INT(GSS_ECFG_Q, gss_flight_check_fit(&fl, &pos_km, &pos_ceiling_km));
+        TEST_ASSERT_TRUE(pos_km <= cfg.max_dev_pos_km && pos_ceiling_km > cfg.max_dev_pos_km);
+        cfg.q_adapt_max = 1.0;
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+        TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_check_fit(&fl, &pos_km, &pos_ceiling_km));
+    }
     for (k = 0; k < (long long)cfg.safe_exit_good_cycles; ++k) {
         TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z_edge, 1, 0.0, &o));
     }
@@ -729,5 +840,8 @@ int main(void)
     RUN_TEST(test_fix_before_the_previous_cycle_is_stale);
     RUN_TEST(test_thrust_inhibited_is_safe);
     RUN_TEST(test_bound_set_outside_the_region);
+    RUN_TEST(test_self_check_adapts_q);
+    RUN_TEST(test_self_check_ceiling);
+    RUN_TEST(test_claim_covers_the_band);
     return UNITY_END();
 }

@@ -120,10 +120,11 @@ static void json_config(const gss_flight_config_t *f)
     printf(", \"tau_s\": %.17g, \"alpha\": %.17g, \"period_s\": %.17g, \"q_kmps2\": %.17g, "
            "\"umax_kmps2\": %.17g, \"nav_pos_err_km\": %.17g, \"nav_vel_err_kmps\": %.17g, "
            "\"max_dev_pos_km\": %.17g, \"max_dev_vel_kmps\": %.17g, \"max_fix_age_s\": %.17g, "
-           "\"max_propagated_cycles\": %u, \"safe_exit_cycles\": %u}",
+           "\"max_propagated_cycles\": %u, \"safe_exit_cycles\": %u, \"q_adapt_max\": %.17g, "
+           "\"adapt_window_cycles\": %u}",
            c->tau_s, c->alpha, c->period_s, f->q_kmps2, c->umax_kmps2, f->nav_pos_err_km, f->nav_vel_err_kmps,
            f->max_dev_pos_km, f->max_dev_vel_kmps, f->max_fix_age_s, f->max_propagated_cycles,
-           f->safe_exit_good_cycles);
+           f->safe_exit_good_cycles, f->q_adapt_max, f->adapt_window_cycles);
 }
 
 static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX], gss_matfun_work_t *work)
@@ -321,6 +322,9 @@ static void print_text(const gss_flight_t *f, const bound_set_t *sets, const dou
  * (the bound assumes the command is not saturated). */
 typedef struct {
     double bound_pos_km;   /* the onboard box's largest position half-width */
+    double set_pos_km;     /* the steady set's position extent sqrt(tr H_XX): the per-cycle test */
+    double ceiling_pos_km; /* the same at the self-check's ceiling (--q-adapt-max) */
+    int ceiling_inside;
     double region_pos_km;  /* --max-dev-pos-km */
     double u_needed_kmps2; /* max |u| over the guaranteed ellipsoid: |K x| (+ the plan's, box law) */
     double umax_kmps2;
@@ -385,20 +389,31 @@ static void design_check(const gss_flight_t *f, const double box[GSS_BOUND_OUTPU
     c->u_needed_kmps2 =
         sqrt(sym3_max_eig((const double(*)[3])kpk)) + ((f->cfg.sk.law == GSS_LAW_BOX) ? f->sk.plan_umax_kmps2 : 0.0);
     c->umax_kmps2 = f->cfg.ctrl.umax_kmps2;
-    c->inside_region = (c->bound_pos_km <= c->region_pos_km) ? 1 : 0;
+    {
+        /* the flight's own judgment (gss_flight_check_fit: what gss-node refuses to fly) */
+        const gss_status_t fit = gss_flight_check_fit(f, &c->set_pos_km, &c->ceiling_pos_km);
+        c->inside_region = (fit != GSS_ECFG_REGION) ? 1 : 0;
+        c->ceiling_inside = (fit == GSS_OK) ? 1 : 0;
+    }
     c->thrust_covers = (c->u_needed_kmps2 <= c->umax_kmps2) ? 1 : 0;
-    c->status = !c->inside_region   ? "outside_validity_region"
-                : !c->thrust_covers ? "thrust_below_bound"
-                : !box_ok           ? "box_outside_allocated"
-                                    : "ok";
+    c->status = !c->inside_region    ? "outside_validity_region"
+                : !c->ceiling_inside ? "ceiling_outside_validity_region"
+                : !c->thrust_covers  ? "thrust_below_bound"
+                : !box_ok            ? "box_outside_allocated"
+                                     : "ok";
 }
 
 static void text_checks(const design_checks_t *c)
 {
     if (!c->inside_region) {
-        printf("  NOT MEANINGFUL: the guaranteed bound (%.4g km) leaves the validity region (--max-dev-pos-km %g):\n"
-               "    the flight software reports no guarantee out there; lower --q-kmps2 or change the law\n",
-               c->bound_pos_km, c->region_pos_km);
+        printf("  NOT MEANINGFUL: the guaranteed set (sqrt(tr H_XX) %.4g km, box %.4g km) leaves the validity region\n"
+               "    (--max-dev-pos-km %g): the flight software would restart its bound from every fix; lower\n"
+               "    --q-kmps2 or the navigation errors, or change the law\n",
+               c->set_pos_km, c->bound_pos_km, c->region_pos_km);
+    } else if (!c->ceiling_inside) {
+        printf("  NOT MEANINGFUL: at the self-check's ceiling (--q-adapt-max) the guaranteed set (%.4g km) leaves the\n"
+               "    validity region (--max-dev-pos-km %g); lower --q-adapt-max\n",
+               c->ceiling_pos_km, c->region_pos_km);
     }
     if (!c->thrust_covers) {
         printf("  NOT MEANINGFUL: the thrust limit %.3g km/s^2 is below the command the law flies on its bound\n"
@@ -410,10 +425,11 @@ static void text_checks(const design_checks_t *c)
 
 static void json_checks(const design_checks_t *c)
 {
-    printf("\"checks\": {\"bound_pos_km\": %.17g, \"region_pos_km\": %.17g, \"bound_inside_region\": %s, "
+    printf("\"checks\": {\"bound_pos_km\": %.17g, \"set_pos_km\": %.17g, \"ceiling_set_pos_km\": %.17g, "
+           "\"region_pos_km\": %.17g, \"bound_inside_region\": %s, \"ceiling_inside_region\": %s, "
            "\"u_needed_kmps2\": %.17g, \"umax_kmps2\": %.17g, \"thrust_covers_bound\": %s}",
-           c->bound_pos_km, c->region_pos_km, c->inside_region ? "true" : "false", c->u_needed_kmps2, c->umax_kmps2,
-           c->thrust_covers ? "true" : "false");
+           c->bound_pos_km, c->set_pos_km, c->ceiling_pos_km, c->region_pos_km, c->inside_region ? "true" : "false",
+           c->ceiling_inside ? "true" : "false", c->u_needed_kmps2, c->umax_kmps2, c->thrust_covers ? "true" : "false");
 }
 
 /* A failure under --json: the status and the configuration on stdout too (the message is on stderr). */

@@ -26,6 +26,11 @@ void gss_check_reset(gss_flight_t *f);
  *  (q_scale - 1) (q + q_age) (the fix-age term's disturbance part grows with q, at most q_age). */
 double gss_check_adapt_extra(const gss_flight_t *f);
 
+/** The same at the ceiling, (q_adapt_max - 1) (q + q_age): what a period ending on a cycle
+ *  without a usable fix absorbs (no fix will check it, so its claim holds for any disturbance up
+ *  to the ceiling the flight admits). */
+double gss_check_ceiling_extra(const gss_flight_t *f);
+
 /** The fix's own error set at the cycle instant, for a fix of age age_s (0 or more): the
  *  navigation shape diag(2 e_pos^2 I, 2 e_vel^2 I) (e_pos with the deviation's rounding), moved
  *  by e^{A a} and summed with (a/T) (q_used/q_eff)^2 Q_d. @return GSS_OK; a shape-sum status. */
@@ -53,5 +58,8 @@ gss_status_t gss_check_claim(const gss_flight_t *f, const gss_vec6_t *center, gs
 /** 1 when the steady set at disturbance bound q_eff + (factor - 1)(q + q_age) (the limit of the
  *  bound's rule scaled) lies in the validity region by the per-cycle test (sqrt(tr H) per block). */
 int gss_check_steady_fits(const gss_flight_t *f, double factor);
+
+/** The steady set's position extent sqrt(tr H_XX) at that disturbance bound, km. */
+double gss_check_steady_extent(const gss_flight_t *f, double factor);
 
 #endif /* GSS_CHECK_H */

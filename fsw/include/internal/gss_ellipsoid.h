@@ -108,7 +108,7 @@ gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *
  * lower bound l^T d / (sqrt(l^T h l) + sqrt(l^T n l)) at l = S^-1 d and, from the split of d along
  * the two sets, a certified upper bound; both meet at the best beta. The search: 10 values of beta
  * e^4 apart about sqrt(tr_w n / tr_w h), then 10 halvings (in ln beta) about the best; measured
- * against an independent maximization (tests/python/test_guarantee_check.py) the bounds meet to
+ * against an independent maximization (tests/python/test_self_check.py) the bounds meet to
  * within 1e-3 relative. Both carry a 1e-10 rounding margin. Cost: ~30 6x6 Cholesky solves.
  * @return GSS_OK (*upper >= g >= *lower >= 0); GSS_EBADARG; GSS_ENONFINITE (d); GSS_ENOTPD.
  */
