@@ -94,7 +94,7 @@ LCMGEN_DIR := $(BUILD)/lcmgen
 LCMGEN_STAMP := $(LCMGEN_DIR)/.stamp
 LCMGEN_C := $(patsubst sil/lcm/%.lcm,$(LCMGEN_DIR)/c/gss/gss_%.c,$(LCM_TYPES))
 
-.PHONY: verify same-behaviour all bootstrap lib tests tools sil-build sil pil pil-build campaign economy plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
+.PHONY: verify same-behaviour all bootstrap lib tests tools sil-build sil pil pil-build campaign economy truth-table plant-accuracy plant-peer cross cross-test lint format misra-report test check-symbols design bench report-bounds report-bounds-grid audit mutation lyapunov test-sanitize fuzz valgrind coverage example clean distclean
 
 all: $(BOOTSTRAP_STAMP) lib tests tools sil-build example-build
 
@@ -432,6 +432,10 @@ campaign: all
 # The box law's table (docs/economy.md, README): make economy [DAYS=365]  (~15 min for a year)
 economy: all
 	$(PY) -m tools.economy_table --days $(or $(DAYS),365)
+
+# The self-check against truths the flight is not told: make truth-table [DAYS=5] (docs/guarantee.md)
+truth-table: all
+	$(PY) -m tools.truth_table --days $(or $(DAYS),5)
 
 # The plant's accuracy: make plant-accuracy [DAYS=30] [PEER=file.csv]  (docs/sil.md, "The plant")
 plant-accuracy: all

@@ -15,13 +15,11 @@ static const char *const MODE_NAMES[GSS_MODE_COUNT] = { "nominal", "degraded", "
 static const struct {
     unsigned int bit;
     const char *name;
-} DEG_FLAGS[] = { { GSS_DEG_PROPAGATED, "propagated" },
-                  { GSS_DEG_INFLATED, "inflated" },
-                  { GSS_DEG_OUTSIDE, "outside" },
-                  { GSS_DEG_SATURATED, "saturated" },
-                  { GSS_DEG_INCONSISTENT, "inconsistent" },
-                  { GSS_DEG_ADAPTED, "adapted" },
-                  { GSS_DEG_CEILING, "ceiling" } };
+} DEG_FLAGS[] = {
+    { GSS_DEG_PROPAGATED, "propagated" }, { GSS_DEG_INFLATED, "inflated" },         { GSS_DEG_OUTSIDE, "outside" },
+    { GSS_DEG_SATURATED, "saturated" },   { GSS_DEG_INCONSISTENT, "inconsistent" }, { GSS_DEG_ADAPTED, "adapted" },
+    { GSS_DEG_CEILING, "ceiling" }
+};
 static const char *const OUTPUT_NAMES[GSS_BOUND_OUTPUTS] = { "x",  "y",         "z",        "vx",    "vy",
                                                              "vz", "longitude", "latitude", "radius" };
 

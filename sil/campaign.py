@@ -206,6 +206,24 @@ def run_scenario(base_data: dict, camp: CampaignFile, k: int, params: dict) -> d
     return data
 
 
+def read_run(out: Path) -> tuple[dict, dict]:
+    """A finished run's kept summary keys and its compact series."""
+    s = json.loads((out / "summary.json").read_text())
+    summary = {k: s.get(k) for k in SUMMARY_KEYS if k in s}
+    gb = s.get("guaranteed_box_deg") or {}
+    summary["guaranteed_box_lon_deg"] = gb.get("longitude")
+    summary["guaranteed_box_lat_deg"] = gb.get("latitude")
+    summary["errors"] = "; ".join(s.get("errors", []))
+    counters = s.get("node_counters") or {}
+    summary["inconsistent_fixes"] = counters.get("inconsistent_fixes")
+    summary["q_raises"] = counters.get("q_raises")
+    import pandas as pd  # its C reader: a month at T = 60 s in 0.1 s (numpy's genfromtxt: 1.4 s)
+    traj = pd.read_csv(out / "trajectory.csv", usecols=list(SERIES), dtype=float)
+    idx = np.unique(np.linspace(0, len(traj) - 1, min(SERIES_POINTS, len(traj))).astype(int)) \
+        if len(traj) else np.zeros(0, dtype=int)
+    return summary, {c: [float(x) for x in traj[c].to_numpy()[idx]] for c in SERIES}
+
+
 def run_task(run_id: int, data: dict) -> dict:
     """One SIL run on this worker (its own namespace, through sil.run); the summary and a compact
     series come back; nothing stays on the worker's disk."""
@@ -222,20 +240,7 @@ def run_task(run_id: int, data: dict) -> dict:
         result["sil_process_s"] = time.monotonic() - t_sil  # the whole sil.run: start-up, lockstep, outputs
         result["exit_status"] = proc.returncode
         if (out / "summary.json").exists():
-            s = json.loads((out / "summary.json").read_text())
-            result["summary"] = {k: s.get(k) for k in SUMMARY_KEYS if k in s}
-            gb = s.get("guaranteed_box_deg") or {}
-            result["summary"]["guaranteed_box_lon_deg"] = gb.get("longitude")
-            result["summary"]["guaranteed_box_lat_deg"] = gb.get("latitude")
-            result["summary"]["errors"] = "; ".join(s.get("errors", []))
-            counters = s.get("node_counters") or {}
-            result["summary"]["inconsistent_fixes"] = counters.get("inconsistent_fixes")
-            result["summary"]["q_raises"] = counters.get("q_raises")
-            import pandas as pd  # its C reader: a month at T = 60 s in 0.1 s (numpy's genfromtxt: 1.4 s)
-            traj = pd.read_csv(out / "trajectory.csv", usecols=list(SERIES), dtype=float)
-            idx = np.unique(np.linspace(0, len(traj) - 1, min(SERIES_POINTS, len(traj))).astype(int)) \
-                if len(traj) else np.zeros(0, dtype=int)
-            result["series"] = {c: [float(x) for x in traj[c].to_numpy()[idx]] for c in SERIES}
+            result["summary"], result["series"] = read_run(out)
         # exit 1 with a complete run and no recorded error: not certified (a guaranteed set missed
         # the truth), a result of the run, counted in the report, not a failure of the campaign
         uncertified = proc.returncode == 1 and result["summary"].get("steps_outside_guaranteed_set") and \

@@ -852,29 +852,31 @@ def incomplete_line(s: dict) -> list[str]:
             f"figure below covers the steps done only.", ""]
 
 
+def _nav_truth_text(nav: dict) -> str:
+    """[truth.navigation] in words, "" when it is today's (uniform within the told bound)."""
+    biased = any(nav.get("bias_pos_km", [0])) or any(nav.get("bias_vel_kmps", [0]))
+    if not nav or (nav.get("model") == "uniform" and nav.get("scale") == 1.0 and not biased
+                   and not nav.get("correlation_time_s")):
+        return ""
+    corr = f", correlated over {nav['correlation_time_s']:g} s" if nav.get("correlation_time_s") else ""
+    return f"navigation errors {nav['model']} x{nav['scale']:g} of the told bound{corr}" + (", biased" if biased else "")
+
+
 def truth_text(t: dict | None) -> str:
     """The [truth] entries that differ from what the flight software is told, in words."""
     if not t:
         return ""
-    parts = []
-    if t.get("forces"):
-        parts.append(f"the plant's forces {forces_text(t['forces'])}")
-    if any(t.get("extra_accel_rtn_kmps2", [0])):
-        parts.append(f"an extra {md_num(t['extra_accel_rtn_kmps2'][0])}, {md_num(t['extra_accel_rtn_kmps2'][1])}, "
-                     f"{md_num(t['extra_accel_rtn_kmps2'][2])} km/s^2 (radial, along-track, cross-track)")
-    if t.get("random_walk_kmps2_per_sqrt_s"):
-        parts.append(f"a random-walk acceleration {md_num(t['random_walk_kmps2_per_sqrt_s'])} km/s^2/sqrt(s)")
-    if t.get("impulse_t_s"):
-        parts.append(f"{len(t['impulse_t_s'])} impulses")
-    if t.get("thrust_scale", 1.0) != 1.0 or t.get("thrust_pointing_deg", 0.0):
-        parts.append(f"thrust executed x{t['thrust_scale']:g}, turned {t['thrust_pointing_deg']:g} deg")
-    nav = t.get("navigation") or {}
-    if nav and (nav.get("model") != "uniform" or nav.get("scale") != 1.0 or any(nav.get("bias_pos_km", [0]))
-                or any(nav.get("bias_vel_kmps", [0])) or nav.get("correlation_time_s")):
-        parts.append(f"navigation errors {nav['model']} x{nav['scale']:g} of the told bound"
-                     + (f", correlated over {nav['correlation_time_s']:g} s" if nav.get("correlation_time_s") else "")
-                     + (", biased" if any(nav.get("bias_pos_km", [0])) or any(nav.get("bias_vel_kmps", [0])) else ""))
-    return "; ".join(parts)
+    extra = t.get("extra_accel_rtn_kmps2", [0.0, 0.0, 0.0])
+    parts = [f"the plant's forces {forces_text(t['forces'])}" if t.get("forces") else "",
+             f"an extra {md_num(extra[0])}, {md_num(extra[1])}, {md_num(extra[2])} km/s^2 (radial, along-track, "
+             f"cross-track)" if any(extra) else "",
+             f"a random-walk acceleration {md_num(t['random_walk_kmps2_per_sqrt_s'])} km/s^2/sqrt(s)"
+             if t.get("random_walk_kmps2_per_sqrt_s") else "",
+             f"{len(t['impulse_t_s'])} impulses" if t.get("impulse_t_s") else "",
+             f"thrust executed x{t['thrust_scale']:g}, turned {t['thrust_pointing_deg']:g} deg"
+             if t.get("thrust_scale", 1.0) != 1.0 or t.get("thrust_pointing_deg", 0.0) else "",
+             _nav_truth_text(t.get("navigation") or {})]
+    return "; ".join(p for p in parts if p)
 
 
 def self_check_lines(s: dict) -> list[str]:

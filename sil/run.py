@@ -518,6 +518,25 @@ def print_summaries(summaries: list[dict]) -> None:
               f"{'' if s['complete'] else ' INCOMPLETE'} -> {s['out']}")
 
 
+def not_certified(summaries: list[dict]) -> list[dict]:
+    """The runs whose truth was outside a set the flight reported as guaranteed (said on stderr)."""
+    bad = [s for s in summaries if s.get("steps_outside_guaranteed_set")]
+    for s in bad:
+        print(f"sil.run: {s['scenario']} alpha={s['alpha']:g}: NOT CERTIFIED: the true state was outside the set "
+              f"the flight software reported as guaranteed on {s['steps_outside_guaranteed_set']} steps (first "
+              f"{s['first_step_outside_guaranteed_set']}, last {s['last_step_outside_guaranteed_set']})", file=sys.stderr)
+    return bad
+
+
+def exit_status(sc: Scenario, summaries: list[dict]) -> int:
+    """128 + the signal of a run cut short; 1 for a recorded error or a run not certified; else 0."""
+    cut_short = len(summaries) < len(sc.control.alphas) or not all(s["complete"] for s in summaries)
+    if STOP.signum is not None and cut_short:
+        return 128 + STOP.signum  # (a signal after the last step of the last run changes nothing)
+    uncertified = not_certified(summaries)
+    return EXIT_OK if all(not s["errors"] for s in summaries) and not uncertified else EXIT_REJECTED
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parse_args(argv)
@@ -546,15 +565,7 @@ def main(argv=None) -> int:
         print(f"sil.run: {exc}", file=sys.stderr)
         return EXIT_USAGE
     print_summaries(summaries)
-    cut_short = len(summaries) < len(sc.control.alphas) or not all(s["complete"] for s in summaries)
-    if STOP.signum is not None and cut_short:
-        return 128 + STOP.signum  # (a signal after the last step of the last run changes nothing)
-    uncertified = [s for s in summaries if s.get("steps_outside_guaranteed_set")]
-    for s in uncertified:
-        print(f"sil.run: {s['scenario']} alpha={s['alpha']:g}: NOT CERTIFIED: the true state was outside the set "
-              f"the flight software reported as guaranteed on {s['steps_outside_guaranteed_set']} steps (first "
-              f"{s['first_step_outside_guaranteed_set']}, last {s['last_step_outside_guaranteed_set']})", file=sys.stderr)
-    return EXIT_OK if all(not s["errors"] for s in summaries) and not uncertified else EXIT_REJECTED
+    return exit_status(sc, summaries)
 
 
 EXIT_HELP = """

@@ -488,25 +488,31 @@ def _given(table: BaseModel, name: str) -> dict:
     return out
 
 
+PLANT_KEYS = ("gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg")
+
+
+def _plant_forces(t: BaseModel, told: ForceConfig) -> ForceConfig | None:
+    """The plant's own force model from [truth] (each switch or constant not given is the told
+    one); None when it is the told one."""
+    if not any(getattr(t, k) is not None for k in PLANT_KEYS):
+        return None
+    vals = {k: getattr(told, k) for k in PLANT_KEYS}
+    vals.update({k: getattr(t, k) for k in PLANT_KEYS if getattr(t, k) is not None})
+    if t.gravity_degree is not None and t.gravity_order is None:
+        vals["gravity_order"] = min(told.gravity_order, t.gravity_degree)
+    if vals["gravity_order"] > vals["gravity_degree"]:
+        raise ScenarioError(f"truth.gravity_order: {vals['gravity_order']} above the plant's gravity_degree "
+                            f"{vals['gravity_degree']}")
+    forces = ForceConfig(**{**vals, "cr": float(vals["cr"]), "area_to_mass_m2pkg": float(vals["area_to_mass_m2pkg"])},
+                         ephemeris=told.ephemeris)
+    return None if forces == told else forces
+
+
 def _truth(t: BaseModel, told: ForceConfig) -> Truth:
-    """[truth]: the plant's own forces (each switch or constant not given is the told one), the extra
-    accelerations, the thrust error and the navigation errors."""
-    plant_keys = ("gravity_degree", "gravity_order", "sun", "moon", "srp", "cr", "area_to_mass_m2pkg")
-    forces = None
-    if any(getattr(t, k) is not None for k in plant_keys):
-        vals = {k: getattr(told, k) for k in plant_keys}
-        vals.update({k: getattr(t, k) for k in plant_keys if getattr(t, k) is not None})
-        if t.gravity_degree is not None and t.gravity_order is None:
-            vals["gravity_order"] = min(told.gravity_order, t.gravity_degree)
-        if vals["gravity_order"] > vals["gravity_degree"]:
-            raise ScenarioError(f"truth.gravity_order: {vals['gravity_order']} above the plant's gravity_degree "
-                                f"{vals['gravity_degree']}")
-        forces = ForceConfig(**{**vals, "cr": float(vals["cr"]),
-                                "area_to_mass_m2pkg": float(vals["area_to_mass_m2pkg"])}, ephemeris=told.ephemeris)
-        if forces == told:
-            forces = None
+    """[truth]: the plant's own forces, the extra accelerations, the thrust error and the
+    navigation errors."""
     nav = t.navigation
-    return Truth(forces=forces, extra_accel_rtn_kmps2=[float(x) for x in t.extra_accel_rtn_kmps2],
+    return Truth(forces=_plant_forces(t, told), extra_accel_rtn_kmps2=[float(x) for x in t.extra_accel_rtn_kmps2],
                  random_walk_kmps2_per_sqrt_s=float(t.random_walk_kmps2_per_sqrt_s),
                  impulse_t_s=[float(x) for x in t.impulse_t_s],
                  impulse_dv_rtn_kmps=[[float(x) for x in dv] for dv in t.impulse_dv_rtn_kmps],

@@ -302,21 +302,9 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
     ceiling_f = case.q_adapt_max * case.q_kmps2 + node.q_lin
     since_check = 0.0  # the largest |f| (disturbance, extra, thrust error) since the last checked cycle
     for k in range(case.steps):
-        t = k * period
-        # This period's disturbance (used both before the fix and after it: one f per sub-interval).
-        if adj[k] is not None:
-            f_subs = np.array([q_dist * _unit(sub.T @ adj[k]) for sub in subs])
-        else:
-            f_subs = np.array([q_dist * _unit(rng.normal(size=3)) for _ in range(N_SUB)])
+        f_subs = _disturbance(adj[k], subs, q_dist, rng)  # one f per sub-interval, before and after the fix
         if not (case.gap_every > 0 and k % case.gap_every == case.gap_every - 1):  # not a missed cycle
-            age = case.fix_age_frac * period if k > 0 else 0.0
-            if case.fix_age_jitter:
-                age *= float(rng.uniform())
-            # The fix is the true state `age` before this cycle: the previous period's motion.
-            z_fix_true = z if age == 0.0 else plant.advance(z_prev, u_applied, f_prev, period - age)
-            zf = z_fix_true + _nav_error(case, node, gamma_t, adj[k], rng)
-            invalid = case.invalid_every > 0 and k % case.invalid_every == case.invalid_every - 1
-            out = node.step(k, t, t - age, node.r_station + zf[:3], zf[3:], not invalid, 0 <= case.inhibit_from <= k)
+            out = _cycle(case, node, plant, k, (z, z_prev, u_applied, f_prev), gamma_t, adj[k], rng)
             u = out["u"]
             tally.add(out, z, node.r_station, in_scope=out["fix_level"] >= 0 or since_check <= ceiling_f)
             if out["fix_level"] >= 0 or (out["bound_valid"] and out["degraded"] & 1 == 0):
@@ -328,6 +316,29 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
         since_check = max(since_check, float(np.max(np.linalg.norm(f_prev + (u_applied - u), axis=1))))
         z = plant.advance(z, u_applied, f_prev, period)
     return tally.result(node.q_eff)
+
+
+def _disturbance(adj_k, subs, q_dist: float, rng) -> np.ndarray:
+    """A period's disturbance: against the worst-case direction of each sub-interval when there is
+    one, random otherwise."""
+    if adj_k is not None:
+        return np.array([q_dist * _unit(sub.T @ adj_k) for sub in subs])
+    return np.array([q_dist * _unit(rng.normal(size=3)) for _ in range(N_SUB)])
+
+
+def _cycle(case: Case, node: PipeNode, plant, k: int, motion, gamma_t, adj_k, rng) -> dict:
+    """Cycle k: the fix (the true state `age` before the cycle, from the previous period's motion
+    (z, z_prev, u_applied, f_prev), with its navigation error) through the flight step."""
+    z, z_prev, u_applied, f_prev = motion
+    period = case.period_s
+    t = k * period
+    age = case.fix_age_frac * period if k > 0 else 0.0
+    if case.fix_age_jitter:
+        age *= float(rng.uniform())
+    z_fix_true = z if age == 0.0 else plant.advance(z_prev, u_applied, f_prev, period - age)
+    zf = z_fix_true + _nav_error(case, node, gamma_t, adj_k, rng)
+    invalid = case.invalid_every > 0 and k % case.invalid_every == case.invalid_every - 1
+    return node.step(k, t, t - age, node.r_station + zf[:3], zf[3:], not invalid, 0 <= case.inhibit_from <= k)
 
 
 def applied_thrust(case: Case, u: np.ndarray) -> np.ndarray:

@@ -129,10 +129,10 @@ typedef enum { GSS_MODE_NOMINAL = 0, GSS_MODE_DEGRADED = 1, GSS_MODE_SAFE = 2 } 
 #define GSS_MODE_COUNT 3U
 
 /** Reasons for DEGRADED, or-ed into gss_flight_output_t.degraded. */
-#define GSS_DEG_PROPAGATED 1U /**< no usable fix: command from the propagated estimate */
-#define GSS_DEG_INFLATED 2U   /**< the bound absorbed an extra disturbance this cycle */
-#define GSS_DEG_OUTSIDE 4U    /**< fix outside the validity region: bound not guaranteed */
-#define GSS_DEG_SATURATED 8U  /**< thrust limit applied: bound not guaranteed this cycle */
+#define GSS_DEG_PROPAGATED 1U    /**< no usable fix: command from the propagated estimate */
+#define GSS_DEG_INFLATED 2U      /**< the bound absorbed an extra disturbance this cycle */
+#define GSS_DEG_OUTSIDE 4U       /**< fix outside the validity region: bound not guaranteed */
+#define GSS_DEG_SATURATED 8U     /**< thrust limit applied: bound not guaranteed this cycle */
 #define GSS_DEG_INCONSISTENT 16U /**< the fix falsified the claimed set: not guaranteed, restarted */
 #define GSS_DEG_ADAPTED 32U      /**< the bound covers a raised disturbance bound (q_scale > 1) */
 #define GSS_DEG_CEILING 64U      /**< the fixes falsified even the ceiling: not guaranteed */

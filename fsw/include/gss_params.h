@@ -99,12 +99,12 @@
       "flight.max_propagated_cycles")                                                                                  \
     X((o), "safe-exit-cycles", safe_exit_good_cycles, COUNT, "cycles", 1.0, GSS_PARAM_COUNT_MAX, 0, GSS_ECFG_CYCLES,   \
       GSS_PARAM_ANY_LAW, "consecutive usable fixes to leave SAFE", "", "flight.safe_exit_cycles")                      \
-    X((o), "q-adapt-max", q_adapt_max, NUMBER, "", 1.0, 1e4, 0, GSS_ECFG_Q, GSS_PARAM_ANY_LAW,                          \
+    X((o), "q-adapt-max", q_adapt_max, NUMBER, "", 1.0, 1e4, 0, GSS_ECFG_Q, GSS_PARAM_ANY_LAW,                         \
       "the most the self-check may raise q by when fixes falsify it (1: never)",                                       \
-      "small enough that the steady set at q_eff + (q-adapt-max - 1) q fits the validity region",                     \
+      "small enough that the steady set at q_eff + (q-adapt-max - 1) q fits the validity region",                      \
       "flight.q_adapt_max")                                                                                            \
     X((o), "adapt-window-cycles", adapt_window_cycles, COUNT, "cycles", 1.0, GSS_PARAM_COUNT_MAX, 0, GSS_ECFG_CYCLES,  \
-      GSS_PARAM_ANY_LAW, "consistent fixes before a raised q is halved (and a falsified ceiling trusted)", "",          \
+      GSS_PARAM_ANY_LAW, "consistent fixes before a raised q is halved (and a falsified ceiling trusted)", "",         \
       "flight.adapt_window_cycles")                                                                                    \
     X((o), "law", sk.law, LAW, "", 0.0, (double)GSS_LAW_COUNT - 1.0, 0, GSS_ECFG_BOX, GSS_PARAM_ANY_LAW,               \
       "control law: paper (about the station) or box (about the onboard reference)", "", "control.law")

@@ -22,10 +22,7 @@ void gss_check_reset(gss_flight_t *f)
     f->q_lowers = 0UL;
 }
 
-double gss_check_adapt_extra(const gss_flight_t *f)
-{
-    return (f->q_scale - 1.0) * (f->cfg.q_kmps2 + f->q_age_kmps2);
-}
+double gss_check_adapt_extra(const gss_flight_t *f) { return (f->q_scale - 1.0) * (f->cfg.q_kmps2 + f->q_age_kmps2); }
 
 double gss_check_ceiling_extra(const gss_flight_t *f)
 {

@@ -84,28 +84,6 @@ static gss_status_t transient_plus_limit(const double w[6], const gss_mat6_t *m,
     return GSS_OK;
 }
 
-gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
-                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b, double scale_b)
-{
-    double tb;
-    gss_status_t st;
-    if ((e == NULL) || (d == NULL) || (center == NULL) || (shape_a == NULL) || (shape_b == NULL) || (d->ready != 1) ||
-        !gss_isfinite(scale_b) || (scale_b < 0.0)) {
-        return GSS_EBADARG;
-    }
-    tb = scale_b * gss_sym6_weighted_trace(d->weight[GSS_BOUND_NORMALIZED], shape_b);
-    if (!(tb > 0.0)) {
-        return gss_ellipsoid_init(e, d, center, shape_a);
-    }
-    /* The sum is formed in e->h (shape_a may be e->h itself), then validated by init. */
-    st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], shape_a, shape_b, scale_b, tb, &e->h);
-    if (st != GSS_OK) {
-        e->ready = 0;
-        return st;
-    }
-    return gss_ellipsoid_init(e, d, center, &e->h);
-}
-
 gss_status_t gss_ellipsoid_predict(gss_ellipsoid_t *e, const gss_bound_design_t *d)
 {
     return gss_ellipsoid_predict_extra(e, d, 0.0);
@@ -360,7 +338,6 @@ static double gauge_at(gauge_search_t *g, double beta)
     gss_vec6_t r;
     gss_vec6_t x;
     double lower = 0.0;
-    size_t i;
     gss_status_t st;
     gss_sym6_combine(a, g->h, b, g->n, &s);
     st = gss_chol6(&s, &ls);
@@ -370,6 +347,7 @@ static double gauge_at(gauge_search_t *g, double beta)
     if (st == GSS_OK) {
         double h1;
         double h2;
+        size_t i;
         gss_mat6_mul_vec(g->h, &l, &hl);
         gss_mat6_mul_vec(g->n, &l, &nl);
         h1 = gss_vec6_dot(&l, &hl);
@@ -396,14 +374,60 @@ static double gauge_at(gauge_search_t *g, double beta)
     return lower;
 }
 
+/* The grid: GSS_GAUGE_GRID values of beta GSS_GAUGE_RATIO apart from beta0 up; the best lower
+ * bound's beta and value. */
+static double gauge_grid(gauge_search_t *g, double beta0, double *best_beta)
+{
+    double beta = beta0;
+    double best = -1.0;
+    size_t k;
+    *best_beta = beta0;
+    for (k = 0U; (k < GSS_GAUGE_GRID) && (g->st == GSS_OK); ++k) {
+        const double lo = gauge_at(g, beta);
+        if (lo > best) {
+            best = lo;
+            *best_beta = beta;
+        }
+        beta *= GSS_GAUGE_RATIO;
+    }
+    return best;
+}
+
+/* [lo_b, hi_b] about the best beta, halved in ln(beta) by geometric means. */
+static void gauge_refine(gauge_search_t *g, double best_beta, double best)
+{
+    double lo_b = best_beta / GSS_GAUGE_RATIO;
+    double hi_b = best_beta * GSS_GAUGE_RATIO;
+    double mid = best_beta;
+    double f_mid = best;
+    size_t k;
+    for (k = 0U; (k < GSS_GAUGE_HALVINGS) && (g->st == GSS_OK); ++k) {
+        const double q1 = gss_sqrt(lo_b * mid);
+        const double q3 = gss_sqrt(mid * hi_b);
+        const double f1 = gauge_at(g, q1);
+        const double f3 = gauge_at(g, q3);
+        if ((f1 >= f_mid) && (f1 >= f3)) {
+            hi_b = mid;
+            mid = q1;
+            f_mid = f1;
+        } else if (f3 >= f_mid) {
+            lo_b = mid;
+            mid = q3;
+            f_mid = f3;
+        } else {
+            lo_b = q1;
+            hi_b = q3;
+        }
+    }
+}
+
 gss_status_t gss_ellipsoid_sum_gauge(const gss_mat6_t *h, const gss_mat6_t *n, const gss_vec6_t *d, const double w[6],
                                      double *upper, double *lower)
 {
     gauge_search_t g;
-    double beta;
+    double th;
+    double tn;
     double best_beta;
-    double best;
-    size_t k;
     if ((h == NULL) || (n == NULL) || (d == NULL) || (w == NULL) || (upper == NULL) || (lower == NULL)) {
         return GSS_EBADARG;
     }
@@ -416,51 +440,16 @@ gss_status_t gss_ellipsoid_sum_gauge(const gss_mat6_t *h, const gss_mat6_t *n, c
     g.lower = 0.0;
     g.upper = DBL_MAX;
     g.st = gss_chol6(n, &g.ln);
-    if (g.st != GSS_OK) {
-        return g.st;
+    th = gss_sym6_weighted_trace(w, h);
+    tn = gss_sym6_weighted_trace(w, n);
+    if ((g.st == GSS_OK) && (!(th > 0.0) || !(tn > 0.0) || !gss_isfinite(th) || !gss_isfinite(tn))) {
+        g.st = GSS_ENOTPD;
     }
-    {
-        const double th = gss_sym6_weighted_trace(w, h);
-        const double tn = gss_sym6_weighted_trace(w, n);
-        if (!(th > 0.0) || !(tn > 0.0) || !gss_isfinite(th) || !gss_isfinite(tn)) {
-            return GSS_ENOTPD;
-        }
+    if (g.st == GSS_OK) {
         /* the first grid point: the weighted-trace beta over GSS_GAUGE_RATIO^4.5 */
-        beta = gss_sqrt(tn / th) / (GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO *
-                                    gss_sqrt(GSS_GAUGE_RATIO));
-    }
-    best_beta = beta;
-    best = -1.0;
-    for (k = 0U; (k < GSS_GAUGE_GRID) && (g.st == GSS_OK); ++k) {
-        const double lo = gauge_at(&g, beta);
-        if (lo > best) {
-            best = lo;
-            best_beta = beta;
-        }
-        beta *= GSS_GAUGE_RATIO;
-    }
-    {
-        /* [lo_b, hi_b] about best_beta, halved in ln(beta) by geometric means */
-        double lo_b = best_beta / GSS_GAUGE_RATIO;
-        double hi_b = best_beta * GSS_GAUGE_RATIO;
-        for (k = 0U; (k < GSS_GAUGE_HALVINGS) && (g.st == GSS_OK); ++k) {
-            const double q1 = gss_sqrt(lo_b * best_beta);
-            const double q3 = gss_sqrt(best_beta * hi_b);
-            const double f1 = gauge_at(&g, q1);
-            const double f3 = gauge_at(&g, q3);
-            if ((f1 >= best) && (f1 >= f3)) {
-                hi_b = best_beta;
-                best_beta = q1;
-                best = f1;
-            } else if (f3 >= best) {
-                lo_b = best_beta;
-                best_beta = q3;
-                best = f3;
-            } else {
-                lo_b = q1;
-                hi_b = q3;
-            }
-        }
+        const double r4 = GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO;
+        const double best = gauge_grid(&g, gss_sqrt(tn / th) / (r4 * gss_sqrt(GSS_GAUGE_RATIO)), &best_beta);
+        gauge_refine(&g, best_beta, best);
     }
     if (g.st == GSS_OK) {
         *upper = g.upper;

@@ -346,7 +346,10 @@ static gss_status_t step_bound(gss_flight_t *f, long long missed, int timing, gs
             ++f->timing_restarts;
         } else {
             int inside = 1;
-            const int absorb = ((fix_st == GSS_OK) || (fix_st == GSS_ERANGE)) ? 0 : 1;
+            int absorb = 1; /* no usable fix checks this cycle */
+            if ((fix_st == GSS_OK) || (fix_st == GSS_ERANGE)) {
+                absorb = 0;
+            }
             st = propagate_bound(f, missed, absorb, inflated, &inside);
             if ((st == GSS_OK) && (inside == 0)) {
                 gss_fdir_drop_bound(f); /* the coming period is not covered: restarts from a fix */

@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from conftest import BOX_FORCES
+
 from gsscommon import names
 from sil import scenario
 from sil.node_process import flag_fields, node_command

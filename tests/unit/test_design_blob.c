@@ -210,8 +210,7 @@ static int same_output(const gss_flight_output_t *a, const gss_flight_output_t *
     int same = (a->saturated == b->saturated) && (a->mode == b->mode) && (a->degraded == b->degraded) &&
                (a->status == b->status) && (a->bound_valid == b->bound_valid) &&
                same_bits(a->lyapunov_value, b->lyapunov_value) && same_bits(a->fix_level, b->fix_level) &&
-               same_bits(a->q_used_kmps2, b->q_used_kmps2) &&
-               (memcmp(&a->shape, &b->shape, sizeof a->shape) == 0);
+               same_bits(a->q_used_kmps2, b->q_used_kmps2) && (memcmp(&a->shape, &b->shape, sizeof a->shape) == 0);
     for (i = 0U; i < 3U; ++i) {
         same = same && same_bits(a->accel_cmd_kmps2.v[i], b->accel_cmd_kmps2.v[i]);
     }

@@ -123,8 +123,8 @@ static void json_config(const gss_flight_config_t *f)
            "\"max_propagated_cycles\": %u, \"safe_exit_cycles\": %u, \"q_adapt_max\": %.17g, "
            "\"adapt_window_cycles\": %u}",
            c->tau_s, c->alpha, c->period_s, f->q_kmps2, c->umax_kmps2, f->nav_pos_err_km, f->nav_vel_err_kmps,
-           f->max_dev_pos_km, f->max_dev_vel_kmps, f->max_fix_age_s, f->max_propagated_cycles,
-           f->safe_exit_good_cycles, f->q_adapt_max, f->adapt_window_cycles);
+           f->max_dev_pos_km, f->max_dev_vel_kmps, f->max_fix_age_s, f->max_propagated_cycles, f->safe_exit_good_cycles,
+           f->q_adapt_max, f->adapt_window_cycles);
 }
 
 static int eigenvalues6(const gss_mat6_t *a, double re[GSS_MATN_MAX], double im[GSS_MATN_MAX], gss_matfun_work_t *work)

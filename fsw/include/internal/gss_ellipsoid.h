@@ -33,15 +33,6 @@ gss_status_t gss_ellipsoid_init_nav(gss_ellipsoid_t *e, const gss_bound_design_t
                                     double pos_err_km, double vel_err_kmps);
 
 /**
- * Start from a sum of two known sets: Z in center + E(0, shape_a) (+) E(0, scale_b shape_b),
- * outer-bounded as in the accumulation form (weighted-trace p of GSS_BOUND_NORMALIZED; any p is
- * sound). shape_a symmetric positive definite (it may be e->h), shape_b symmetric positive
- * semidefinite, scale_b >= 0. @return as gss_ellipsoid_init; GSS_EBADARG for a bad scale_b.
- */
-gss_status_t gss_ellipsoid_init_sum(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
-                                    const gss_mat6_t *shape_a, const gss_mat6_t *shape_b, double scale_b);
-
-/**
  * One control period: center <- Phi center; shapes per the rule (see the file comment);
  * then a Cholesky check of h. Cost: two 6x6 congruences for the forward rules, one for
  * NORMALIZED (measured by `make bench`).
@@ -87,7 +78,8 @@ gss_status_t gss_ellipsoid_outputs_band(const gss_ellipsoid_t *e, const gss_boun
 
 /**
  * Outer ellipsoid of E(a) (+) E(scale_b b), weighted-trace p (the design's normalized weights):
- * what gss_ellipsoid_init_sum starts from, as a shape. out may alias a. scale_b = 0 (or b of zero
+ * a bound restarted from an aged fix starts from it (its nav set moved, and the disturbance over
+ * the age). out may alias a. scale_b = 0 (or b of zero
  * weighted trace) copies a. @return GSS_OK; GSS_EBADARG; GSS_ENOTPD (a lost definiteness).
  */
 gss_status_t gss_ellipsoid_shape_sum(const gss_bound_design_t *d, const gss_mat6_t *a, const gss_mat6_t *b,
