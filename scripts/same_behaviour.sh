@@ -82,6 +82,14 @@ for f in paper/trajectory.csv faults_1d/trajectory.csv box/trajectory.csv box_gr
     else
         echo "same_behaviour: DIFFERENT $f" >&2
         status=1
+        case $f in
+        *trajectory.csv) # which columns: the motion (t, r, v, u, f, the errors, mode) or the bound's
+            .venv/bin/python -c 'import csv, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+cols = [c for c in a[0] if c in b[0]] if a and b else []
+diff = sorted({c for c in cols for x, y in zip(a, b) if x[c] != y[c]} | ({"rows"} if len(a) != len(b) else set()))
+print("same_behaviour:   the columns that differ: " + (", ".join(diff) or "none"))' "$work/base/$f" "$work/now/$f" >&2 ;;
+        esac
     fi
 done
 echo "same_behaviour: $( [ $status -eq 0 ] && echo "every file byte-identical to $base" || echo "differences from $base" )"

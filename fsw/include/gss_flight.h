@@ -192,7 +192,7 @@ typedef struct {
     unsigned int window_run;     /**< consistent fixes since q_scale last changed */
     unsigned int ceiling_hold;   /**< consistent fixes still owed after a falsified ceiling */
     int band;                    /**< 1: the last cycle's claim was widened by its fix's error set */
-    double band_age_s;           /**< that fix's age */
+    gss_mat6_t band_n;           /**< that fix's error set N (the claim's band is E(4 N)) */
     unsigned int age_terms;      /**< Taylor terms of the fix propagation (0: ages not allowed) */
     gss_mode_t mode;             /**< mode of the last cycle (SAFE before the first) */
     gss_vec3_t last_cmd_kmps2;   /**< command of the last cycle (held by the actuator) */

@@ -15,7 +15,7 @@ void gss_check_reset(gss_flight_t *f)
     f->window_run = 0U;
     f->ceiling_hold = 0U;
     f->band = 0;
-    f->band_age_s = 0.0;
+    gss_mat6_zero(&f->band_n);
     f->inconsistent_fixes = 0UL;
     f->region_drops = 0UL;
     f->q_raises = 0UL;
@@ -135,7 +135,7 @@ gss_status_t gss_check_fix(gss_flight_t *f, const gss_vec6_t *z, double age_s, d
         if (*level <= 1.0) {
             *consistent = 1;
             f->band = 1;
-            f->band_age_s = age_s;
+            f->band_n = n;
             consistent_fix(f, *level);
         } else {
             inconsistent_fix(f);
@@ -145,19 +145,8 @@ gss_status_t gss_check_fix(gss_flight_t *f, const gss_vec6_t *z, double age_s, d
     return st;
 }
 
-/* The band's shape: the fix's error set twice over, E(4 N). */
-static gss_status_t band_shape(const gss_flight_t *f, gss_mat6_t *b)
-{
-    size_t i;
-    size_t j;
-    const gss_status_t st = gss_check_nav_shape(f, f->band_age_s, b);
-    for (i = 0U; (i < 6U) && (st == GSS_OK); ++i) {
-        for (j = 0U; j < 6U; ++j) {
-            b->m[i][j] *= 4.0;
-        }
-    }
-    return st;
-}
+/* The band's shape: the checked fix's error set twice over, E(4 N). */
+static void band_shape(const gss_flight_t *f, gss_mat6_t *b) { gss_sym6_combine(4.0, &f->band_n, 0.0, &f->band_n, b); }
 
 gss_status_t gss_check_absorb_band(gss_flight_t *f)
 {
@@ -165,11 +154,9 @@ gss_status_t gss_check_absorb_band(gss_flight_t *f)
     gss_mat6_t moved;
     gss_status_t st = GSS_OK;
     if (f->band != 0) {
-        st = band_shape(f, &b);
-        if (st == GSS_OK) {
-            gss_sym6_congruence(&f->design.phi, &b, &moved);
-            st = gss_ellipsoid_absorb(&f->bound, &f->design, &moved);
-        }
+        band_shape(f, &b);
+        gss_sym6_congruence(&f->design.phi, &b, &moved);
+        st = gss_ellipsoid_absorb(&f->bound, &f->design, &moved);
         f->band = 0;
     }
     return st;
@@ -183,10 +170,8 @@ gss_status_t gss_check_claim(const gss_flight_t *f, const gss_vec6_t *center, gs
         out->shape = f->bound.h;
         return gss_ellipsoid_outputs_at(&f->bound, &f->design, center, &out->bounds);
     }
-    st = band_shape(f, &b);
-    if (st == GSS_OK) {
-        st = gss_ellipsoid_shape_sum(&f->design, &f->bound.h, &b, 1.0, &out->shape);
-    }
+    band_shape(f, &b);
+    st = gss_ellipsoid_shape_sum(&f->design, &f->bound.h, &b, 1.0, &out->shape);
     if (st == GSS_OK) {
         st = gss_ellipsoid_outputs_band(&f->bound, &f->design, center, &b, &out->bounds);
     }

@@ -309,6 +309,9 @@ gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *
 #define GSS_GAUGE_GRID 10U
 #define GSS_GAUGE_RATIO 54.598150033144236
 #define GSS_GAUGE_HALVINGS 10U
+/* A fix whose upper bound at the weighted-trace beta is at most this is well inside: that bound
+ * is its level, no search (most fixes of a nominal flight). */
+#define GSS_GAUGE_EARLY 0.9
 
 /* One beta: l = S^-1 d with S = (1 + beta) h + (1 + 1/beta) n; the lower bound
  * l^T d / (h_h(l) + h_n(l)) (any l: the support of the sum at l is the sum of the supports) and
@@ -421,35 +424,41 @@ static void gauge_refine(gauge_search_t *g, double best_beta, double best)
     }
 }
 
+/* From the weighted-trace beta0 (enough for a fix well inside), else the grid and its refinement. */
+static void gauge_search(gauge_search_t *g, double beta0)
+{
+    (void)gauge_at(g, beta0);
+    if ((g->st == GSS_OK) && (g->upper > GSS_GAUGE_EARLY)) {
+        /* the first grid point: beta0 over GSS_GAUGE_RATIO^4.5 */
+        const double r4 = GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO;
+        double best_beta;
+        const double best = gauge_grid(g, beta0 / (r4 * gss_sqrt(GSS_GAUGE_RATIO)), &best_beta);
+        gauge_refine(g, best_beta, best);
+    }
+}
+
 gss_status_t gss_ellipsoid_sum_gauge(const gss_mat6_t *h, const gss_mat6_t *n, const gss_vec6_t *d, const double w[6],
                                      double *upper, double *lower)
 {
     gauge_search_t g;
     double th;
     double tn;
-    double best_beta;
     if ((h == NULL) || (n == NULL) || (d == NULL) || (w == NULL) || (upper == NULL) || (lower == NULL)) {
         return GSS_EBADARG;
-    }
-    if (!gss_all_finite(d->v, 6U)) {
-        return GSS_ENONFINITE;
     }
     g.h = h;
     g.n = n;
     g.d = d;
     g.lower = 0.0;
     g.upper = DBL_MAX;
-    g.st = gss_chol6(n, &g.ln);
+    g.st = gss_all_finite(d->v, 6U) ? gss_chol6(n, &g.ln) : GSS_ENONFINITE;
     th = gss_sym6_weighted_trace(w, h);
     tn = gss_sym6_weighted_trace(w, n);
-    if ((g.st == GSS_OK) && (!(th > 0.0) || !(tn > 0.0) || !gss_isfinite(th) || !gss_isfinite(tn))) {
-        g.st = GSS_ENOTPD;
+    if ((g.st == GSS_OK) && !((th > 0.0) && (tn > 0.0) && ((th + tn) < DBL_MAX))) {
+        g.st = GSS_ENOTPD; /* (not finite fails the sum's test) */
     }
     if (g.st == GSS_OK) {
-        /* the first grid point: the weighted-trace beta over GSS_GAUGE_RATIO^4.5 */
-        const double r4 = GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO * GSS_GAUGE_RATIO;
-        const double best = gauge_grid(&g, gss_sqrt(tn / th) / (r4 * gss_sqrt(GSS_GAUGE_RATIO)), &best_beta);
-        gauge_refine(&g, best_beta, best);
+        gauge_search(&g, gss_sqrt(tn / th));
     }
     if (g.st == GSS_OK) {
         *upper = g.upper;

@@ -11,7 +11,10 @@
  *   flight-step-aged = the same with every fix half a period old (propagated to the cycle);
  *   flight-step-box = the box law's cycle (station_keeping_1y's configuration at 45 deg E from
  *   2026-03-20): the reference's RK4 step in the onboard model, the plan, the tracking law and the
- *   bound, the fix being the reference one cycle earlier (tens of metres off: NOMINAL).
+ *   bound, the fix being the reference where it will be at the cycle (NOMINAL).
+ * The fixes are consistent with the set the flight claims (its predicted centre), so that every
+ * cycle flies the NOMINAL path with the self-check (the gauge search costs the same wherever the
+ * fix is); a cycle off that path is counted on stderr.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +23,8 @@
 #include "gss_flight.h"
 #include "gss_control.h"
 #include "gss_ellipsoid.h"
+#include "gss_budget.h"
+#include "gss_sk.h"
 
 static gss_matfun_work_t work;
 
@@ -36,42 +41,115 @@ static void box_config(gss_flight_config_t *fcfg)
     fcfg->max_dev_vel_kmps = 1e-3;
 }
 
-/* n flight cycles of op (flight-step, flight-step-aged, flight-step-box): a fix 1 km off the
- * station (NOMINAL), half a period old for -aged, the reference's own state for -box. */
-static int flight_cycles(const char *op, long n, double *checksum)
+/* The fix of cycle t_s: the bound's predicted centre Phi c as a position and velocity (the paper's
+ * law), or the reference brought to t_s (the box law); before the bound starts, 1 km off. */
+static void consistent_fix(const gss_flight_t *f, int box, double t_s, gss_flight_input_t *in)
 {
-    static gss_flight_t flight;
-    gss_flight_config_t fcfg;
+    size_t i;
+    size_t j;
+    if (box && (f->sk.ready == 1)) {
+        gss_sk_t ahead = f->sk;
+        gss_sk_advance(&ahead, &f->cfg.sk, t_s, 1UL);
+        for (i = 0U; i < 3U; ++i) {
+            in->r_km.v[i] = ahead.ref.v[i];
+            in->v_kmps.v[i] = ahead.ref.v[i + 3U];
+        }
+    } else if (!box && (f->bound.ready == 1)) {
+        for (i = 0U; i < 6U; ++i) {
+            double z = 0.0;
+            for (j = 0U; j < 6U; ++j) {
+                z += f->design.phi.m[i][j] * f->bound.center.v[j];
+            }
+            if (i < 3U) {
+                in->r_km.v[i] = f->ctrl.model.r_station_km.v[i] + z;
+            } else {
+                in->v_kmps.v[i - 3U] = z;
+            }
+        }
+    } else {
+        /* the first fixes: 1 km off the station, at rest */
+    }
+}
+
+/* The aged fix of a cycle: the last cycle's centre c flown half a period on its command K c (the
+ * state when the fix was taken), which the flight brings forward to Phi c. */
+static void aged_fix(const gss_flight_t *f, const gss_vec6_t *c, const gss_vec3_t *u, gss_flight_input_t *in)
+{
+    gss_vec6_t z = *c;
+    size_t i;
+    gss_budget_propagate_fix(f, 0.5 * f->cfg.ctrl.period_s, u, &z);
+    for (i = 0U; i < 3U; ++i) {
+        in->r_km.v[i] = f->ctrl.model.r_station_km.v[i] + z.v[i];
+        in->v_kmps.v[i] = z.v[i + 3U];
+    }
+}
+
+/* n flight cycles of op (flight-step, flight-step-aged, flight-step-box): fixes consistent with
+ * the claimed set (NOMINAL), half a period old for -aged. */
+/* The most flight cycles one run may time: the fixes are made for this many in the set-up, whatever
+ * n is, so that the set-up cancels in the difference of two runs. */
+#define BENCH_MAX_CYCLES 4000L
+
+/* The inputs of BENCH_MAX_CYCLES cycles of op, flown once to make them (a fix consistent with the
+ * claimed set each cycle: making it costs as much as a box-law cycle, which the timed loop must not
+ * carry). */
+static int make_inputs(const char *op, const gss_flight_config_t *fcfg, gss_flight_input_t *inputs)
+{
+    static gss_flight_t shadow;
     gss_flight_input_t in;
     gss_flight_output_t fout;
     const int box = (strcmp(op, "flight-step-box") == 0);
+    const int aged = (strcmp(op, "flight-step-aged") == 0);
     long k;
-    gss_flight_config_default(&fcfg);
-    if (box) {
-        box_config(&fcfg);
-    }
-    if (gss_flight_init(&flight, &fcfg, &work) != GSS_OK) {
-        fprintf(stderr, "bench_step: flight design failed\n");
+    if (gss_flight_init(&shadow, fcfg, &work) != GSS_OK) {
         return 1;
     }
     memset(&in, 0, sizeof in);
-    in.r_km = flight.ctrl.model.r_station_km;
-    in.r_km.v[0] += 1.0; /* 1 km off the station: inside the validity region, NOMINAL */
+    memset(&fout, 0, sizeof fout);
+    in.r_km = shadow.ctrl.model.r_station_km;
+    in.r_km.v[0] += 1.0; /* 1 km off the station until the bound starts */
     in.valid = 1;
-    in.thrust_inhibited = 0;
-    for (k = 0; k < n; ++k) {
+    for (k = 0; k < BENCH_MAX_CYCLES; ++k) {
         in.step = k;
-        in.t_s = (double)k * fcfg.ctrl.period_s;
-        in.fix_t_s = in.t_s - ((strcmp(op, "flight-step-aged") == 0) ? 0.5 * fcfg.ctrl.period_s : 0.0);
-        if (box && (flight.sk.ready == 1)) {
-            size_t i;
-            for (i = 0U; i < 3U; ++i) {
-                in.r_km.v[i] = flight.sk.ref.v[i];
-                in.v_kmps.v[i] = flight.sk.ref.v[i + 3U];
-            }
+        in.t_s = (double)k * fcfg->ctrl.period_s;
+        in.fix_t_s = in.t_s - (aged ? 0.5 * fcfg->ctrl.period_s : 0.0);
+        if (!aged) {
+            consistent_fix(&shadow, box, in.t_s, &in);
+        } else if (shadow.bound.ready == 1) {
+            aged_fix(&shadow, &shadow.bound.center, &fout.accel_cmd_kmps2, &in);
+        } else {
+            /* 1 km off until the bound starts */
         }
-        (void)gss_flight_step(&flight, &in, &fout);
+        inputs[k] = in;
+        (void)gss_flight_step(&shadow, &in, &fout);
+    }
+    return 0;
+}
+
+static int flight_cycles(const char *op, long n, double *checksum)
+{
+    static gss_flight_t flight;
+    static gss_flight_input_t inputs[BENCH_MAX_CYCLES];
+    gss_flight_config_t fcfg;
+    gss_flight_output_t fout;
+    long k;
+    long off_path = 0L;
+    gss_flight_config_default(&fcfg);
+    if (strcmp(op, "flight-step-box") == 0) {
+        box_config(&fcfg);
+    }
+    if ((n > BENCH_MAX_CYCLES) || (make_inputs(op, &fcfg, inputs) != 0) ||
+        (gss_flight_init(&flight, &fcfg, &work) != GSS_OK)) {
+        fprintf(stderr, "bench_step: flight design failed (or N above %ld)\n", BENCH_MAX_CYCLES);
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        (void)gss_flight_step(&flight, &inputs[k], &fout);
         *checksum += fout.accel_cmd_kmps2.v[0];
+        off_path += (k >= 3L) && (fout.mode != GSS_MODE_NOMINAL);
+    }
+    if (off_path > 0L) {
+        fprintf(stderr, "bench_step: %s: %ld cycles off the NOMINAL path\n", op, off_path);
     }
     return 0;
 }

@@ -56,21 +56,29 @@ def _gauge_exact(h, n, d):
 
 def test_gauge_against_an_independent_maximization():
     """Random sets shaped as the flight's (positions ~km, velocities ~1e-4 km/s, navigation sets from
-    1 m to 100 km and 1e-9 to 1e-5 km/s): lower <= exact <= upper, and the two within 1e-3."""
+    1 m to 100 km and 1e-9 to 1e-5 km/s), each fix scaled to exact gauges 0.3, 0.97, 1.05 and 3:
+    lower <= exact <= upper always, and the two within 1e-3 whenever the upper bound is above 0.9
+    (below, one solve's bound is returned as it is: the fix is inside either way)."""
     rng = np.random.default_rng(5)
     scale = np.array([1, 1, 1, 1e-4, 1e-4, 1e-4])
     worst = 0.0
-    for _ in range(60):
+    searched = 0
+    for _ in range(30):
         a = rng.normal(size=(6, 6))
         h = a @ a.T * np.outer(scale, scale) * 10 ** rng.uniform(-3, 1) + 1e-6 * np.diag(scale ** 2)
         n = np.diag(np.r_[[2 * (10 ** rng.uniform(-6, -1)) ** 2] * 3, [2 * (10 ** rng.uniform(-9, -5)) ** 2] * 3])
-        d = rng.normal(size=6) * scale * 10 ** rng.uniform(-3, 1)
-        up, lo = _gauge_c(h, n, d, 1.0 / np.diag(h))
-        ex = _gauge_exact(h, n, d)
-        # the reference's own accuracy: its search stops at 1e-12 in ln(beta), a level's
-        # relative error ~1e-10; the bounds carry a 1e-10 rounding margin
-        assert lo <= ex * (1 + 1e-8) and up >= ex * (1 - 1e-8), (lo, ex, up)
-        worst = max(worst, (up - lo) / up)
+        d0 = rng.normal(size=6) * scale
+        ex0 = _gauge_exact(h, n, d0)  # the gauge is homogeneous: g(t d) = t g(d)
+        for target in (0.3, 0.97, 1.05, 3.0):
+            d = d0 * (target / ex0)
+            up, lo = _gauge_c(h, n, d, 1.0 / np.diag(h))
+            # the reference's own accuracy: its search stops at 1e-12 in ln(beta), a level's
+            # relative error ~1e-10; the bounds carry a 1e-10 rounding margin
+            assert lo <= target * (1 + 1e-8) and up >= target * (1 - 1e-8), (lo, target, up)
+            if up > 0.9:
+                searched += 1
+                worst = max(worst, (up - lo) / up)
+    assert searched >= 60
     assert worst <= 1e-3, worst
 
 

@@ -98,10 +98,11 @@ gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *
  * smallest g with d in g (E(h) (+) E(n)); d is in the sum iff g <= 1. E(h) (+) E(n) is the
  * intersection over beta > 0 of E((1 + beta) h + (1 + 1/beta) n), so each beta gives a certified
  * lower bound l^T d / (sqrt(l^T h l) + sqrt(l^T n l)) at l = S^-1 d and, from the split of d along
- * the two sets, a certified upper bound; both meet at the best beta. The search: 10 values of beta
- * e^4 apart about sqrt(tr_w n / tr_w h), then 10 halvings (in ln beta) about the best; measured
- * against an independent maximization (tests/python/test_self_check.py) the bounds meet to
- * within 1e-3 relative. Both carry a 1e-10 rounding margin. Cost: ~30 6x6 Cholesky solves.
+ * the two sets, a certified upper bound; both meet at the best beta. First beta = sqrt(tr_w n /
+ * tr_w h): an upper bound <= 0.9 there is returned as it is (a fix well inside; one solve). Else
+ * the search: 10 values of beta e^4 apart about it, then 10 halvings (in ln beta) about the best;
+ * measured against an independent maximization (tests/python/test_self_check.py) the bounds then
+ * meet to within 1e-3 relative. Both carry a 1e-10 rounding margin. Cost: 1 or ~30 6x6 solves.
  * @return GSS_OK (*upper >= g >= *lower >= 0); GSS_EBADARG; GSS_ENONFINITE (d); GSS_ENOTPD.
  */
 gss_status_t gss_ellipsoid_sum_gauge(const gss_mat6_t *h, const gss_mat6_t *n, const gss_vec6_t *d, const double w[6],
