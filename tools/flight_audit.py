@@ -306,7 +306,10 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
         if not (case.gap_every > 0 and k % case.gap_every == case.gap_every - 1):  # not a missed cycle
             out = _cycle(case, node, plant, k, (z, z_prev, u_applied, f_prev), gamma_t, adj[k], rng)
             u = out["u"]
-            tally.add(out, z, node.r_station, in_scope=out["fix_level"] >= 0 or since_check <= ceiling_f)
+            # in the promise: a fix of this instant checked, or |f| below the ceiling since the last
+            # checked cycle (an aged fix's own age included: no fix sees it)
+            aged = case.fix_age_frac > 0 and k > 0
+            tally.add(out, z, node.r_station, in_scope=(out["fix_level"] >= 0 and not aged) or since_check <= ceiling_f)
             if out["fix_level"] >= 0 or (out["bound_valid"] and out["degraded"] & 1 == 0):
                 since_check = 0.0  # checked (or restarted from this fix)
         if k == case.impulse_step:

@@ -75,8 +75,8 @@
  * interval of both families, |l^T (z - c)| / (h_l + h_N(l)); out->fix_level is the largest.
  *  - Inconsistent (level > 1): GSS_EINCONSISTENT, DEGRADED (INCONSISTENT), not guaranteed this
  *    cycle; the bound restarts from the fix; q_scale doubles (up to q_adapt_max).
- *  - Consistent: with the navigation bound alone the truth is in E(c, H) (+) E(4 N): that is the
- *    cycle's claim (out->bounds widened by 2 h_N(l), out->shape an outer ellipsoid of the sum). A
+ *  - Consistent: with the navigation bound alone (and, for an aged fix, |f| at most the ceiling
+ *    over its age, which N covers) the truth is in E(c, H) (+) E(4 N): that is the cycle's claim (out->bounds widened by 2 h_N(l), out->shape an outer ellipsoid of the sum). A
  *    truth outside E(c, H) by less than the fix's error set cannot be told from noise: the claim
  *    covers that band. A cycle without a usable fix claims what no fix can check: the band of the
  *    last checked fix joins the bound, and every period since absorbs the ceiling
@@ -231,7 +231,8 @@ typedef struct {
     gss_status_t status;        /**< status of this cycle (the fix's, or a fault's) */
     gss_bound_outputs_t bounds; /**< current bounds (guaranteed when bound_valid) */
     int bound_valid;            /**< 1: the true deviation is guaranteed inside the bounds */
-    double lyapunov_value;      /**< Z^T P Z of the deviation used for the command */
+    double lyapunov_value;      /**< Z^T P Z of the deviation used for the command (DBL_MAX when
+                                     it overflows: a fix far outside the region) */
     gss_vec6_t center_z;        /**< centre of the guaranteed set as a deviation from r_S (km,
                                      km/s): the bound's centre, plus the reference's deviation
                                      for the box law (the set is E(center_z, shape)) */

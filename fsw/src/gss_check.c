@@ -43,7 +43,8 @@ gss_status_t gss_check_nav_shape(const gss_flight_t *f, double age_s, gss_mat6_t
         n->m[i + 3U][i + 3U] = 2.0 * e_vel * e_vel;
     }
     if (age_s > 0.0) {
-        const double r = f->q_used_kmps2 / f->q_eff_kmps2;
+        /* the disturbance over the age, which no fix sees: at the ceiling, as on a cycle no fix checks */
+        const double r = (f->q_eff_kmps2 + gss_check_ceiling_extra(f)) / f->q_eff_kmps2;
         gss_budget_move_diagonal_shape(f, age_s, n); /* e^{Aa} E_nav e^{Aa}^T (E_nav is diagonal) */
         st = gss_ellipsoid_shape_sum(&f->design, n, &f->design.q_d, (age_s / f->cfg.ctrl.period_s) * (r * r), n);
     }
@@ -84,10 +85,12 @@ static void inconsistent_fix(gss_flight_t *f)
     f->window_level = 0.0;
 }
 
-/* The fix against every interval the flight would claim (both families, the geographic ones with
- * their remainder): |l^T z - c_l| <= h_l + h_N(l), h_N(l) = sqrt(l^T n l) the fix's error set's
- * support. The largest ratio (the single ellipsoid's intervals are implied by the gauge; the
- * tight family's are not). z, c in the law's frame: z the fix's deviation plus the reference's. */
+/* The fix against every linear interval the flight would claim (both families; for the
+ * geographic outputs the linearized one, before the remainder, which covers the truth's nonlinear
+ * output about its own linear projection): |l^T z - l^T c| <= h_l + h_N(l), h_N(l) = sqrt(l^T n l)
+ * the fix's error set's support. The largest ratio (the single ellipsoid's intervals are implied
+ * by the gauge; the tight family's are not). z, c in the law's frame: z the fix's deviation plus
+ * the reference's. */
 static gss_status_t interval_level(const gss_flight_t *f, const gss_vec6_t *z, const gss_mat6_t *n, double *level)
 {
     gss_bound_outputs_t o;
@@ -97,7 +100,7 @@ static gss_status_t interval_level(const gss_flight_t *f, const gss_vec6_t *z, c
     size_t k;
     gss_status_t st;
     gss_law_centre(f, &cz);
-    st = gss_ellipsoid_outputs_at(&f->bound, &f->design, &cz, &o);
+    st = gss_ellipsoid_outputs_linear(&f->bound, &f->design, &cz, NULL, &o);
     for (i = 0U; i < 6U; ++i) {
         za.v[i] = z->v[i] + (cz.v[i] - f->bound.center.v[i]);
     }

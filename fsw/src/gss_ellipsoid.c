@@ -238,6 +238,13 @@ gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_
 gss_status_t gss_ellipsoid_outputs_band(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
                                         const gss_mat6_t *band, gss_bound_outputs_t *out)
 {
+    const gss_status_t st = gss_ellipsoid_outputs_linear(e, d, center, band, out);
+    return (st == GSS_OK) ? gss_bound_widen_geography(d, out) : st;
+}
+
+gss_status_t gss_ellipsoid_outputs_linear(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                          const gss_vec6_t *center, const gss_mat6_t *band, gss_bound_outputs_t *out)
+{
     size_t k;
     if ((e == NULL) || (d == NULL) || (center == NULL) || (out == NULL) || (e->ready != 1) || (d->ready != 1)) {
         return GSS_EBADARG;
@@ -257,7 +264,7 @@ gss_status_t gss_ellipsoid_outputs_band(const gss_ellipsoid_t *e, const gss_boun
             out->tight_half_width[k] = (out->tight_half_width[k] + sb) * GSS_STEP_INFLATE;
         }
     }
-    return gss_bound_widen_geography(d, out);
+    return GSS_OK;
 }
 
 gss_status_t gss_ellipsoid_shape_sum(const gss_bound_design_t *d, const gss_mat6_t *a, const gss_mat6_t *b,

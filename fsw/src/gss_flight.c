@@ -478,6 +478,9 @@ static gss_status_t step_outputs(gss_flight_t *f, gss_status_t st, gss_status_t 
     }
     out->q_used_kmps2 = f->q_used_kmps2;
     out->lyapunov_value = gss_sym6_quad(&f->lyap_p, z_cmd);
+    if (!gss_isfinite(out->lyapunov_value)) {
+        out->lyapunov_value = DBL_MAX; /* a deviation too large to evaluate (far outside the region) */
+    }
     out->mode = f->mode;
     out->degraded = flags;
     out->status = cycle_st;

@@ -139,6 +139,19 @@ def test_bounded_navigation_errors_claim_holds(kind):
         assert _sound(r), (kind, config, r["level"], max(r["single"]), max(r["tight"]))
 
 
+@pytest.mark.parametrize("age", [0.5, 1.0])
+@pytest.mark.parametrize("factor", [2.5, 4.0, 9.0])
+def test_aged_fixes_hold_up_to_the_ceiling(age, factor):
+    """Fixes T/2 and T old, exact, a disturbance 2.5-9 times the budget (below the ceiling, 10):
+    the disturbance over a fix's age, which no fix sees, is covered at the ceiling (found by the
+    red team: with it at q_used, a restart out of SAFE missed the truth at level 3.2, checked cycles
+    by 1-2 %)."""
+    for adv in ("worst_x", "worst_vx", "random"):
+        case = Case(adversary=adv, extra_q_factor=factor, nav_scale=0.0, steps=240, fix_age_frac=age)
+        r = audit(case)
+        assert _sound(r), (adv, age, factor, r["level"], max(r["single"]), max(r["tight"]))
+
+
 def test_matching_truth_is_never_inconsistent():
     """Where the truth is what the flight is told (|f| <= q + q_lin, errors at their bound), no fix
     may be called inconsistent: the check is not a false alarm."""

@@ -612,6 +612,80 @@ static void test_claim_covers_the_band(void)
                               o.bounds.tight_half_width[GSS_OUT_Y]);
 }
 
+/* The true longitude error (deg), latitude (deg) and radius error (km) of a deviation z, by the
+ * exact geometry (atan2, asin, the norm), independent of the flight's linearization. */
+static void true_geography(const double z[6], double g[3])
+{
+    const gss_vec3_t *rs = &fl.ctrl.model.r_station_km;
+    const double r_s = sqrt(rs->v[0] * rs->v[0] + rs->v[1] * rs->v[1] + rs->v[2] * rs->v[2]);
+    const double r[3] = { rs->v[0] + z[0], rs->v[1] + z[1], rs->v[2] + z[2] };
+    const double rn = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    double dlon = (atan2(r[1], r[0]) - atan2(rs->v[1], rs->v[0])) * 180.0 / TEST_PI;
+    g[0] = dlon;
+    g[1] = asin(r[2] / rn) * 180.0 / TEST_PI; /* the station is on the equator */
+    g[2] = rn - r_s;
+}
+
+/* Found by the red team: a fix whose linear projection sat beyond the linear interval by less than
+ * the geographic remainder passed the self-check, and the claim (linear interval + remainder about
+ * the truth's own projection) missed the truth's radius by 10 m. Far from the station (35 km, 25 km
+ * off) the remainder is ~15 m. Exact fixes (the truth is the fix) at t times the predicted set's
+ * support point along the radius and the longitude (where the tight family binds before the
+ * ellipsoid), t from 0.95 to 1.02; on every cycle called guaranteed, the true longitude,
+ * latitude and radius must lie in both families' intervals. */
+static void test_claim_holds_the_true_geography_far_from_the_station(void)
+{
+    static gss_flight_t before;
+    static gss_flight_t ahead;
+    double z[6] = { -35.0, 0.0, 25.0, 0.0, 0.0, 0.0 };
+    const double f0[3] = { 0.0, 0.0, 0.0 };
+    const size_t outs[2] = { GSS_OUT_RADIUS, GSS_OUT_LON };
+    gss_flight_output_t o;
+    long long k = 0;
+    unsigned int guaranteed = 0U;
+    unsigned int refused = 0U;
+    size_t w;
+    cfg.max_fix_age_s = 0.0;
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_flight_init(&fl, &cfg, &work));
+    for (; k < 20; ++k) { /* the exact plant, exact fixes: consistent */
+        TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(k, z, 1, 0.0, &o));
+        plant_step(z, &o.accel_cmd_kmps2, f0);
+    }
+    before = fl;
+    ahead = fl; /* the set the next cycle predicts (no extra: NOMINAL, q_scale 1) */
+    TEST_ASSERT_EQUAL_INT(GSS_OK, gss_ellipsoid_predict(&ahead.bound, &ahead.design));
+    for (w = 0U; w < 2U; ++w) {
+        const gss_vec6_t *l = &ahead.design.out_dir[outs[w]];
+        gss_vec6_t hl;
+        int a;
+        gss_mat6_mul_vec(&ahead.bound.h, l, &hl);
+        for (a = 950; a <= 1020; ++a) {
+            const double t = (double)a / 1000.0 / sqrt(gss_vec6_dot(l, &hl));
+            double zf[6];
+            double g[3];
+            size_t i;
+            fl = before;
+            for (i = 0U; i < 6U; ++i) {
+                zf[i] = ahead.bound.center.v[i] + t * hl.v[i];
+            }
+            (void)step_z(k, zf, 1, 0.0, &o);
+            if (!o.bound_valid) {
+                ++refused;
+                continue;
+            }
+            ++guaranteed;
+            true_geography(zf, g);
+            for (i = 0U; i < 3U; ++i) {
+                const size_t out = GSS_OUT_LON + i;
+                /* 1e-12 relative: the rounding of the true outputs' own evaluation */
+                TEST_ASSERT_TRUE(fabs(g[i] - o.bounds.center[out]) <= o.bounds.half_width[out] * (1.0 + 1e-12));
+                TEST_ASSERT_TRUE(fabs(g[i] - o.bounds.center[out]) <= o.bounds.tight_half_width[out] * (1.0 + 1e-12));
+            }
+        }
+    }
+    TEST_ASSERT_TRUE(guaranteed > 5U && refused > 5U); /* both sides of the edge were flown */
+}
+
 static double level_of(const double z[6])
 {
     gss_vec6_t zt;
@@ -843,5 +917,6 @@ int main(void)
     RUN_TEST(test_self_check_adapts_q);
     RUN_TEST(test_self_check_ceiling);
     RUN_TEST(test_claim_covers_the_band);
+    RUN_TEST(test_claim_holds_the_true_geography_far_from_the_station);
     return UNITY_END();
 }

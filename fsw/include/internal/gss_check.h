@@ -33,7 +33,9 @@ double gss_check_ceiling_extra(const gss_flight_t *f);
 
 /** The fix's own error set at the cycle instant, for a fix of age age_s (0 or more): the
  *  navigation shape diag(2 e_pos^2 I, 2 e_vel^2 I) (e_pos with the deviation's rounding), moved
- *  by e^{A a} and summed with (a/T) (q_used/q_eff)^2 Q_d. @return GSS_OK; a shape-sum status. */
+ *  by e^{A a} and summed with (a/T) (q_ceiling/q_eff)^2 Q_d (the disturbance over the age, which
+ *  no fix can check, at the ceiling q_eff + gss_check_ceiling_extra). @return GSS_OK; a shape-sum
+ *  status. */
 gss_status_t gss_check_nav_shape(const gss_flight_t *f, double age_s, gss_mat6_t *n);
 
 /**

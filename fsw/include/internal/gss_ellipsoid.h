@@ -76,6 +76,12 @@ gss_status_t gss_ellipsoid_outputs_at(const gss_ellipsoid_t *e, const gss_bound_
 gss_status_t gss_ellipsoid_outputs_band(const gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_vec6_t *center,
                                         const gss_mat6_t *band, gss_bound_outputs_t *out);
 
+/** The linear projections alone (band NULL or not): every output's centre l^T c and half-widths
+ *  before the geographic widening (the self-check tests a fix's linear projection against them:
+ *  the remainder belongs to the truth's nonlinear outputs, not to the fix's test). */
+gss_status_t gss_ellipsoid_outputs_linear(const gss_ellipsoid_t *e, const gss_bound_design_t *d,
+                                          const gss_vec6_t *center, const gss_mat6_t *band, gss_bound_outputs_t *out);
+
 /**
  * Outer ellipsoid of E(a) (+) E(scale_b b), weighted-trace p (the design's normalized weights):
  * a bound restarted from an aged fix starts from it (its nav set moved, and the disturbance over
