@@ -107,7 +107,7 @@
  * changes and one count per status code.
  *
  * Units: km, s, km/s, km/s^2; Greenwich frame. Memory: gss_flight_t is caller-owned
- * (9,504 B on x86-64, sizeof); init needs a gss_matfun_work_t (a loaded design does not);
+ * (9,888 B on x86-64, sizeof); init needs a gss_matfun_work_t (a loaded design does not);
  * gss_flight_step needs nothing else.
  */
 #ifndef GSS_FLIGHT_H

@@ -11,6 +11,7 @@
  *   recover          the cycles that leave SAFE (the bound restarted from a fix)
  *   outside          a fix outside the validity region (DEGRADED, OUTSIDE)
  *   nonfinite        a fix with a NaN (refused)
+ *   inconsistent     a fix 5 km off the claimed set (the self-check's search, the restart)
  * and, before the cycles, the start-up: gss_flight_init (the design on board), the export of that
  * design (gss_flight_design_export) and its load (gss_flight_design_load, what a board that
  * takes its design from the ground runs instead of init), then "blob_crc BYTES CRC" (decimal),
@@ -24,6 +25,7 @@
 
 #include "board.h"
 #include "gss_flight.h"
+#include "gss_sk.h"
 
 static gss_matfun_work_t work;
 static gss_flight_t flight;
@@ -44,11 +46,16 @@ static uint32_t cycle(long long skip, int valid, double offset_km, double nan_x)
     for (i = 0U; i < 3U; ++i) {
         in.r_km.v[i] = flight.ctrl.model.r_station_km.v[i];
         in.v_kmps.v[i] = 0.0;
-        if ((flight.cfg.sk.law == GSS_LAW_BOX) && (flight.sk.ready == 1)) {
-            /* the box law: the satellite flies where its reference flew last (a period ago, a
-             * few tens of metres) */
-            in.r_km.v[i] = flight.sk.ref.v[i];
-            in.v_kmps.v[i] = flight.sk.ref.v[i + 3U];
+    }
+    if ((flight.cfg.sk.law == GSS_LAW_BOX) && (flight.sk.ready == 1)) {
+        /* the box law: the satellite flies its reference (brought to this cycle on a copy, not
+         * timed): a fix consistent with the claimed set, the ordinary cycle */
+        static gss_sk_t ahead;
+        ahead = flight.sk;
+        gss_sk_advance(&ahead, &flight.cfg.sk, in.t_s, (unsigned long)(skip + 1LL));
+        for (i = 0U; i < 3U; ++i) {
+            in.r_km.v[i] = ahead.ref.v[i];
+            in.v_kmps.v[i] = ahead.ref.v[i + 3U];
         }
     }
     in.r_km.v[0] += offset_km + nan_x;
@@ -135,6 +142,8 @@ static int measure_box(void)
     }
     report("box_no_fix_max", cfg.max_propagated_cycles, worst);
     safe_and_recover("box_safe", "box_recover");
+    settle(20);
+    report("box_inconsistent", 1U, cycle(0, 1, 0.2, 0.0)); /* 200 m off the set: falsified, restarted */
     return 0;
 }
 
@@ -208,6 +217,8 @@ int main(void)
     report("outside", 100U, cycle(0, 1, 100.0, 0.0));
     settle(200);
     report("nonfinite", 1U, cycle(0, 1, 0.0, __builtin_nan("")));
+    settle(200);                                       /* last: it raises q (the cases above fly the nominal q) */
+    report("inconsistent", 1U, cycle(0, 1, 5.0, 0.0)); /* 5 km off the set: falsified, restarted */
     if (measure_box() != 0) {
         board_puts("wcet box init failed\n");
         return 1;

@@ -153,6 +153,10 @@ def test_a_cycles_work_is_bounded_by_its_gap():
         assert cost["gap", g] <= nominal + 1.01 * per_gap * g + 1000
     for case in ("no_fix_max", "safe", "recover", "outside", "nonfinite"):
         assert max(n for (name, _), n in cost.items() if name == case) <= cost["gap", 1]
+    # the self-check's search (a fix at the set's edge or outside it): a fixed count of small
+    # solves, bounded like a gap of 25 periods, and costlier than the nominal cycle's single solve
+    assert nominal < cost["inconsistent", 1] <= nominal + 25 * per_gap
+    assert cost["box_steady", 1] < cost["box_inconsistent", 1] <= cost["box_gap", 1]
     # the box law (its default gap limit, 10): each missed period adds the reference's RK4 step
     # and a bound prediction, linearly; the cycles without a fix, in SAFE and leaving it cost
     # less than a one-period gap; the longest steady cycle (the day's averaging) is bounded
