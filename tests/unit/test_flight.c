@@ -53,7 +53,20 @@ static gss_status_t step_z(long long k, const double z[6], int valid, double age
 }
 
 static const double z_in[6] = { 1.0, -2.0, 0.5, 1e-4, 0.0, -1e-4 }; /* inside the 50 km region */
-static const double z_out[6] = { 80.0, 0.0, 0.0, 0.0, 0.0, 0.0 };   /* outside it */
+
+/* Phi c: where the bound predicts the next cycle's deviation (a fix there is consistent). */
+static void predicted_centre(double z[6])
+{
+    size_t i;
+    size_t j;
+    for (i = 0U; i < 6U; ++i) {
+        z[i] = 0.0;
+        for (j = 0U; j < 6U; ++j) {
+            z[i] += fl.design.phi.m[i][j] * fl.bound.center.v[j];
+        }
+    }
+}
+static const double z_out[6] = { 80.0, 0.0, 0.0, 0.0, 0.0, 0.0 }; /* outside it */
 
 static void assert_finite_command(const gss_flight_output_t *o)
 {
@@ -259,14 +272,7 @@ static void test_gap_propagated_and_long_gap(void)
             /* each fix at the predicted centre Phi c: consistent with the set whatever it is (a
              * frozen z_in would move 6 m a period at 1e-4 km/s and be found inconsistent) */
             double z_pred[6];
-            size_t a;
-            size_t b;
-            for (a = 0U; a < 6U; ++a) {
-                z_pred[a] = 0.0;
-                for (b = 0U; b < 6U; ++b) {
-                    z_pred[a] += fl.design.phi.m[a][b] * fl.bound.center.v[b];
-                }
-            }
+            predicted_centre(z_pred);
             TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(j, z_pred, 1, 0.0, &ref));
         }
         fl = saved;
@@ -303,14 +309,7 @@ static void test_saturation(void)
         /* The next fix at the predicted centre Phi c (consistent with the set, whatever the
          * saturation did): the prediction absorbed the deficit, guaranteed again. */
         double z_next[6];
-        size_t i;
-        size_t j;
-        for (i = 0U; i < 6U; ++i) {
-            z_next[i] = 0.0;
-            for (j = 0U; j < 6U; ++j) {
-                z_next[i] += fl.design.phi.m[i][j] * fl.bound.center.v[j];
-            }
-        }
+        predicted_centre(z_next);
         TEST_ASSERT_EQUAL_INT(GSS_OK, step_z(3, z_next, 1, 0.0, &o));
     }
     TEST_ASSERT_EQUAL_UINT(GSS_DEG_INFLATED, o.degraded & ~GSS_DEG_SATURATED);
