@@ -161,9 +161,14 @@ def test_matching_truth_is_never_inconsistent():
         assert _sound(r)
 
 
-def _sil(tmp_path, name: str, truth: str, days: float = 1.0, extra: str = "") -> tuple[int, dict]:
+def _sil(tmp_path, name: str, truth: str, days: float = 1.0, extra: str = "", epoch: str = "",
+         lambda_deg: float | None = None) -> tuple[int, dict]:
     text = (ROOT / "sil" / "scenarios" / "station_keeping_1y.toml").read_text()
     text = text.replace('name = "station_keeping_1y"', f'name = "{name}"') + extra + "\n[truth]\n" + truth + "\n"
+    if epoch:
+        text = text.replace('epoch = "2026-03-20T00:00:00Z"', f'epoch = "{epoch}"')
+    if lambda_deg is not None:
+        text = text.replace("[control]\n", f"[control]\nlambda_deg = {lambda_deg!r}\n", 1)
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     out = tmp_path / f"out_{name}"
@@ -172,14 +177,16 @@ def _sil(tmp_path, name: str, truth: str, days: float = 1.0, extra: str = "") ->
     return p.returncode, json.loads((out / "summary.json").read_text())
 
 
-@pytest.mark.parametrize("name,truth", [
-    ("leak", "extra_accel_rtn_kmps2 = [0.0, 1e-9, 0.0]"),
-    ("thrust", "thrust_scale = 1.03\nthrust_pointing_deg = 0.5"),
+@pytest.mark.parametrize("name,truth,epoch,lam", [
+    ("leak", "extra_accel_rtn_kmps2 = [0.0, 1e-9, 0.0]", "", None),
+    ("thrust", "thrust_scale = 1.03\nthrust_pointing_deg = 0.5", "", None),
+    ("radial_leak_sep_117E", "extra_accel_rtn_kmps2 = [1e-9, 0.0, 5e-10]", "2026-09-22T00:00:00Z", 117.0),
 ])
-def test_sil_box_law_mismatch_exact_fixes(tmp_path, name, truth):
-    """The box law in the SIL, a truth the flight is not told: 0 steps outside a guaranteed set
-    (before the self-check: 86,371 and 2,813 of 86,400 over 60 days), noticed, exit 0."""
-    rc, s = _sil(tmp_path, name, truth, days=1.2)  # the plan's first arcs fly after day 1
+def test_sil_box_law_mismatch_exact_fixes(tmp_path, name, truth, epoch, lam):
+    """The box law in the SIL, a truth the flight is not told (at 45 deg E in March, and at 117 deg
+    E, the largest longitude acceleration, in the September eclipse season): 0 steps outside a
+    guaranteed set (before the self-check: 86,371 and 2,813 of 86,400 over 60 days), noticed, exit 0."""
+    rc, s = _sil(tmp_path, name, truth, days=1.2, epoch=epoch, lambda_deg=lam)  # first arcs after day 1
     assert s["steps_outside_guaranteed_set"] == 0, s["self_check"]
     assert s["node_counters"]["inconsistent_fixes"] >= 1
     assert rc == 0
