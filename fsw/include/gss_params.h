@@ -82,7 +82,9 @@
       "navigation velocity error bound", "", "navigation.vel_err_kmps")                                                \
     X((o), "max-dev-pos-km", max_dev_pos_km, NUMBER, "km", 0.0, DBL_MAX, 1, GSS_ECFG_REGION, GSS_PARAM_ANY_LAW,        \
       "validity region |X| <= X (its linearization error joins q_eff)",                                                \
-      "below r_S / 2 (21,082 km) with its one-period reach (it grows with q, umax, T, the gains)",                     \
+      "below r_S / 2 (21,082 km) with its one-period reach (it grows with q, umax, T, the gains), and holding "        \
+      "the steady guaranteed set (sqrt(tr H_XX), gss-design's checks.set_pos_km: it grows with q and the "             \
+      "navigation errors)",                                                                                            \
       "flight.max_dev_pos_km")                                                                                         \
     X((o), "max-dev-vel-kmps", max_dev_vel_kmps, NUMBER, "km/s", 0.0, DBL_MAX, 1, GSS_ECFG_REGION, GSS_PARAM_ANY_LAW,  \
       "validity region |V| <= X", "", "flight.max_dev_vel_kmps")                                                       \
