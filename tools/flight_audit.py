@@ -299,7 +299,8 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
     tally = _Tally()
     # The flight's ceiling on |f| (its q_used at q_adapt_max, less what is not a disturbance): a
     # cycle no fix checks is promised only while |f| stayed below it since the last checked one.
-    ceiling_f = case.q_adapt_max * case.q_kmps2 + node.q_lin
+    # (the nonlinear plant makes its own linearization remainder: the adversary's ceiling is q's)
+    ceiling_f = case.q_adapt_max * case.q_kmps2 + (node.q_lin if case.plant == "linear" else 0.0)
     since_check = 0.0  # the largest |f| (disturbance, extra, thrust error) since the last checked cycle
     for k in range(case.steps):
         f_subs = _disturbance(adj[k], subs, q_dist, rng)  # one f per sub-interval, before and after the fix

@@ -78,8 +78,9 @@
  *  - Consistent: with the navigation bound alone (and, for an aged fix, |f| at most the ceiling
  *    over its age, which N covers) the truth is in E(c, H) (+) E(4 N): that is the cycle's claim (out->bounds widened by 2 h_N(l), out->shape an outer ellipsoid of the sum). A
  *    truth outside E(c, H) by less than the fix's error set cannot be told from noise: the claim
- *    covers that band. A cycle without a usable fix claims what no fix can check: the band of the
- *    last checked fix joins the bound, and every period since absorbs the ceiling
+ *    covers that band, and it must lie in the validity region (else the bound restarts from the
+ *    fix). A cycle without a usable fix claims what no fix can check: the last checked claim
+ *    becomes the bound's whole set, and every period since absorbs the ceiling
  *    (q_adapt_max - 1)(q + q_age), so its claim holds for any disturbance up to the ceiling.
  *  - The bound covers q_used = q_eff + (q_scale - 1)(q + q_age) (an extra disturbance each period:
  *    ADAPTED while q_scale > 1). After adapt_window_cycles consistent fixes all at levels <= 0.5

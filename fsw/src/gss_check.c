@@ -154,15 +154,34 @@ static void band_shape(const gss_flight_t *f, gss_mat6_t *b) { gss_sym6_combine(
 gss_status_t gss_check_absorb_band(gss_flight_t *f)
 {
     gss_mat6_t b;
-    gss_mat6_t moved;
+    gss_mat6_t claim;
     gss_status_t st = GSS_OK;
     if (f->band != 0) {
+        /* The checked claim E(H) (+) E(4 N) is all the last fix proved: it becomes the whole set
+         * (transient and single shape alike), so the prediction starts from it and not from the
+         * transient's structure, which the fix did not check (the limit is counted again: loose,
+         * sound, and only across a run of cycles without a fix). */
         band_shape(f, &b);
-        gss_sym6_congruence(&f->design.phi, &b, &moved);
-        st = gss_ellipsoid_absorb(&f->bound, &f->design, &moved);
+        st = gss_ellipsoid_shape_sum(&f->design, &f->bound.h, &b, 1.0, &claim);
+        if (st == GSS_OK) {
+            st = gss_ellipsoid_set_shape(&f->bound, &claim);
+        }
         f->band = 0;
     }
     return st;
+}
+
+int gss_check_claim_in_region(const gss_flight_t *f)
+{
+    const gss_ellipsoid_t *e = &f->bound;
+    const double hx = e->h.m[0][0] + e->h.m[1][1] + e->h.m[2][2];
+    const double hv = e->h.m[3][3] + e->h.m[4][4] + e->h.m[5][5];
+    const double nx = 4.0 * (f->band_n.m[0][0] + f->band_n.m[1][1] + f->band_n.m[2][2]);
+    const double nv = 4.0 * (f->band_n.m[3][3] + f->band_n.m[4][4] + f->band_n.m[5][5]);
+    /* |X| over E(H) (+) E(4 N) is at most |c_X| + sqrt(tr H_XX) + sqrt(tr 4 N_XX) (supports add) */
+    const double x = gss_norm3(&e->center.v[0]) + gss_sqrt((hx > 0.0) ? hx : 0.0) + gss_sqrt((nx > 0.0) ? nx : 0.0);
+    const double v = gss_norm3(&e->center.v[3]) + gss_sqrt((hv > 0.0) ? hv : 0.0) + gss_sqrt((nv > 0.0) ? nv : 0.0);
+    return ((f->band == 0) || ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps))) ? 1 : 0;
 }
 
 gss_status_t gss_check_claim(const gss_flight_t *f, const gss_vec6_t *center, gss_flight_output_t *out)

@@ -283,26 +283,17 @@ gss_status_t gss_ellipsoid_shape_sum(const gss_bound_design_t *d, const gss_mat6
     return transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], a, b, scale_b, tb, out);
 }
 
-gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_mat6_t *shape)
+gss_status_t gss_ellipsoid_set_shape(gss_ellipsoid_t *e, const gss_mat6_t *shape)
 {
     gss_status_t st;
-    if ((e == NULL) || (d == NULL) || (shape == NULL) || (e->ready != 1) || (d->ready != 1)) {
+    if ((e == NULL) || (shape == NULL) || (e->ready != 1) || (shape == &e->transient)) {
         return GSS_EBADARG;
     }
-    /* The transient carries it (it decays with Phi; the tight family reads the transient). */
-    st = gss_ellipsoid_shape_sum(d, &e->transient, shape, 1.0, &e->transient);
-    if ((st == GSS_OK) && (d->cfg.rule == GSS_BOUND_NORMALIZED)) {
-        st = transient_plus_limit(d->weight[GSS_BOUND_NORMALIZED], &e->transient, &d->limit[GSS_BOUND_NORMALIZED], 1.0,
-                                  d->limit_trace[GSS_BOUND_NORMALIZED], &e->h);
-    } else if (st == GSS_OK) {
-        st = gss_ellipsoid_shape_sum(d, &e->h, shape, 1.0, &e->h);
-    } else {
-        /* the transient's sum failed */
-    }
+    st = check_shape(shape);
     if (st == GSS_OK) {
-        st = check_shape(&e->h);
-    }
-    if (st != GSS_OK) {
+        e->transient = *shape;
+        e->h = *shape;
+    } else {
         e->ready = 0;
     }
     return st;

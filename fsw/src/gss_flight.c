@@ -282,13 +282,14 @@ static gss_status_t propagate_bound(gss_flight_t *f, long long missed, int absor
 {
     /* a period that ends on a cycle no fix checks absorbs the ceiling, else the adapted q */
     const double adapt = (absorb != 0) ? gss_check_ceiling_extra(f) : gss_check_adapt_extra(f);
-    gss_status_t st = gss_ellipsoid_predict_extra(&f->bound, &f->design, f->pending_extra_kmps2 + adapt);
+    /* no fix checks this cycle: the last checked claim is the set to predict from */
+    gss_status_t st = (absorb != 0) ? gss_check_absorb_band(f) : GSS_OK;
     long long m;
+    if (st == GSS_OK) {
+        st = gss_ellipsoid_predict_extra(&f->bound, &f->design, f->pending_extra_kmps2 + adapt);
+    }
     if (f->pending_extra_kmps2 > 0.0) {
         *inflated = 1;
-    }
-    if ((st == GSS_OK) && (absorb != 0)) {
-        st = gss_check_absorb_band(f); /* no fix checks this cycle: the last claim's band carries on */
     }
     *inside = 1;
     for (m = 0LL; (m < missed) && (st == GSS_OK) && (*inside != 0); ++m) {
@@ -399,6 +400,12 @@ static gss_status_t step_start(gss_flight_t *f, gss_status_t fix_st, const gss_v
         if ((st == GSS_OK) && (consistent == 0)) {
             *flags |= GSS_DEG_INCONSISTENT; /* not guaranteed this cycle; restarts from the fix */
             gss_fdir_drop_bound(f);
+        } else if ((st == GSS_OK) && (gss_check_claim_in_region(f) == 0)) {
+            gss_fdir_drop_bound(f); /* the claim reaches out of the region: restarts from the fix */
+            f->band = 0;
+            ++f->region_drops;
+        } else {
+            /* consistent, the claim inside the region */
         }
     } else {
         /* no bound: it starts from the fix */

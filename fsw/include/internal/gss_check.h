@@ -48,10 +48,15 @@ gss_status_t gss_check_nav_shape(const gss_flight_t *f, double age_s, gss_mat6_t
  */
 gss_status_t gss_check_fix(gss_flight_t *f, const gss_vec6_t *z, double age_s, double *level, int *consistent);
 
-/** On a cycle without a usable fix after a checked one: that fix's band (its error set twice,
- *  moved over one period by Phi) joins the bound, so the propagated claim covers it.
- *  @return GSS_OK; an absorb status. */
+/** Before the first period towards a cycle without a usable fix, after a checked one: the
+ *  checked claim E(H) (+) E(4 N) becomes the bound's whole set (gss_ellipsoid_set_shape), so the
+ *  propagated claim starts from what the fix proved. @return GSS_OK; a shape status. */
 gss_status_t gss_check_absorb_band(gss_flight_t *f);
+
+/** 1 when the checked claim (the bound (+) the band, when this cycle set one) lies in the
+ *  validity region by the per-cycle test: the truth it places is where the one-period reach
+ *  starts. */
+int gss_check_claim_in_region(const gss_flight_t *f);
 
 /** The claimed set's outputs about center: the bound's, widened by the band when this cycle's
  *  fix passed (out->bounds, out->shape). @return as gss_ellipsoid_outputs_band. */

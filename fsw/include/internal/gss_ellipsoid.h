@@ -92,12 +92,11 @@ gss_status_t gss_ellipsoid_shape_sum(const gss_bound_design_t *d, const gss_mat6
                                      double scale_b, gss_mat6_t *out);
 
 /**
- * A known zero-centred set E(shape) joins the bound: the transient becomes its outer sum with
- * it (so it decays with Phi and the tight family covers it) and h is rebuilt from the transient
- * (normalized rule) or summed with it (the forward rules).
- * @return GSS_OK; GSS_EBADARG; GSS_ENOTPD (then e->ready = 0).
+ * The bound's set becomes E(center, shape): transient and single shape both (the centre and the
+ * step count kept; the next prediction grows it as it grows any transient). shape symmetric
+ * positive definite (it may be e->h). @return GSS_OK; GSS_EBADARG; GSS_ENOTPD (e->ready = 0).
  */
-gss_status_t gss_ellipsoid_absorb(gss_ellipsoid_t *e, const gss_bound_design_t *d, const gss_mat6_t *shape);
+gss_status_t gss_ellipsoid_set_shape(gss_ellipsoid_t *e, const gss_mat6_t *shape);
 
 /**
  * Gauge of d in the Minkowski sum E(h) (+) E(n) (h, n symmetric positive definite): the
