@@ -311,7 +311,7 @@ def _fly(case: Case, node: PipeNode, rng) -> dict:
             # checked cycle (an aged fix's own age included: no fix sees it)
             aged = case.fix_age_frac > 0 and k > 0
             tally.add(out, z, node.r_station, in_scope=(out["fix_level"] >= 0 and not aged) or since_check <= ceiling_f)
-            if out["fix_level"] >= 0 or (out["bound_valid"] and out["degraded"] & 1 == 0):
+            if out["fix_level"] >= 0 or (out["bound_valid"] and (out["degraded"] & 1) == 0):
                 since_check = 0.0  # checked (or restarted from this fix)
         if k == case.impulse_step:
             z = z + np.concatenate([np.zeros(3), case.impulse_dv_kmps])

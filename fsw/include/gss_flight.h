@@ -188,7 +188,6 @@ typedef struct {
     double u_bound_kmps2;        /**< |u| bound of any command flown from inside the region */
     double q_age_kmps2;          /**< the fix-age term of q_eff (0 when max_fix_age_s = 0) */
     double q_scale;              /**< the self-check's factor on q, in [1, q_adapt_max] */
-    double q_used_kmps2;         /**< what the bound covers now: q_eff + (q_scale - 1) q */
     double window_level;         /**< the largest fix level since q_scale last changed */
     unsigned int window_run;     /**< consistent fixes since q_scale last changed */
     unsigned int ceiling_hold;   /**< consistent fixes still owed after a falsified ceiling */

@@ -10,7 +10,6 @@
 void gss_check_reset(gss_flight_t *f)
 {
     f->q_scale = 1.0;
-    f->q_used_kmps2 = f->q_eff_kmps2;
     f->window_level = 0.0;
     f->window_run = 0U;
     f->ceiling_hold = 0U;
@@ -143,7 +142,6 @@ gss_status_t gss_check_fix(gss_flight_t *f, const gss_vec6_t *z, double age_s, d
         } else {
             inconsistent_fix(f);
         }
-        f->q_used_kmps2 = f->q_eff_kmps2 + gss_check_adapt_extra(f);
     }
     return st;
 }
@@ -171,18 +169,28 @@ gss_status_t gss_check_absorb_band(gss_flight_t *f)
     return st;
 }
 
-int gss_check_claim_in_region(const gss_flight_t *f)
+/* sqrt(tr) of a 3x3 diagonal block (block 0: positions, 3: velocities): the largest norm of that
+ * part over the ellipsoid. */
+static double block_extent(const gss_mat6_t *h, size_t block)
+{
+    const double t = h->m[block][block] + h->m[block + 1U][block + 1U] + h->m[block + 2U][block + 2U];
+    return gss_sqrt((t > 0.0) ? t : 0.0);
+}
+
+int gss_check_in_region(const gss_flight_t *f, int with_band)
 {
     const gss_ellipsoid_t *e = &f->bound;
-    const double hx = e->h.m[0][0] + e->h.m[1][1] + e->h.m[2][2];
-    const double hv = e->h.m[3][3] + e->h.m[4][4] + e->h.m[5][5];
-    const double nx = 4.0 * (f->band_n.m[0][0] + f->band_n.m[1][1] + f->band_n.m[2][2]);
-    const double nv = 4.0 * (f->band_n.m[3][3] + f->band_n.m[4][4] + f->band_n.m[5][5]);
-    /* |X| over E(H) (+) E(4 N) is at most |c_X| + sqrt(tr H_XX) + sqrt(tr 4 N_XX) (supports add) */
-    const double x = gss_norm3(&e->center.v[0]) + gss_sqrt((hx > 0.0) ? hx : 0.0) + gss_sqrt((nx > 0.0) ? nx : 0.0);
-    const double v = gss_norm3(&e->center.v[3]) + gss_sqrt((hv > 0.0) ? hv : 0.0) + gss_sqrt((nv > 0.0) ? nv : 0.0);
-    return ((f->band == 0) || ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps))) ? 1 : 0;
+    double x = gss_norm3(&e->center.v[0]) + block_extent(&e->h, 0U);
+    double v = gss_norm3(&e->center.v[3]) + block_extent(&e->h, 3U);
+    if ((with_band != 0) && (f->band != 0)) {
+        /* over E(H) (+) E(4 N) the supports add: sqrt(tr 4 N) = 2 sqrt(tr N) more */
+        x += 2.0 * block_extent(&f->band_n, 0U);
+        v += 2.0 * block_extent(&f->band_n, 3U);
+    }
+    return ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps)) ? 1 : 0;
 }
+
+double gss_check_q_used(const gss_flight_t *f) { return f->q_eff_kmps2 + gss_check_adapt_extra(f); }
 
 gss_status_t gss_check_claim(const gss_flight_t *f, const gss_vec6_t *center, gss_flight_output_t *out)
 {
@@ -204,10 +212,8 @@ gss_status_t gss_check_claim(const gss_flight_t *f, const gss_vec6_t *center, gs
  * disturbance bound at factor (the limit's shape scales with the square of the bound). */
 static double steady_block(const gss_flight_t *f, double factor, size_t block)
 {
-    const gss_mat6_t *lim = &f->design.limit[f->design.cfg.rule];
     const double q = f->q_eff_kmps2 + ((factor - 1.0) * (f->cfg.q_kmps2 + f->q_age_kmps2));
-    const double h = lim->m[block][block] + lim->m[block + 1U][block + 1U] + lim->m[block + 2U][block + 2U];
-    return (q / f->q_eff_kmps2) * gss_sqrt((h > 0.0) ? h : 0.0);
+    return (q / f->q_eff_kmps2) * block_extent(&f->design.limit[f->design.cfg.rule], block);
 }
 
 double gss_check_steady_extent(const gss_flight_t *f, double factor) { return steady_block(f, factor, 0U); }

@@ -263,15 +263,7 @@ static gss_status_t start_bound(gss_flight_t *f, const gss_vec6_t *z, double age
 /* The whole ellipsoid (hence the true state) inside the validity region: |c_X| + sqrt(tr H_XX)
  * bounds |X| over it (and the same for V). Outside, the linearization term does not cover the
  * coming period. */
-static int bound_in_region(const gss_flight_t *f)
-{
-    const gss_ellipsoid_t *e = &f->bound;
-    const double hx = e->h.m[0][0] + e->h.m[1][1] + e->h.m[2][2];
-    const double hv = e->h.m[3][3] + e->h.m[4][4] + e->h.m[5][5];
-    const double x = gss_norm3(&e->center.v[0]) + gss_sqrt((hx > 0.0) ? hx : 0.0);
-    const double v = gss_norm3(&e->center.v[3]) + gss_sqrt((hv > 0.0) ? hv : 0.0);
-    return ((x <= f->cfg.max_dev_pos_km) && (v <= f->cfg.max_dev_vel_kmps)) ? 1 : 0;
-}
+static int bound_in_region(const gss_flight_t *f) { return gss_check_in_region(f, 0); }
 
 /* Bring a guaranteed bound from the last cycle to this one: the period after the last cycle
  * (with its pending extra) and each missed period, flown on the held command. Each missed
@@ -400,7 +392,7 @@ static gss_status_t step_start(gss_flight_t *f, gss_status_t fix_st, const gss_v
         if ((st == GSS_OK) && (consistent == 0)) {
             *flags |= GSS_DEG_INCONSISTENT; /* not guaranteed this cycle; restarts from the fix */
             gss_fdir_drop_bound(f);
-        } else if ((st == GSS_OK) && (gss_check_claim_in_region(f) == 0)) {
+        } else if ((st == GSS_OK) && (gss_check_in_region(f, 1) == 0)) {
             gss_fdir_drop_bound(f); /* the claim reaches out of the region: restarts from the fix */
             f->band = 0;
             ++f->region_drops;
@@ -483,7 +475,7 @@ static gss_status_t step_outputs(gss_flight_t *f, gss_status_t st, gss_status_t 
     if (out->bound_valid == 0) {
         out->shape = zero_output.shape;
     }
-    out->q_used_kmps2 = f->q_used_kmps2;
+    out->q_used_kmps2 = gss_check_q_used(f);
     out->lyapunov_value = gss_sym6_quad(&f->lyap_p, z_cmd);
     if (!gss_isfinite(out->lyapunov_value)) {
         out->lyapunov_value = DBL_MAX; /* a deviation too large to evaluate (far outside the region) */
@@ -501,7 +493,7 @@ static gss_status_t reject_time(gss_flight_t *f, gss_flight_output_t *out)
 {
     ++f->time_rejects;
     ++f->status_counts[GSS_ETIME];
-    out->q_used_kmps2 = f->q_used_kmps2;
+    out->q_used_kmps2 = gss_check_q_used(f);
     out->accel_cmd_kmps2 = f->last_cmd_kmps2;
     out->mode = f->mode;
     out->status = GSS_ETIME;

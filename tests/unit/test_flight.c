@@ -559,7 +559,7 @@ static void test_self_check_adapts_q(void)
     guaranteed = fly_exact(&k, z, 6.0, 900UL, &flags);
     TEST_ASSERT_TRUE(fl.inconsistent_fixes >= 1UL);
     TEST_ASSERT_TRUE(fl.q_scale >= 4.0);
-    TEST_ASSERT_TRUE(fl.q_used_kmps2 >= 6.0 * cfg.q_kmps2);
+    TEST_ASSERT_TRUE(fl.q_eff_kmps2 + (fl.q_scale - 1.0) * cfg.q_kmps2 >= 6.0 * cfg.q_kmps2);
     TEST_ASSERT_TRUE((flags & GSS_DEG_INCONSISTENT) != 0U);
     TEST_ASSERT_TRUE((flags & GSS_DEG_ADAPTED) != 0U);
     TEST_ASSERT_TRUE(guaranteed > 800UL);

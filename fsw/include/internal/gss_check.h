@@ -53,10 +53,13 @@ gss_status_t gss_check_fix(gss_flight_t *f, const gss_vec6_t *z, double age_s, d
  *  propagated claim starts from what the fix proved. @return GSS_OK; a shape status. */
 gss_status_t gss_check_absorb_band(gss_flight_t *f);
 
-/** 1 when the checked claim (the bound (+) the band, when this cycle set one) lies in the
- *  validity region by the per-cycle test: the truth it places is where the one-period reach
- *  starts. */
-int gss_check_claim_in_region(const gss_flight_t *f);
+/** 1 when the bound's set (with_band: and this cycle's checked claim, the set (+) its band) lies
+ *  in the validity region by the per-cycle test: |c| + sqrt(tr H) per block (the band adds
+ *  2 sqrt(tr N)). The one-period reach starts where the set places the truth. */
+int gss_check_in_region(const gss_flight_t *f, int with_band);
+
+/** The disturbance bound the bound covers now: q_eff + gss_check_adapt_extra. */
+double gss_check_q_used(const gss_flight_t *f);
 
 /** The claimed set's outputs about center: the bound's, widened by the band when this cycle's
  *  fix passed (out->bounds, out->shape). @return as gss_ellipsoid_outputs_band. */
